@@ -15,20 +15,14 @@ use mxer::integrate::{integrate, IntegratorConfig, Method, OdeSystem};
 use mxer::tether::{
     initial_state, Continuum, PointGravity, TetherParams, TetherScenario, TetherSystem,
 };
-use serde::Deserialize;
 
-#[derive(Deserialize)]
-enum File {
-    Tether(TetherScenario),
-}
-
+/// Load and validate `scenarios/<name>` with the library's loader (as `mxer run` does).
 fn load(name: &str) -> TetherScenario {
     let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).expect("scenario file");
-    let opts = ron::Options::default()
-        .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
-    match opts.from_str::<File>(&text).expect("parse") {
-        File::Tether(s) => s,
+    match mxer::scenario::load(std::path::Path::new(&path)) {
+        Ok(mxer::scenario::Scenario::Tether(s)) => *s,
+        Ok(_) => panic!("{path}: not a tether scenario"),
+        Err(e) => panic!("{e}"),
     }
 }
 

@@ -9,6 +9,8 @@
 #![forbid(unsafe_code)]
 
 pub mod ahp;
+pub mod campaign;
+pub mod check;
 pub mod integrate;
 pub mod jobs;
 pub mod monitor;
@@ -18,5 +20,7 @@ pub mod report;
 pub mod rng;
 pub mod run;
 pub mod scenario;
+pub mod signal;
 pub mod tether;
 pub mod tui;
+pub mod validate;

@@ -150,14 +150,7 @@ fn run(file: &std::path::Path, format: Format, csv: Option<&std::path::Path>) ->
         return ExitCode::from(EXIT_BAD_INPUT);
     }
     let mut r = mxer::run::run(&s, &NoMonitor);
-    if let (Some(path), scenario::Scenario::Tether(t), mxer::run::Results::Tether(tr)) =
-        (csv, &s, &mut r)
-    {
-        if tr.series.is_empty() {
-            // A validation case runs internally; its base run gives the series.
-            tr.series =
-                mxer::run::run_tether(&mxer::run::base_run(t), &NoMonitor, &mut |_| {}).series;
-        }
+    if let (Some(path), mxer::run::Results::Tether(tr)) = (csv, &mut r) {
         let mut text = String::from(mxer::run::SeriesRow::CSV_HEADER);
         text.push('\n');
         for row in &tr.series {

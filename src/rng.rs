@@ -47,6 +47,33 @@ impl Rng {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
+    /// The generator of sample `index` of a campaign seeded with `master`: its own stream,
+    /// independent of how many samples there are, which thread draws them, or how the
+    /// campaign is sharded. The state is SplitMix64 seeded with a mix of both keys (the
+    /// seeding xoshiro's authors recommend, applied to a per-sample key), so streams of
+    /// neighbouring indices share no state words.
+    pub fn for_sample(master: u64, index: u64) -> Self {
+        let mut k = master ^ 0x5851_F42D_4C95_7F2D;
+        let a = splitmix64(&mut k);
+        let mut j = index.wrapping_mul(0xD134_2543_DE82_EF95) ^ a;
+        Rng::seed(splitmix64(&mut j))
+    }
+
+    /// A standard normal deviate N(0, 1), by Marsaglia's polar method (Marsaglia & Bray
+    /// 1964): exact in distribution, two uniforms per try, acceptance π/4. The second
+    /// deviate of each pair is discarded so that a draw never depends on an earlier call's
+    /// leftovers (a sample's numbers are then a pure function of its stream).
+    pub fn normal(&mut self) -> f64 {
+        loop {
+            let u = 2.0 * self.uniform() - 1.0;
+            let v = 2.0 * self.uniform() - 1.0;
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                return u * (-2.0 * s.ln() / s).sqrt();
+            }
+        }
+    }
+
     /// Uniform integer in `0..n` (n > 0), unbiased (Lemire's multiply-and-reject).
     pub fn below(&mut self, n: u64) -> u64 {
         assert!(n > 0, "Rng::below(0)");
@@ -73,6 +100,39 @@ mod tests {
         assert_eq!(r.next_u64(), 0);
         assert_eq!(r.next_u64(), 1509978240);
         assert_eq!(r.next_u64(), 1215971899390074240);
+    }
+
+    #[test]
+    fn normal_has_unit_moments() {
+        let mut r = Rng::seed(2007);
+        let n = 200_000;
+        let x: Vec<f64> = (0..n).map(|_| r.normal()).collect();
+        let m = x.iter().sum::<f64>() / n as f64;
+        let v = x.iter().map(|a| (a - m) * (a - m)).sum::<f64>() / (n - 1) as f64;
+        let k = x.iter().map(|a| (a - m).powi(4)).sum::<f64>() / n as f64 / (v * v);
+        // Standard errors: mean 1/sqrt(n) = 2.2e-3, variance sqrt(2/n) = 3.2e-3,
+        // kurtosis sqrt(24/n) = 1.1e-2; allow 5 of each.
+        assert!(m.abs() < 0.011, "{m}");
+        assert!((v - 1.0).abs() < 0.016, "{v}");
+        assert!((k - 3.0).abs() < 0.055, "{k}");
+        // P(|x| > 3) = 0.0027 for a normal; binomial sd sqrt(n p) / n = 1.2e-4.
+        let tail = x.iter().filter(|a| a.abs() > 3.0).count() as f64 / n as f64;
+        assert!((tail - 0.0027).abs() < 6e-4, "{tail}");
+    }
+
+    #[test]
+    fn sample_streams_are_distinct_and_repeatable() {
+        let a: Vec<u64> = (0..4).map(|i| Rng::for_sample(1, i).next_u64()).collect();
+        let b: Vec<u64> = (0..4).map(|i| Rng::for_sample(1, i).next_u64()).collect();
+        assert_eq!(a, b);
+        let mut s = a.clone();
+        s.sort();
+        s.dedup();
+        assert_eq!(s.len(), 4);
+        assert_ne!(
+            Rng::for_sample(1, 0).next_u64(),
+            Rng::for_sample(2, 0).next_u64()
+        );
     }
 
     #[test]

@@ -93,13 +93,9 @@ fn unknown_fields_and_bad_values_are_rejected_with_paths() {
         env!("CARGO_MANIFEST_DIR")
     ))
     .expect("read");
-    let opts = ron::Options::default()
-        .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
     let typo = good.replace("length_m: 10000.0", "lenght_m: 10000.0");
-    assert!(
-        opts.from_str::<tether_common::File>(&typo).is_err(),
-        "deny_unknown_fields"
-    );
+    let e = mxer::scenario::parse(&typo, "typo.ron").expect_err("deny_unknown_fields");
+    assert!(e.to_string().contains("lenght_m"), "{e}");
 
     let mut s = tether_common::load("case5c.ron");
     s.tether.length_m = -1.0;

@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{Checker, Validate};
+use crate::validate::{Checker, Validate};
 
 /// Which side of the rendezvous carries the mechanism group.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

@@ -6,12 +6,10 @@
 //! keeps Σw = 1 and makes every total a straight line in x, so the interval over which the
 //! leader stays first is found exactly by intersecting lines (no sampling).
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::matrix::{priorities, saaty_position, saaty_value, PriorityMethod};
 use crate::monitor::Monitor;
-use crate::rng::Rng;
 
 /// Totals `T_j = Σ_i w_i S_ij`; `scores[j][i]` is alternative j under criterion i.
 pub fn totals(weights: &[f64], scores: &[Vec<f64>]) -> Vec<f64> {
@@ -171,9 +169,9 @@ pub fn sweep(
 
 /// Perturb each upper-triangle judgement by a uniform whole number of Saaty-scale steps in
 /// [−steps, steps] (clamped to 1/9..9, reciprocal kept), re-derive the weights with
-/// `method`, and count who ranks first. All random numbers are drawn up front from one
-/// generator in sample order; samples are then evaluated in parallel and reduced in index
-/// order, so the result is the same on any number of threads.
+/// `method`, and count who ranks first. Runs on the shared campaign runner: sample `s`
+/// draws its steps from its own stream `Rng::for_sample(seed, s)`, samples run in parallel
+/// and are reduced in index order, so the result is the same on any number of threads.
 #[allow(clippy::too_many_arguments)]
 pub fn monte_carlo(
     matrix: &[Vec<f64>],
@@ -190,56 +188,41 @@ pub fn monte_carlo(
     let pairs: Vec<(usize, usize)> = (0..n)
         .flat_map(|i| ((i + 1)..n).map(move |j| (i, j)))
         .collect();
-    let mut rng = Rng::seed(seed);
     let span = 2 * steps as u64 + 1;
-    let deltas: Vec<i8> = (0..samples * pairs.len())
-        .map(|_| (rng.below(span) as i64 - steps as i64) as i8)
-        .collect();
     let m = scores.len();
+    let sub = crate::monitor::Labelled {
+        inner: monitor,
+        label: "Monte Carlo on the judgements",
+    };
+    let camp = crate::campaign::run(0, seed, samples, 0..samples, &sub, &|_| {}, |_, rng| {
+        let mut a = nalgebra::DMatrix::from_fn(n, n, |i, j| matrix[i][j]);
+        for &(i, j) in &pairs {
+            let d = rng.below(span) as i32 - steps as i32;
+            if d != 0 {
+                let v = saaty_value(saaty_position(matrix[i][j]) + d);
+                a[(i, j)] = v;
+                a[(j, i)] = 1.0 / v;
+            }
+        }
+        let w = priorities(&a, method);
+        let t = totals(&w, scores);
+        let ranks = super::matrix::ranks_desc(&t);
+        let bad = cr_of(&a).is_some_and(|c| c > cr_threshold);
+        Ok((leader(&t), ranks, bad))
+    });
     let mut first = vec![0usize; m];
     let mut rank_sum = vec![0usize; m];
     let mut cr_bad = 0usize;
     let mut done = 0usize;
-    const CHUNK: usize = 250;
-    let mut complete = true;
-    for start in (0..samples).step_by(CHUNK) {
-        if monitor.is_cancelled() {
-            complete = false;
-            break;
+    for (_, (l, ranks, bad)) in camp.ok() {
+        first[*l] += 1;
+        for (j, r) in ranks.iter().enumerate() {
+            rank_sum[j] += r;
         }
-        let end = (start + CHUNK).min(samples);
-        let results: Vec<(usize, Vec<usize>, bool)> = (start..end)
-            .into_par_iter()
-            .map(|s| {
-                let mut a = nalgebra::DMatrix::from_fn(n, n, |i, j| matrix[i][j]);
-                for (p, &(i, j)) in pairs.iter().enumerate() {
-                    let d = deltas[s * pairs.len() + p] as i32;
-                    if d != 0 {
-                        let v = saaty_value(saaty_position(matrix[i][j]) + d);
-                        a[(i, j)] = v;
-                        a[(j, i)] = 1.0 / v;
-                    }
-                }
-                let w = priorities(&a, method);
-                let t = totals(&w, scores);
-                let ranks = super::matrix::ranks_desc(&t);
-                let bad = cr_of(&a).is_some_and(|c| c > cr_threshold);
-                (leader(&t), ranks, bad)
-            })
-            .collect();
-        for (l, ranks, bad) in results {
-            first[l] += 1;
-            for (j, r) in ranks.into_iter().enumerate() {
-                rank_sum[j] += r;
-            }
-            cr_bad += bad as usize;
-        }
-        done = end;
-        monitor.report(
-            done as f64 / samples.max(1) as f64,
-            "Monte Carlo on the judgements",
-        );
+        cr_bad += *bad as usize;
+        done += 1;
     }
+    let complete = camp.complete;
     let d = done.max(1) as f64;
     MonteCarlo {
         samples: done,

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::genealogy::{CcmCode, GenealogyChart};
 use super::matrix::{PriorityMethod, RandomIndex};
-use crate::scenario::{Checker, Validate};
+use crate::validate::{Checker, Validate};
 
 fn default_priority_method() -> PriorityMethod {
     PriorityMethod::Eigenvector

@@ -30,7 +30,7 @@ use std::ops::ControlFlow;
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::{Checker, Validate, Violation};
+use crate::validate::{Checker, Validate, Violation};
 
 pub mod abm;
 pub mod banded;

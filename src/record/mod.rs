@@ -250,7 +250,7 @@ impl TetherRecording {
 }
 
 /// Run `s` and record it to `out`. A tether validation case records its base run (the
-/// scenario without `case`), whose samples stream straight into the file.
+/// scenario without `case`), whose samples stream straight into the file, then runs its checks.
 pub fn record_scenario(
     s: &Scenario,
     monitor: &dyn crate::monitor::Monitor,
@@ -268,7 +268,7 @@ pub fn record_scenario(
         Scenario::Tether(t) => {
             let base = crate::run::base_run(t);
             let mut rec = TetherRecording::create(out, &base)?;
-            let res = crate::run::run_tether(&base, monitor, &mut |smp| rec.sample(smp));
+            let res = crate::tether::run_scenario(t, monitor, &mut |smp| rec.sample(smp));
             let sum = rec.finish()?;
             Ok((Results::Tether(Box::new(res)), sum))
         }

@@ -15,14 +15,14 @@
 //! `Ahp(name: ..)` rather than `Ahp((name: ..))` and `Some(x)` may be written `x`.
 
 pub mod locate;
-pub mod validate;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-pub use validate::{Checker, Validate, Violation};
+/// Re-exported from the core module [`crate::validate`] (engines import it from there).
+pub use crate::validate::{Checker, Validate, Violation};
 
 use crate::ahp::AhpStudy;
 use crate::tether::TetherScenario;

@@ -18,60 +18,10 @@ use super::scenario::{
 use super::{
     BeadSpring, Continuum, NoForce, PointGravity, RigidRelative, TetherError, TetherSystem,
 };
+use crate::check::{CheckLine, Figure, Rule};
 use crate::integrate::{integrate, IntegratorConfig, Method};
 use crate::monitor::Monitor;
-
-/// How a check compares `measured` with `bound`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Rule {
-    /// measured <= bound.
-    AtMost,
-    /// measured >= bound.
-    AtLeast,
-    /// |measured - target| <= bound.
-    Near { target: f64 },
-}
-
-/// One pass/fail line: what was measured, against what, in which unit.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CheckLine {
-    pub name: String,
-    pub measured: f64,
-    pub bound: f64,
-    pub rule: Rule,
-    pub unit: String,
-    pub passed: bool,
-    /// Where the bound comes from.
-    pub basis: String,
-}
-
-impl CheckLine {
-    fn new(name: &str, measured: f64, rule: Rule, bound: f64, unit: &str, basis: &str) -> Self {
-        let passed = measured.is_finite()
-            && match &rule {
-                Rule::AtMost => measured <= bound,
-                Rule::AtLeast => measured >= bound,
-                Rule::Near { target } => (measured - target).abs() <= bound,
-            };
-        Self {
-            name: name.into(),
-            measured,
-            bound,
-            rule,
-            unit: unit.into(),
-            passed,
-            basis: basis.into(),
-        }
-    }
-}
-
-/// A named figure reported alongside the checks.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Figure {
-    pub name: String,
-    pub value: f64,
-    pub unit: String,
-}
+use crate::signal::{max_abs_diff, mean, observed_order, period, period_detrended};
 
 /// Result of one validation case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -150,57 +100,6 @@ fn variant(s: &TetherScenario, f: impl FnOnce(&mut TetherScenario)) -> TetherSce
     let mut v = s.clone();
     f(&mut v);
     v
-}
-
-fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len().max(1) as f64
-}
-
-/// Mean period of `x(t)` from its upward crossings of its mean (linear interpolation).
-fn period(t: &[f64], x: &[f64]) -> Option<f64> {
-    let m = mean(x);
-    let mut cross = Vec::new();
-    for i in 1..x.len() {
-        let (a, b) = (x[i - 1] - m, x[i] - m);
-        if a < 0.0 && b >= 0.0 {
-            cross.push(t[i - 1] + (t[i] - t[i - 1]) * (-a) / (b - a));
-        }
-    }
-    if cross.len() < 3 {
-        return None;
-    }
-    Some((cross[cross.len() - 1] - cross[0]) / (cross.len() - 1) as f64)
-}
-
-/// [`period`] after removing a centred moving average over `win` seconds (slow drifts such
-/// as the gravity-gradient breathing in orbit would otherwise hide the mean crossings).
-fn period_detrended(t: &[f64], x: &[f64], win: f64) -> Option<f64> {
-    let n = x.len();
-    let mut out = Vec::with_capacity(n);
-    let mut tt = Vec::with_capacity(n);
-    let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
-    for i in 0..n {
-        while hi < n && t[hi] <= t[i] + 0.5 * win {
-            sum += x[hi];
-            hi += 1;
-        }
-        while t[lo] < t[i] - 0.5 * win {
-            sum -= x[lo];
-            lo += 1;
-        }
-        if t[i] - t[0] >= 0.5 * win && t[n - 1] - t[i] >= 0.5 * win {
-            out.push(x[i] - sum / (hi - lo) as f64);
-            tt.push(t[i]);
-        }
-    }
-    period(&tt, &out)
-}
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
 }
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -414,26 +313,6 @@ fn case1(s: &TetherScenario, monitor: &dyn Monitor) -> Result<CaseReport, Tether
 
 // ---------------------------------------------------------------------------------------
 // Case 2: spatial and temporal convergence on the RMA.
-
-/// Observed order p from three grid spacings h1 > h2 > h3 and values f1, f2, f3:
-/// (f1 - f2)/(f2 - f3) = (h1^p - h2^p)/(h2^p - h3^p), solved by bisection on p in (0.2, 8).
-fn observed_order(h: [f64; 3], f: [f64; 3]) -> f64 {
-    let r = (f[0] - f[1]) / (f[1] - f[2]);
-    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - r;
-    let (mut a, mut b) = (0.2, 8.0);
-    if g(a).signum() == g(b).signum() {
-        return f64::NAN;
-    }
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if g(a).signum() == g(m).signum() {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    0.5 * (a + b)
-}
 
 fn case2(s: &TetherScenario, monitor: &dyn Monitor) -> Result<CaseReport, TetherError> {
     let mut rep = CaseReport::new(ValidationCase::Case2Convergence, s);

@@ -3,7 +3,7 @@
 use std::fmt;
 
 use crate::integrate::IntegrateError;
-use crate::scenario::Violation;
+use crate::validate::Violation;
 
 /// Why a tether run or set-up failed. Every message says what happened, when/where, and a
 /// likely fix.

@@ -15,7 +15,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::TetherError;
-use crate::scenario::Violation;
+use crate::validate::Violation;
 
 /// mu as printed in Table 3, m^3/s^2.
 pub const MU_EARTH_REPORT: f64 = 3.986e14;

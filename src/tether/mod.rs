@@ -52,16 +52,17 @@ mod force;
 mod init;
 mod kepler;
 mod relative;
+mod results;
 mod rigid;
 mod run;
 mod scenario;
 mod stencil;
 mod system;
 
+pub use crate::check::{CheckLine, Figure, Rule};
 pub use bead::BeadSpring;
 pub use cases::{
     beating_study, longitudinal_period, validate_case, BeatingRun, BeatingVerdict, CaseReport,
-    CheckLine, Figure, Rule,
 };
 pub use continuum::{Continuum, TetherParams};
 pub use error::TetherError;
@@ -72,6 +73,7 @@ pub use kepler::{
     MU_EARTH_TABLES,
 };
 pub use relative::RigidRelative;
+pub use results::{base_run, run_scenario, run_tether, validate_into, SeriesRow, TetherResults};
 pub use rigid::RigidTether;
 pub use run::{
     cfl_estimate, diagnostics, run, run_with_model, CflEstimate, Diagnostics, OrbitElements,

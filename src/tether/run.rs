@@ -15,7 +15,7 @@ use super::system::TetherSystem;
 use super::{ForceModel, NoForce, PointGravity, RigidRelative, TetherError};
 use crate::integrate::{integrate, IntegrateError, Method, Stats};
 use crate::monitor::Monitor;
-use crate::scenario::{Checker, Validate};
+use crate::validate::{Checker, Validate};
 
 /// Osculating orbit elements of the CM (two-body, about the central body).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::integrate::IntegratorConfig;
-use crate::scenario::{Checker, Validate};
+use crate::validate::{Checker, Validate};
 
 /// One tether run: tether, end bodies, discretisation, environment, initial state,
 /// integrator and run length.

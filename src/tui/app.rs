@@ -438,7 +438,7 @@ impl App {
                         k as f64 / n as f64,
                         &format!("case {} of {n}: {}", k + 1, s.name),
                     );
-                    let sub = ScaledMonitor {
+                    let sub = crate::monitor::Scaled {
                         inner: m,
                         lo: k as f64 / n as f64,
                         span: 1.0 / n as f64,
@@ -915,23 +915,6 @@ impl App {
     }
 }
 
-/// A monitor that maps a sub-task's [0, 1] onto [lo, lo + span] of the whole.
-struct ScaledMonitor<'a> {
-    inner: &'a dyn crate::monitor::Monitor,
-    lo: f64,
-    span: f64,
-}
-
-impl crate::monitor::Monitor for ScaledMonitor<'_> {
-    fn report(&self, fraction: f64, message: &str) {
-        self.inner
-            .report(self.lo + self.span * fraction.clamp(0.0, 1.0), message);
-    }
-    fn is_cancelled(&self) -> bool {
-        self.inner.is_cancelled()
-    }
-}
-
 /// The worker: run the scenario; tether runs stream their rows (every sample) and their
 /// shape (at most ~20 times a second) to the UI, honour pause and the follow-live speed,
 /// and feed the recorder when the toggle is on.
@@ -1006,16 +989,7 @@ fn work(
             break;
         }
     };
-    let res = if t.case.is_some() {
-        // Show the base run's charts, then the case's checks.
-        let mut r = crate::run::run_tether(&crate::run::base_run(t), m, &mut sink);
-        if !m.is_cancelled() {
-            crate::run::validate_into(t, m, &mut r);
-        }
-        r
-    } else {
-        crate::run::run_tether(t, m, &mut sink)
-    };
+    let res = crate::tether::run_scenario(t, m, &mut sink);
     #[cfg(feature = "rerun")]
     if let Some(r) = rec {
         recorded = Some(

@@ -1,28 +1,25 @@
-//! Shared helpers of the tether tests: load `scenarios/*.ron`.
+//! Shared helpers of the tether tests: load `scenarios/*.ron` through the library's own
+//! loader (parse + validation, the same path as `mxer run`).
 #![allow(dead_code)]
 
+use mxer::scenario::{self, Scenario};
 use mxer::tether::TetherScenario;
-use serde::Deserialize;
 
-/// The top-level enum of a scenario file; `Tether(...)` wraps the struct.
-#[derive(Deserialize)]
-pub enum File {
-    Tether(TetherScenario),
-}
-
-/// Parse a scenario file's text.
+/// Parse and validate a scenario file's text.
 pub fn parse(text: &str) -> TetherScenario {
-    let opts = ron::Options::default()
-        .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
-    match opts.from_str::<File>(text) {
-        Ok(File::Tether(s)) => s,
-        Err(e) => panic!("scenario does not parse: {e}"),
+    match scenario::parse(text, "test.ron") {
+        Ok(Scenario::Tether(s)) => *s,
+        Ok(other) => panic!("not a tether scenario: {}", other.name()),
+        Err(e) => panic!("scenario does not load: {e}"),
     }
 }
 
-/// Load `scenarios/<name>`.
+/// Load and validate `scenarios/<name>`.
 pub fn load(name: &str) -> TetherScenario {
     let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    parse(&text)
+    match scenario::load(std::path::Path::new(&path)) {
+        Ok(Scenario::Tether(s)) => *s,
+        Ok(other) => panic!("{path}: not a tether scenario: {}", other.name()),
+        Err(e) => panic!("{e}"),
+    }
 }

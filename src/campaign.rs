@@ -1,0 +1,427 @@
+//! The campaign runner: N samples of a Monte Carlo study (capture windows, quad-trap shot
+//! series, AHP judgement perturbations), each keyed by its index.
+//!
+//! - Every sample draws its random numbers from its own stream, [`Rng::for_sample`]`(seed,
+//!   index)`, so its result is a pure function of `(seed, index)`: the bits do not depend
+//!   on the thread count, the scheduling or the sharding.
+//! - Samples run in parallel on rayon's pool; results are collected **in index order**, and
+//!   every reduction over them is done serially in that order by the caller (rayon's float
+//!   `reduce` splits adaptively and is not deterministic).
+//! - A failed sample is kept with its reason ([`Sample::outcome`] = `Err`), a panicking one
+//!   too; neither sinks the campaign.
+//! - Progress goes to the [`Monitor`]; cancelling stops new samples from starting and keeps
+//!   every finished one ([`Campaign::complete`] = false).
+//! - [`Shard`] `i/N` runs a contiguous block of indices; [`merge`] checks that shards of
+//!   one campaign (same [`Campaign::hash`], seed and size) cover every index exactly once
+//!   and gives the unsharded result bit for bit.
+
+use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::monitor::Monitor;
+use crate::rng::Rng;
+
+/// Shard `index` of `count` (0-based index; written `i/N` on the command line, with
+/// `0 <= i < N`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole campaign as one shard.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// Parse `i/N`. The error says what is accepted.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let bad = || {
+            format!(
+                "shard `{text}` is not of the form i/N with 0 <= i < N (e.g. 0/4 .. 3/4 for four shards)"
+            )
+        };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The contiguous block of `0..total` this shard runs: the first `total % count`
+    /// shards get one sample more than the rest.
+    pub fn range(&self, total: usize) -> Range<usize> {
+        let base = total / self.count;
+        let extra = total % self.count;
+        let start = self.index * base + self.index.min(extra);
+        let len = base + usize::from(self.index < extra);
+        start..start + len
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// One sample's outcome, keyed by its index.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sample<T> {
+    pub index: usize,
+    /// The sample's result, or why it failed (an engine error, or a panic's message).
+    pub outcome: Result<T, String>,
+}
+
+/// A campaign's samples (or one shard's), in index order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Campaign<T> {
+    /// Identifies the campaign's inputs (see [`hash_of`]); shards merge only when equal.
+    pub hash: u64,
+    pub seed: u64,
+    /// Samples in the whole campaign.
+    pub total: usize,
+    /// The indices this run was asked for (all of `0..total` when unsharded).
+    pub range: Range<usize>,
+    /// Finished samples, in index order (all of `range` unless cancelled).
+    pub samples: Vec<Sample<T>>,
+    /// Every index of `range` finished (false after a cancel).
+    pub complete: bool,
+}
+
+impl<T> Campaign<T> {
+    /// Results of the samples that succeeded, in index order.
+    pub fn ok(&self) -> impl Iterator<Item = (usize, &T)> {
+        self.samples
+            .iter()
+            .filter_map(|s| s.outcome.as_ref().ok().map(|v| (s.index, v)))
+    }
+    /// The samples that failed, with their reasons.
+    pub fn failed(&self) -> impl Iterator<Item = (usize, &str)> {
+        self.samples
+            .iter()
+            .filter_map(|s| s.outcome.as_ref().err().map(|e| (s.index, e.as_str())))
+    }
+}
+
+/// A stable 64-bit FNV-1a hash of a value's JSON form: the campaign hash of a scenario (the
+/// same inputs give the same hash in every build and on every machine; field order is the
+/// struct's declaration order).
+pub fn hash_of<T: Serialize>(value: &T) -> u64 {
+    fnv1a(serde_json::to_string(value).unwrap_or_default().as_bytes())
+}
+
+/// 64-bit FNV-1a (Fowler, Noll, Vo; offset basis 0xcbf29ce484222325, prime 0x100000001b3).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01B3);
+    }
+    h
+}
+
+/// Run samples `range` of a campaign of `total`: `f(index, rng)` for each, `rng` being
+/// that index's own stream. `on_done` sees every finished sample as it finishes (from a
+/// worker thread, in completion order: for live views); the returned campaign holds them in
+/// index order. Runs on the current rayon pool (`ThreadPool::install` picks the threads).
+pub fn run<T, F>(
+    hash: u64,
+    seed: u64,
+    total: usize,
+    range: Range<usize>,
+    monitor: &dyn Monitor,
+    on_done: &(dyn Fn(&Sample<T>) + Sync),
+    f: F,
+) -> Campaign<T>
+where
+    T: Send,
+    F: Fn(usize, &mut Rng) -> Result<T, String> + Sync,
+{
+    let range = range.start.min(total)..range.end.min(total);
+    let n = range.len();
+    let done = AtomicUsize::new(0);
+    let report_every = (n / 200).max(1);
+    let results: Vec<Option<Sample<T>>> = range
+        .clone()
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|index| {
+            if monitor.is_cancelled() {
+                return None;
+            }
+            let mut rng = Rng::for_sample(seed, index as u64);
+            let outcome =
+                match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(index, &mut rng)))
+                {
+                    Ok(r) => r,
+                    Err(p) => Err(format!("sample {index} panicked: {}", panic_text(&p))),
+                };
+            let s = Sample { index, outcome };
+            on_done(&s);
+            let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if k.is_multiple_of(report_every) || k == n {
+                monitor.report(k as f64 / n.max(1) as f64, &format!("{k} of {n} samples"));
+            }
+            Some(s)
+        })
+        .collect();
+    let samples: Vec<Sample<T>> = results.into_iter().flatten().collect();
+    let complete = samples.len() == n;
+    Campaign {
+        hash,
+        seed,
+        total,
+        range,
+        samples,
+        complete,
+    }
+}
+
+fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Why shard results do not merge.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MergeError {
+    Empty,
+    /// Part `part` comes from another campaign (hash, seed or size differ).
+    Mismatch {
+        part: usize,
+        what: String,
+    },
+    /// An index appears in more than one part.
+    Duplicate {
+        index: usize,
+    },
+    /// Indices no part holds (the first few, and how many).
+    Missing {
+        first: Vec<usize>,
+        count: usize,
+    },
+    /// A part was cancelled before it finished.
+    Incomplete {
+        part: usize,
+    },
+}
+
+impl std::fmt::Display for MergeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MergeError::Empty => write!(f, "no shard results to merge"),
+            MergeError::Mismatch { part, what } => write!(
+                f,
+                "shard result {} belongs to a different campaign ({what}); merge only the shards \
+                 of one scenario run with the same file",
+                part + 1
+            ),
+            MergeError::Duplicate { index } => write!(
+                f,
+                "sample {index} appears in more than one shard result; pass each shard once"
+            ),
+            MergeError::Missing { first, count } => write!(
+                f,
+                "{count} sample(s) are in no shard result (first: {first:?}); run the missing \
+                 shards and merge again"
+            ),
+            MergeError::Incomplete { part } => write!(
+                f,
+                "shard result {} was cancelled before it finished; run that shard again",
+                part + 1
+            ),
+        }
+    }
+}
+
+impl std::error::Error for MergeError {}
+
+/// Merge shard results into the campaign they are parts of: same hash, seed and total,
+/// every index of `0..total` exactly once. Parts may come in any order.
+pub fn merge<T>(parts: Vec<Campaign<T>>) -> Result<Campaign<T>, MergeError> {
+    let first = parts.first().ok_or(MergeError::Empty)?;
+    let (hash, seed, total) = (first.hash, first.seed, first.total);
+    for (k, p) in parts.iter().enumerate() {
+        let what = if p.hash != hash {
+            Some(format!("campaign hash {:016x} vs {:016x}", p.hash, hash))
+        } else if p.seed != seed {
+            Some(format!("seed {} vs {}", p.seed, seed))
+        } else if p.total != total {
+            Some(format!("{} samples vs {}", p.total, total))
+        } else {
+            None
+        };
+        if let Some(what) = what {
+            return Err(MergeError::Mismatch { part: k, what });
+        }
+        if !p.complete {
+            return Err(MergeError::Incomplete { part: k });
+        }
+    }
+    let mut slots: Vec<Option<Sample<T>>> = (0..total).map(|_| None).collect();
+    for p in parts {
+        for s in p.samples {
+            let i = s.index;
+            if i >= total || slots[i].is_some() {
+                return Err(MergeError::Duplicate { index: i });
+            }
+            slots[i] = Some(s);
+        }
+    }
+    let missing: Vec<usize> = (0..total).filter(|&i| slots[i].is_none()).collect();
+    if !missing.is_empty() {
+        return Err(MergeError::Missing {
+            count: missing.len(),
+            first: missing.into_iter().take(5).collect(),
+        });
+    }
+    Ok(Campaign {
+        hash,
+        seed,
+        total,
+        range: 0..total,
+        samples: slots.into_iter().flatten().collect(),
+        complete: true,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::monitor::NoMonitor;
+
+    #[test]
+    fn shards_tile_the_index_range() {
+        for total in [0usize, 1, 7, 10, 250, 10_001] {
+            for count in 1..=9 {
+                let mut next = 0;
+                for index in 0..count {
+                    let r = Shard { index, count }.range(total);
+                    assert_eq!(r.start, next);
+                    assert!(r.len() == total / count || r.len() == total / count + 1);
+                    next = r.end;
+                }
+                assert_eq!(next, total);
+            }
+        }
+    }
+
+    #[test]
+    fn shard_parse_refuses_what_does_not_exist() {
+        assert_eq!(Shard::parse("2/4"), Ok(Shard { index: 2, count: 4 }));
+        for bad in ["4/4", "0/0", "-1/3", "a/b", "3", "1/"] {
+            let e = Shard::parse(bad).unwrap_err();
+            assert!(e.contains("i/N"), "{e}");
+        }
+    }
+
+    fn work(i: usize, r: &mut Rng) -> Result<f64, String> {
+        if i == 3 {
+            return Err("sample 3 is bad on purpose".into());
+        }
+        if i == 5 {
+            panic!("sample 5 panics on purpose");
+        }
+        Ok((0..100).map(|_| r.normal()).sum::<f64>() + i as f64)
+    }
+
+    #[test]
+    fn bits_do_not_depend_on_threads_or_shards() {
+        let run_on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| run(9, 42, 40, 0..40, &NoMonitor, &|_| {}, work))
+        };
+        let one = run_on(1);
+        let three = run_on(3);
+        assert_eq!(one, three);
+        assert_eq!(one.samples.len(), 40);
+        assert!(one.complete);
+        assert!(one.samples.iter().enumerate().all(|(k, s)| s.index == k));
+        // Failures are kept with their reasons.
+        let failed: Vec<usize> = one.failed().map(|(i, _)| i).collect();
+        assert_eq!(failed, vec![3, 5]);
+        assert!(one.samples[5]
+            .outcome
+            .as_ref()
+            .unwrap_err()
+            .contains("panics on purpose"));
+        // Four shards, merged in scrambled order, give the same campaign bit for bit.
+        let parts: Vec<Campaign<f64>> = [2, 0, 3, 1]
+            .iter()
+            .map(|&i| {
+                let r = Shard { index: i, count: 4 }.range(40);
+                run(9, 42, 40, r, &NoMonitor, &|_| {}, work)
+            })
+            .collect();
+        let merged = merge(parts).unwrap();
+        assert_eq!(merged, one);
+        let bits = |c: &Campaign<f64>| -> Vec<u64> { c.ok().map(|(_, v)| v.to_bits()).collect() };
+        assert_eq!(bits(&merged), bits(&three));
+    }
+
+    #[test]
+    fn merge_refuses_foreign_missing_and_duplicate_parts() {
+        let part = |hash, r: Range<usize>| run(hash, 1, 10, r, &NoMonitor, &|_| {}, work);
+        assert!(matches!(
+            merge(vec![part(1, 0..5), part(2, 5..10)]),
+            Err(MergeError::Mismatch { part: 1, .. })
+        ));
+        assert!(matches!(
+            merge(vec![part(1, 0..5), part(1, 4..10)]),
+            Err(MergeError::Duplicate { index: 4 })
+        ));
+        assert!(matches!(
+            merge(vec![part(1, 0..5), part(1, 7..10)]),
+            Err(MergeError::Missing { count: 2, .. })
+        ));
+        assert!(matches!(merge::<f64>(vec![]), Err(MergeError::Empty)));
+    }
+
+    struct CancelAfter(AtomicUsize, usize);
+    impl Monitor for CancelAfter {
+        fn report(&self, _f: f64, _m: &str) {}
+        fn is_cancelled(&self) -> bool {
+            self.0.fetch_add(1, Ordering::Relaxed) >= self.1
+        }
+    }
+
+    #[test]
+    fn cancel_keeps_the_finished_samples_in_order() {
+        let m = CancelAfter(AtomicUsize::new(0), 12);
+        let c = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| run(1, 7, 100, 0..100, &m, &|_| {}, work));
+        assert!(!c.complete);
+        assert_eq!(c.samples.len(), 12);
+        assert!(c.samples.windows(2).all(|w| w[0].index < w[1].index));
+        // A finished sample is the same as in an uncancelled run.
+        let full = run(1, 7, 100, 0..100, &NoMonitor, &|_| {}, work);
+        assert_eq!(c.samples[0], full.samples[0]);
+        assert!(matches!(
+            merge(vec![c]),
+            Err(MergeError::Incomplete { part: 0 })
+        ));
+    }
+
+    #[test]
+    fn hash_is_stable() {
+        // Test vectors of the FNV reference page (isthe.com/chongo/tech/comp/fnv).
+        assert_eq!(fnv1a(b""), 0xcbf29ce484222325);
+        assert_eq!(fnv1a(b"a"), 0xaf63dc4c8601ec8c);
+        assert_eq!(fnv1a(b"foobar"), 0x85944171f73967e8);
+        assert_eq!(hash_of(&vec![1, 2]), fnv1a(b"[1,2]"));
+        assert_ne!(hash_of(&vec![1, 2]), hash_of(&vec![2, 1]));
+    }
+}

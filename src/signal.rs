@@ -1,0 +1,261 @@
+//! Signal tools for the checks of every workbench: mean, period by mean crossings,
+//! detrending, per-cycle peak-to-peak and envelopes, observed order of convergence, and
+//! bisection. Pure functions on sampled series `(t, x)`; `t` is increasing.
+
+/// Arithmetic mean (0 for an empty slice).
+pub fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len().max(1) as f64
+}
+
+/// Largest |a_i - b_i| over the common length.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Times at which `x` crosses `level` upward (from below to at-or-above), linearly
+/// interpolated between samples.
+pub fn upward_crossings(t: &[f64], x: &[f64], level: f64) -> Vec<f64> {
+    let mut cross = Vec::new();
+    for i in 1..x.len().min(t.len()) {
+        let (a, b) = (x[i - 1] - level, x[i] - level);
+        if a < 0.0 && b >= 0.0 {
+            cross.push(t[i - 1] + (t[i] - t[i - 1]) * (-a) / (b - a));
+        }
+    }
+    cross
+}
+
+/// Mean period of `x(t)` from its upward crossings of its mean (linear interpolation):
+/// (last crossing − first) / (crossings − 1). `None` with fewer than 3 crossings.
+pub fn period(t: &[f64], x: &[f64]) -> Option<f64> {
+    let cross = upward_crossings(t, x, mean(x));
+    if cross.len() < 3 {
+        return None;
+    }
+    Some((cross[cross.len() - 1] - cross[0]) / (cross.len() - 1) as f64)
+}
+
+/// `x` minus its centred moving average over `win` (same units as `t`), on the samples
+/// at least `win/2` from either end (slow drifts such as the gravity-gradient breathing in
+/// orbit would otherwise hide the mean crossings). Returns `(t, x − average)`.
+pub fn detrend(t: &[f64], x: &[f64], win: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = x.len().min(t.len());
+    let mut out = Vec::with_capacity(n);
+    let mut tt = Vec::with_capacity(n);
+    if n == 0 {
+        return (tt, out);
+    }
+    let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
+    for i in 0..n {
+        while hi < n && t[hi] <= t[i] + 0.5 * win {
+            sum += x[hi];
+            hi += 1;
+        }
+        while t[lo] < t[i] - 0.5 * win {
+            sum -= x[lo];
+            lo += 1;
+        }
+        if t[i] - t[0] >= 0.5 * win && t[n - 1] - t[i] >= 0.5 * win {
+            out.push(x[i] - sum / (hi - lo) as f64);
+            tt.push(t[i]);
+        }
+    }
+    (tt, out)
+}
+
+/// [`period`] after [`detrend`] over `win`.
+pub fn period_detrended(t: &[f64], x: &[f64], win: f64) -> Option<f64> {
+    let (tt, out) = detrend(t, x, win);
+    period(&tt, &out)
+}
+
+/// One window of a per-cycle measurement.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Window {
+    /// Window start and end.
+    pub t0: f64,
+    pub t1: f64,
+    /// max − min of the samples inside.
+    pub peak_to_peak: f64,
+    /// max |x| of the samples inside.
+    pub peak_abs: f64,
+}
+
+/// Peak-to-peak and peak |x| in consecutive windows `[t0 + k w, t0 + (k+1) w)` of length
+/// `w` (e.g. one period, for a cycle-by-cycle envelope). Only complete windows are kept.
+pub fn per_window(t: &[f64], x: &[f64], w: f64) -> Vec<Window> {
+    let n = x.len().min(t.len());
+    let mut out = Vec::new();
+    if n == 0 || w.is_nan() || w <= 0.0 {
+        return out;
+    }
+    let mut start = t[0];
+    let (mut lo, mut hi, mut pk) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+    for i in 0..n {
+        while t[i] >= start + w {
+            if hi >= lo {
+                out.push(Window {
+                    t0: start,
+                    t1: start + w,
+                    peak_to_peak: hi - lo,
+                    peak_abs: pk,
+                });
+            }
+            start += w;
+            lo = f64::INFINITY;
+            hi = f64::NEG_INFINITY;
+            pk = 0.0;
+        }
+        lo = lo.min(x[i]);
+        hi = hi.max(x[i]);
+        pk = pk.max(x[i].abs());
+    }
+    out
+}
+
+/// Observed order p from three grid spacings h1 > h2 > h3 and values f1, f2, f3:
+/// (f1 − f2)/(f2 − f3) = (h1^p − h2^p)/(h2^p − h3^p), solved by bisection on p in (0.2, 8).
+/// NaN when no order in that range fits.
+pub fn observed_order(h: [f64; 3], f: [f64; 3]) -> f64 {
+    let r = (f[0] - f[1]) / (f[1] - f[2]);
+    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - r;
+    bisect(g, 0.2, 8.0, 1e-13).unwrap_or(f64::NAN)
+}
+
+/// Observed order from two errors at spacings h1 > h2: ln(e1/e2)/ln(h1/h2).
+pub fn order_from_errors(h1: f64, e1: f64, h2: f64, e2: f64) -> f64 {
+    (e1 / e2).ln() / (h1 / h2).ln()
+}
+
+/// A root of `f` in `[a, b]` by bisection, to an interval width of `tol` (absolute) or 200
+/// halvings. `None` when `f(a)` and `f(b)` have the same sign (an endpoint that is exactly
+/// a root is returned as is).
+pub fn bisect(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> Option<f64> {
+    let (mut a, mut b) = (a, b);
+    let (mut fa, fb) = (f(a), f(b));
+    if fa == 0.0 {
+        return Some(a);
+    }
+    if fb == 0.0 {
+        return Some(b);
+    }
+    if fa.signum() == fb.signum() || fa.is_nan() || fb.is_nan() {
+        return None;
+    }
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if (b - a).abs() <= tol {
+            break;
+        }
+        let fm = f(m);
+        if fm == 0.0 {
+            return Some(m);
+        }
+        if fa.signum() == fm.signum() {
+            a = m;
+            fa = fm;
+        } else {
+            b = m;
+        }
+    }
+    Some(0.5 * (a + b))
+}
+
+/// The first root of `f` above `lo` and at most `hi`: scan `steps` equal intervals for a
+/// sign change, then [`bisect`] it to `tol`.
+pub fn first_root(f: impl Fn(f64) -> f64, lo: f64, hi: f64, steps: usize, tol: f64) -> Option<f64> {
+    let mut x0 = lo;
+    let mut f0 = f(x0);
+    for i in 1..=steps.max(1) {
+        let x1 = lo + (hi - lo) * i as f64 / steps.max(1) as f64;
+        let f1 = f(x1);
+        if f0 == 0.0 {
+            return Some(x0);
+        }
+        if f0.signum() != f1.signum() {
+            return bisect(&f, x0, x1, tol);
+        }
+        x0 = x1;
+        f0 = f1;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn sine(period_s: f64, n: usize, dt: f64, amp: f64, off: f64) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
+        let x = t
+            .iter()
+            .map(|&t| off + amp * (2.0 * PI * t / period_s).sin())
+            .collect();
+        (t, x)
+    }
+
+    #[test]
+    fn period_of_a_sampled_sine() {
+        // Linear interpolation of crossings of a sine sampled at 1/100 of its period: the
+        // crossing-time error is O(dt^3 ω^2), far below 1e-6 of the period.
+        let (t, x) = sine(15.0, 10_000, 0.15, 4.0, 100.0);
+        let p = period(&t, &x).unwrap();
+        assert!((p - 15.0).abs() < 1e-6 * 15.0, "{p}");
+    }
+
+    #[test]
+    fn detrended_period_ignores_a_slow_drift() {
+        let (t, mut x) = sine(15.0, 40_000, 0.1, 1.0, 0.0);
+        for (xi, ti) in x.iter_mut().zip(&t) {
+            *xi += 50.0 * (2.0 * PI * ti / 3000.0).sin(); // a drift 50× larger
+        }
+        assert!(period(&t, &x).is_none_or(|p| (p - 15.0).abs() > 1.0));
+        let p = period_detrended(&t, &x, 15.0).unwrap();
+        assert!((p - 15.0).abs() < 1e-3, "{p}");
+    }
+
+    #[test]
+    fn per_window_peak_to_peak_of_a_beat() {
+        // x = sin(2πt/15) · (1 + 0.5 cos(2πt/600)): the per-cycle swing runs from 1 to 3.
+        let t: Vec<f64> = (0..=60_000).map(|i| i as f64 * 0.01).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&t| (2.0 * PI * t / 15.0).sin() * (1.0 + 0.5 * (2.0 * PI * t / 600.0).cos()))
+            .collect();
+        let w = per_window(&t, &x, 15.0);
+        assert_eq!(w.len(), 40);
+        let pp: Vec<f64> = w.iter().map(|w| w.peak_to_peak).collect();
+        let mx = pp.iter().cloned().fold(0.0, f64::max);
+        let mn = pp.iter().cloned().fold(f64::INFINITY, f64::min);
+        // Within one cycle the amplitude moves by at most 2π·0.5·15/600 ≈ 8 %.
+        assert!(
+            (mx - 3.0).abs() < 0.1 && (mn - 1.0).abs() < 0.1,
+            "{mn} {mx}"
+        );
+    }
+
+    #[test]
+    fn observed_order_recovers_a_power_law() {
+        for p in [1.0, 2.0, 3.0, 4.5] {
+            let h = [0.4, 0.2, 0.1];
+            let f = h.map(|h: f64| 7.0 + 3.0 * h.powf(p));
+            assert!((observed_order(h, f) - p).abs() < 1e-9, "{p}");
+            let e = h.map(|h: f64| 3.0 * h.powf(p));
+            assert!((order_from_errors(h[0], e[0], h[1], e[1]) - p).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn bisection_finds_roots_to_tolerance() {
+        let r = bisect(|x| x * x - 2.0, 0.0, 2.0, 1e-14).unwrap();
+        assert!((r - 2f64.sqrt()).abs() < 1e-14);
+        assert!(bisect(|x| x * x + 1.0, -1.0, 1.0, 1e-12).is_none());
+        // First root of sin above 0.1: π, not 2π.
+        let f = first_root(f64::sin, 0.1, 7.0, 100, 1e-13).unwrap();
+        assert!((f - PI).abs() < 1e-12, "{f}");
+    }
+}
