@@ -14,9 +14,13 @@
 //! Two rhs evaluations per step. The first three steps are classic RK4 steps (global order 4,
 //! so the start-up does not spoil the order). When the span is not a whole number of steps,
 //! the final shortened step is an RK4 step, since the Adams formulas need equal spacing.
+//!
+//! Dense output: the cubic Hermite interpolant through `(y_n, f_n)` and `(y_{n+1}, f_{n+1})`
+//! (order 3, local error `O(h^4)`, like the method's global error); `f_{n+1}` is the final E
+//! of PECE, which the driver needs anyway, so it costs nothing (it is evaluated before the
+//! observer instead of after it).
 
-use std::ops::ControlFlow;
-
+use super::dense::{Sink, StepData};
 use super::rk::{RkWork, RK4};
 use super::{
     all_finite, fixed_step_count, fixed_step_time, DriverResult, IntegrateError, OdeSystem, Stats,
@@ -27,16 +31,17 @@ pub const AB4: [f64; 4] = [55.0, -59.0, 37.0, -9.0];
 /// AM4 corrector weights for `f_{n+1}, f_n, f_{n-1}, f_{n-2}` (times h/24).
 pub const AM4: [f64; 4] = [9.0, 19.0, -5.0, 1.0];
 
-pub(crate) fn integrate(
+pub(crate) fn integrate<S: Sink>(
     sys: &mut dyn OdeSystem,
     dt: f64,
     t0: f64,
     y: &mut [f64],
     t_end: f64,
-    observer: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
+    sink: &mut S,
     stats: &mut Stats,
 ) -> DriverResult {
     let n = y.len();
+    let mut f1 = vec![0.0; if S::DENSE { n } else { 0 }];
     let nsteps = fixed_step_count(t0, t_end, dt);
     let mut rk = RkWork::new(&RK4, n);
     // f history ring: slot `head` holds f_n, slot (head + 4 - j) % 4 holds f_{n-j}.
@@ -53,7 +58,7 @@ pub(crate) fn integrate(
         let equal = ((h - dt) / dt).abs() < 1e-6;
         let next = (head + 1) % 4;
         if k < 3 || !equal {
-            rk.step(sys, &RK4, t, y, h, stats);
+            rk.step(sys, &RK4, t, y, h, false, stats);
             if !all_finite(&rk.ynew) {
                 return Err(IntegrateError::NonFinite { t });
             }
@@ -83,14 +88,30 @@ pub(crate) fn integrate(
             }
             y.copy_from_slice(&yp);
         }
+        let t_prev = t;
         t = t1;
         stats.steps += 1;
-        if observer(t, y).is_break() {
+        let flow = if S::DENSE {
+            sys.rhs(t, y, &mut f1);
+            stats.rhs_evals += 1;
+            let data = StepData::Hermite {
+                f0: &fh[head * n..(head + 1) * n],
+                f1: &f1,
+            };
+            sink.accept(sys, stats, t_prev, t, h, y, data)
+        } else {
+            sink.accept(sys, stats, t_prev, t, h, y, StepData::None)
+        };
+        if flow.is_break() {
             break;
         }
         if k + 1 < nsteps {
-            sys.rhs(t, y, &mut fh[next * n..(next + 1) * n]);
-            stats.rhs_evals += 1;
+            if S::DENSE {
+                fh[next * n..(next + 1) * n].copy_from_slice(&f1);
+            } else {
+                sys.rhs(t, y, &mut fh[next * n..(next + 1) * n]);
+                stats.rhs_evals += 1;
+            }
             head = next;
         }
     }

@@ -30,8 +30,7 @@
 //! solvers"), otherwise refactored. A stale `c` only slows Newton; the converged solution
 //! solves the exact corrector equation.
 
-use std::ops::ControlFlow;
-
+use super::dense::{Sink, StepData};
 use super::jacobian::NewtonMatrix;
 use super::{all_finite, DriverResult, IntegrateError, IntegratorConfig, OdeSystem, Stats};
 
@@ -133,13 +132,13 @@ enum Failure {
     Singular,
 }
 
-pub(crate) fn integrate(
+pub(crate) fn integrate<S: Sink>(
     sys: &mut dyn OdeSystem,
     cfg: &IntegratorConfig,
     t0: f64,
     y: &mut [f64],
     t_end: f64,
-    observer: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
+    sink: &mut S,
     stats: &mut Stats,
 ) -> DriverResult {
     let n = y.len();
@@ -400,6 +399,7 @@ pub(crate) fn integrate(
         // --- accept
         stats.steps += 1;
         n_equal += 1;
+        let t_prev = t;
         t = t_new;
         y.copy_from_slice(&y_new);
         {
@@ -418,7 +418,17 @@ pub(crate) fn integrate(
                 }
             }
         }
-        if observer(t, y).is_break() {
+        // dense output: D[0..=order] now holds the differences of the interpolating polynomial
+        // through y_{n+1}, y_n, ... at step h (Shampine & Reichelt 1997, section 2.2)
+        let data = if S::DENSE {
+            StepData::Bdf {
+                d: &b.d[..(order + 1) * n],
+                order,
+            }
+        } else {
+            StepData::None
+        };
+        if sink.accept(sys, stats, t_prev, t, h, y, data).is_break() {
             break;
         }
         if n_equal < order + 1 {

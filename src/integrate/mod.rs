@@ -32,11 +32,19 @@ use serde::{Deserialize, Serialize};
 
 use crate::validate::{Checker, Validate, Violation};
 
+use dense::{Dense, Plain, Sink, RK4_DENSE, RK6_DENSE, RKF45_DENSE, RKF78_DENSE};
+
 pub mod abm;
 pub mod banded;
 pub mod bdf;
+pub mod dense;
+mod dense_tables;
+pub mod events;
 mod jacobian;
 pub mod rk;
+
+pub use dense::Step;
+pub use events::{integrate_events, Direction, Event, EventHit, EventRun, EventSet};
 
 /// A first-order ODE system y' = f(t, y). Integrators know nothing else about it.
 pub trait OdeSystem {
@@ -291,6 +299,56 @@ pub fn integrate(
     t_end: f64,
     observer: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
 ) -> Result<(Stats, f64), IntegrateError> {
+    check_inputs(sys, cfg, t0, y, t_end)?;
+    let mut stats = Stats::default();
+    if observer(t0, y).is_break() || t_end == t0 {
+        return Ok((stats, t0));
+    }
+    let t = drive(sys, cfg, t0, y, t_end, &mut Plain(observer), &mut stats)?;
+    Ok((stats, t))
+}
+
+/// [`integrate`] with dense output: `observer(step)` is called after every accepted step with
+/// a [`Step`] whose [`Step::interpolate`] evaluates the method's continuous extension on
+/// `[step.t_prev, step.t]` (see [`dense`] for each method's interpolant and its order).
+/// Not called at `t0` (a step has two ends). Returning `Break` stops the run at the step end.
+///
+/// Same steps and, bit for bit, the same states at the step ends as [`integrate`] (the
+/// explicit Runge-Kutta methods reuse `f(t1, y1)` as the next step's first stage, so cost
+/// about one rhs call per step less than `integrate` plus the interpolant's extra stages,
+/// which RK6 and RK78 evaluate only in steps that are interpolated).
+/// Returns the work counters and the time reached; `y` holds the state there.
+pub fn integrate_dense(
+    sys: &mut dyn OdeSystem,
+    cfg: &IntegratorConfig,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    observer: &mut dyn FnMut(&Step) -> ControlFlow<()>,
+) -> Result<(Stats, f64), IntegrateError> {
+    check_inputs(sys, cfg, t0, y, t_end)?;
+    let mut stats = Stats::default();
+    if t_end == t0 {
+        return Ok((stats, t0));
+    }
+    let extra = match cfg.method {
+        Method::Rk6 => RK6_DENSE.extra_stages(),
+        Method::Rk78 => RKF78_DENSE.extra_stages(),
+        _ => 0,
+    };
+    let mut sink = Dense::new(observer, y, extra);
+    let t = drive(sys, cfg, t0, y, t_end, &mut sink, &mut stats)?;
+    Ok((stats, t))
+}
+
+/// The checks every entry point makes before stepping.
+pub(crate) fn check_inputs(
+    sys: &dyn OdeSystem,
+    cfg: &IntegratorConfig,
+    t0: f64,
+    y: &[f64],
+    t_end: f64,
+) -> Result<(), IntegrateError> {
     let mut c = Checker::new();
     cfg.validate(&mut c);
     if !c.is_ok() {
@@ -309,28 +367,27 @@ pub fn integrate(
     if !all_finite(y) {
         return Err(IntegrateError::NonFinite { t: t0 });
     }
-    let mut stats = Stats::default();
-    if observer(t0, y).is_break() || t_end == t0 {
-        return Ok((stats, t0));
+    Ok(())
+}
+
+/// Dispatch to the method's driver.
+fn drive<S: Sink>(
+    sys: &mut dyn OdeSystem,
+    cfg: &IntegratorConfig,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    sink: &mut S,
+    stats: &mut Stats,
+) -> DriverResult {
+    match cfg.method {
+        Method::Rk4 => rk::fixed(sys, &RK4_DENSE, cfg.dt_s, t0, y, t_end, sink, stats),
+        Method::Rk6 => rk::fixed(sys, &RK6_DENSE, cfg.dt_s, t0, y, t_end, sink, stats),
+        Method::Rkf45 => rk::adaptive(sys, &RKF45_DENSE, cfg, t0, y, t_end, sink, stats),
+        Method::Rk78 => rk::adaptive(sys, &RKF78_DENSE, cfg, t0, y, t_end, sink, stats),
+        Method::Abm4 => abm::integrate(sys, cfg.dt_s, t0, y, t_end, sink, stats),
+        Method::Bdf => bdf::integrate(sys, cfg, t0, y, t_end, sink, stats),
     }
-    let t = match cfg.method {
-        Method::Rk4 => rk::fixed(sys, &rk::RK4, cfg.dt_s, t0, y, t_end, observer, &mut stats)?,
-        Method::Rk6 => rk::fixed(
-            sys,
-            &rk::RK6_BUTCHER,
-            cfg.dt_s,
-            t0,
-            y,
-            t_end,
-            observer,
-            &mut stats,
-        )?,
-        Method::Rkf45 => rk::adaptive(sys, &rk::RKF45, cfg, t0, y, t_end, observer, &mut stats)?,
-        Method::Rk78 => rk::adaptive(sys, &rk::RKF78, cfg, t0, y, t_end, observer, &mut stats)?,
-        Method::Abm4 => abm::integrate(sys, cfg.dt_s, t0, y, t_end, observer, &mut stats)?,
-        Method::Bdf => bdf::integrate(sys, cfg, t0, y, t_end, observer, &mut stats)?,
-    };
-    Ok((stats, t))
 }
 
 /// Outcome of a driver: `Ok(t_reached)`; on `Err` the driver has already written the last

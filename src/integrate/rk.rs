@@ -11,8 +11,7 @@
 //! it is the I controller `h * max(FAC_MIN, SAFETY * err^(-1/k))` (HNW I, eq. II.4.13). Both
 //! embedded pairs are used with local extrapolation (the higher-order solution is propagated).
 
-use std::ops::ControlFlow;
-
+use super::dense::{DenseRk, Sink, StepData};
 use super::{
     all_finite, fixed_step_count, fixed_step_time, wrms_norm2, DriverResult, IntegrateError,
     IntegratorConfig, OdeSystem, Stats,
@@ -298,7 +297,7 @@ pub const FAC_MAX: f64 = 5.0;
 pub(crate) struct RkWork {
     n: usize,
     /// Stage derivatives, stage-major: `k[i*n .. (i+1)*n]`.
-    k: Vec<f64>,
+    pub k: Vec<f64>,
     ytmp: Vec<f64>,
     /// Result of the last [`RkWork::step`].
     pub ynew: Vec<f64>,
@@ -327,7 +326,9 @@ impl RkWork {
     }
 
     /// One step of size `h` from `(t, y)`; result in `self.ynew` (and `self.err`).
-    /// Exactly `tab.stages()` rhs evaluations.
+    /// Exactly `tab.stages()` rhs evaluations, one fewer when `k1_ready` (the first stage
+    /// `f(t, y)` is already in `self.k[..n]`: FSAL reuse by the dense drivers).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn step(
         &mut self,
         sys: &mut dyn OdeSystem,
@@ -335,6 +336,7 @@ impl RkWork {
         t: f64,
         y: &[f64],
         h: f64,
+        k1_ready: bool,
         stats: &mut Stats,
     ) {
         let n = self.n;
@@ -343,7 +345,9 @@ impl RkWork {
             let (done, rest) = self.k.split_at_mut(i * n);
             let ki = &mut rest[..n];
             if i == 0 {
-                sys.rhs(t, y, ki);
+                if !k1_ready {
+                    sys.rhs(t, y, ki);
+                }
             } else {
                 self.ytmp.copy_from_slice(y);
                 for (j, &aij) in tab.a[i].iter().enumerate() {
@@ -358,7 +362,7 @@ impl RkWork {
                 sys.rhs(t + tab.c[i] * h, &self.ytmp, ki);
             }
         }
-        stats.rhs_evals += s as u64;
+        stats.rhs_evals += if k1_ready { s as u64 - 1 } else { s as u64 };
         self.ynew.copy_from_slice(y);
         for (i, &bi) in tab.b.iter().enumerate() {
             if bi != 0.0 {
@@ -385,50 +389,78 @@ impl RkWork {
 }
 
 /// Fixed-step driver: steps of exactly `dt` on the grid `t0 + k dt`, the last one shortened
-/// to land on `t_end`.
+/// to land on `t_end`. `dense.tab` is the method; its continuous extension is used only when
+/// the sink is dense (then the FSAL stage `f(t1, y1)` is evaluated after each step and reused
+/// as the next step's first stage).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn fixed(
+pub(crate) fn fixed<S: Sink>(
     sys: &mut dyn OdeSystem,
-    tab: &Tableau,
+    dense: &'static DenseRk,
     dt: f64,
     t0: f64,
     y: &mut [f64],
     t_end: f64,
-    observer: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
+    sink: &mut S,
     stats: &mut Stats,
 ) -> DriverResult {
-    let mut w = RkWork::new(tab, y.len());
+    let tab = dense.tab;
+    let n = y.len();
+    let mut w = RkWork::new(tab, n);
+    let mut f1 = vec![0.0; if S::DENSE { n } else { 0 }];
+    let mut k1_ready = false;
     let nsteps = fixed_step_count(t0, t_end, dt);
     let mut t = t0;
     for k in 0..nsteps {
         let t1 = fixed_step_time(t0, t_end, dt, k + 1, nsteps);
-        w.step(sys, tab, t, y, t1 - t, stats);
+        let h = t1 - t;
+        w.step(sys, tab, t, y, h, k1_ready, stats);
         if !all_finite(&w.ynew) {
             return Err(IntegrateError::NonFinite { t });
         }
         y.copy_from_slice(&w.ynew);
+        let t_prev = t;
         t = t1;
         stats.steps += 1;
-        if observer(t, y).is_break() {
+        let flow = if S::DENSE {
+            sys.rhs(t, y, &mut f1);
+            stats.rhs_evals += 1;
+            let data = StepData::Rk {
+                tab: dense,
+                k: &w.k,
+                f1: &f1,
+            };
+            let flow = sink.accept(sys, stats, t_prev, t, h, y, data);
+            w.k[..n].copy_from_slice(&f1);
+            k1_ready = true;
+            flow
+        } else {
+            sink.accept(sys, stats, t_prev, t, h, y, StepData::None)
+        };
+        if flow.is_break() {
             break;
         }
     }
     Ok(t)
 }
 
-/// Adaptive driver for embedded pairs (HNW I, section II.4).
+/// Adaptive driver for embedded pairs (HNW I, section II.4). Dense sinks as in [`fixed`]; a
+/// rejected attempt keeps its first stage (same `t`, `y`) when the sink is dense.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn adaptive(
+pub(crate) fn adaptive<S: Sink>(
     sys: &mut dyn OdeSystem,
-    tab: &Tableau,
+    dense: &'static DenseRk,
     cfg: &IntegratorConfig,
     t0: f64,
     y: &mut [f64],
     t_end: f64,
-    observer: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
+    sink: &mut S,
     stats: &mut Stats,
 ) -> DriverResult {
-    let mut w = RkWork::new(tab, y.len());
+    let tab = dense.tab;
+    let n = y.len();
+    let mut w = RkWork::new(tab, n);
+    let mut f1 = vec![0.0; if S::DENSE { n } else { 0 }];
+    let mut k1_ready = false;
     let k = tab.order.min(tab.embedded_order) as f64 + 1.0;
     let expo = 1.0 / k;
     let (alpha, beta) = (0.7 / k, 0.4 / k);
@@ -447,13 +479,30 @@ pub(crate) fn adaptive(
         if t + h == t {
             return Err(IntegrateError::StepTooSmall { t, dt: h });
         }
-        w.step(sys, tab, t, y, h, stats);
+        w.step(sys, tab, t, y, h, k1_ready, stats);
+        // k[..n] now holds f(t, y) whatever happens next (reused by a dense retry)
+        k1_ready = S::DENSE;
         let errn = wrms_norm2(&w.err, y, &w.ynew, cfg.rtol, cfg.atol);
         if errn.is_finite() && errn <= 1.0 && all_finite(&w.ynew) {
             y.copy_from_slice(&w.ynew);
+            let t_prev = t;
             t = if last { t_end } else { t + h };
             stats.steps += 1;
-            if observer(t, y).is_break() {
+            let flow = if S::DENSE {
+                sys.rhs(t, y, &mut f1);
+                stats.rhs_evals += 1;
+                let data = StepData::Rk {
+                    tab: dense,
+                    k: &w.k,
+                    f1: &f1,
+                };
+                let flow = sink.accept(sys, stats, t_prev, t, h, y, data);
+                w.k[..n].copy_from_slice(&f1);
+                flow
+            } else {
+                sink.accept(sys, stats, t_prev, t, h, y, StepData::None)
+            };
+            if flow.is_break() {
                 break;
             }
             let fac_max = if last_rejected { 1.0 } else { FAC_MAX };
