@@ -177,10 +177,11 @@ impl Interp for Hermite<'_> {
     fn eval(&self, t: f64, out: &mut [f64]) {
         let th = (t - self.t0) / self.h;
         let (a, b) = (th * (1.0 - th) * (1.0 - th), th * th * (1.0 - th));
-        for i in 0..out.len() {
-            let d = self.y1[i] - self.y0[i];
-            out[i] =
-                self.y0[i] + th * d + a * (self.h * self.f0[i] - d) - b * (self.h * self.f1[i] - d);
+        let h = self.h;
+        for (i, o) in out.iter_mut().enumerate() {
+            let (y0, y1) = (self.y0[i], self.y1[i]);
+            let d = y1 - y0;
+            *o = y0 + th * d + a * (h * self.f0[i] - d) - b * (h * self.f1[i] - d);
         }
     }
 }
@@ -302,8 +303,8 @@ struct Linear<'a> {
 impl Interp for Linear<'_> {
     fn eval(&self, t: f64, out: &mut [f64]) {
         let th = (t - self.t0) / self.h;
-        for i in 0..out.len() {
-            out[i] = self.y0[i] + th * (self.y1[i] - self.y0[i]);
+        for ((o, y0), y1) in out.iter_mut().zip(self.y0).zip(self.y1) {
+            *o = y0 + th * (y1 - y0);
         }
     }
 }

@@ -110,6 +110,9 @@ impl Validate for Event {
     }
 }
 
+/// An event function set `g(t, y, out)`: writes `g_k(t, y)` into `out[k]`.
+pub type EventFn<'g> = dyn FnMut(f64, &[f64], &mut [f64]) + 'g;
+
 /// The event functions of a run: `g(t, y, out)` writes `g_k(t, y)` into `out[k]` for every
 /// `k < events.len()`. `g` must be a function of `(t, y)` only (it is evaluated on
 /// interpolated states, in no particular order); if it needs model parameters, let it own a
@@ -122,12 +125,12 @@ pub struct EventSet<'g> {
     /// module docs) at the cost of one interpolation and one `g` call per extra point.
     pub samples_per_step: u32,
     /// The event functions.
-    pub g: &'g mut dyn FnMut(f64, &[f64], &mut [f64]),
+    pub g: &'g mut EventFn<'g>,
 }
 
 impl<'g> EventSet<'g> {
     /// Events checked at the step ends only.
-    pub fn new(events: Vec<Event>, g: &'g mut dyn FnMut(f64, &[f64], &mut [f64])) -> Self {
+    pub fn new(events: Vec<Event>, g: &'g mut EventFn<'g>) -> Self {
         Self {
             events,
             samples_per_step: 1,

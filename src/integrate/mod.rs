@@ -44,7 +44,7 @@ mod jacobian;
 pub mod rk;
 
 pub use dense::Step;
-pub use events::{integrate_events, Direction, Event, EventHit, EventRun, EventSet};
+pub use events::{integrate_events, Direction, Event, EventFn, EventHit, EventRun, EventSet};
 
 /// A first-order ODE system y' = f(t, y). Integrators know nothing else about it.
 pub trait OdeSystem {
