@@ -3,11 +3,13 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use mxer::monitor::NoMonitor;
+use mxer::registry;
 use mxer::report::{render, Format};
 use mxer::scenario;
+use mxer::workbench::{CliError, RecordOutcome};
 
 /// Exit codes: 0 ok, 2 bad input (a scenario or argument the user can fix), 1 internal
 /// failure (including a validation check that failed or an engine error such as NaN).
@@ -40,14 +42,11 @@ enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
-    /// Run a scenario headless and print its results.
+    /// Run a scenario headless and print its results (workbenches add their own flags).
     Run {
         file: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
-        /// Tether scenarios: also write the decimated diagnostics time series as CSV.
-        #[arg(long, value_name = "FILE")]
-        csv: Option<PathBuf>,
     },
     /// Run a scenario and write a rerun recording (.rrd).
     Record {
@@ -57,15 +56,66 @@ enum Command {
     },
 }
 
+/// The command line: the subcommands above, plus each workbench's `run` flags and
+/// subcommands from the registry (main.rs names no workbench).
+fn command() -> clap::Command {
+    let mut cmd = Cli::command();
+    let extra: Vec<clap::Arg> = registry::run_args()
+        .into_iter()
+        .map(|(a, ws)| {
+            let who: Vec<&str> = ws.iter().map(|w| w.title()).collect();
+            let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
+            a.help(format!("{help} [{}]", who.join(", ")))
+        })
+        .collect();
+    cmd = cmd.mut_subcommand("run", |c| c.args(extra));
+    for (c, _) in registry::commands() {
+        cmd = cmd.subcommand(c);
+    }
+    cmd
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let matches = command().get_matches();
+    if let Some((name, sub)) = matches.subcommand() {
+        if let Some((_, w)) = registry::commands()
+            .into_iter()
+            .find(|(c, _)| c.get_name() == name)
+        {
+            return match w.command(name, sub) {
+                Ok(out) => {
+                    print!("{out}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => exit_with(&e),
+            };
+        }
+    }
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
     match cli.command.unwrap_or(Command::Tui { scenario: None }) {
         Command::Tui { scenario } => tui(scenario),
         Command::List { dir } => list(dir),
         Command::Check { files } => check(&files),
-        Command::Run { file, format, csv } => run(&file, format, csv.as_deref()),
+        Command::Run { file, format } => {
+            let sub = matches
+                .subcommand_matches("run")
+                .expect("clap parsed the run subcommand");
+            run(&file, format, sub)
+        }
         Command::Record { file, output } => record(&file, &output),
     }
+}
+
+fn exit_with(e: &CliError) -> ExitCode {
+    eprintln!("error: {e}");
+    ExitCode::from(if e.bad_input {
+        EXIT_BAD_INPUT
+    } else {
+        EXIT_INTERNAL
+    })
 }
 
 fn load_or_exit(file: &std::path::Path) -> Result<scenario::Scenario, ExitCode> {
@@ -136,32 +186,37 @@ fn check(files: &[PathBuf]) -> ExitCode {
     }
 }
 
-fn run(file: &std::path::Path, format: Format, csv: Option<&std::path::Path>) -> ExitCode {
-    let s = match load_or_exit(file) {
+fn run(file: &std::path::Path, format: Format, args: &clap::ArgMatches) -> ExitCode {
+    let mut s = match load_or_exit(file) {
         Ok(s) => s,
         Err(c) => return c,
     };
-    if csv.is_some() && !matches!(s, scenario::Scenario::Tether(_)) {
-        eprintln!(
-            "error: --csv is for tether scenarios; {} belongs to the {} workbench\n  hint: drop --csv, or pass a Tether(...) scenario",
-            file.display(),
-            s.workbench().title()
-        );
-        return ExitCode::from(EXIT_BAD_INPUT);
-    }
-    let mut r = mxer::run::run(&s, &NoMonitor);
-    if let (Some(path), mxer::run::Results::Tether(tr)) = (csv, &mut r) {
-        let mut text = String::from(mxer::run::SeriesRow::CSV_HEADER);
-        text.push('\n');
-        for row in &tr.series {
-            text.push_str(&row.csv());
-            text.push('\n');
-        }
-        if let Err(e) = std::fs::write(path, text) {
-            eprintln!("error: {}: cannot write the CSV: {e}\n  hint: check the folder exists and is writable", path.display());
+    // A workbench's own flag given for another workbench's scenario: say whose it is.
+    let mine = s.workbench();
+    for (a, ws) in registry::run_args() {
+        let given = args
+            .value_source(a.get_id().as_str())
+            .is_some_and(|v| v == clap::parser::ValueSource::CommandLine);
+        if given && !ws.contains(&mine) {
+            let long = a.get_long().unwrap_or(a.get_id().as_str());
+            let who: Vec<&str> = ws.iter().map(|w| w.title()).collect();
+            eprintln!(
+                "error: --{long} is for {} scenarios; {} belongs to the {} workbench\n  hint: drop --{long}, or pass a {}(...) scenario",
+                who.join(" or "),
+                file.display(),
+                mine.title(),
+                ws[0].keyword()
+            );
             return ExitCode::from(EXIT_BAD_INPUT);
         }
-        eprintln!("wrote {} rows to {}", tr.series.len(), path.display());
+    }
+    if let Err(e) = s.before_run(args) {
+        return exit_with(&e);
+    }
+    let r = registry::run(&s, &NoMonitor);
+    match s.after_run(&r, args) {
+        Ok(lines) => lines.iter().for_each(|l| eprintln!("{l}")),
+        Err(e) => return exit_with(&e),
     }
     print!("{}", render(&r, format));
     let failed = r.failed_checks();
@@ -173,45 +228,37 @@ fn run(file: &std::path::Path, format: Format, csv: Option<&std::path::Path>) ->
     }
 }
 
-#[cfg(feature = "rerun")]
 fn record(file: &std::path::Path, output: &std::path::Path) -> ExitCode {
     let s = match load_or_exit(file) {
         Ok(s) => s,
         Err(c) => return c,
     };
-    match mxer::record::record_scenario(&s, &NoMonitor, output) {
-        Ok((r, sum)) if !r.failed_checks().is_empty() => {
-            eprintln!(
-                "error: the run did not pass: {}; the recording {} holds what was computed",
-                r.failed_checks().join("; "),
-                sum.path.display()
-            );
-            ExitCode::from(EXIT_INTERNAL)
-        }
-        Ok((_, sum)) => {
-            println!(
-                "wrote {} ({} entities); open it with rerun {}",
-                sum.path.display(),
-                sum.entities.len(),
-                RERUN_VERSION
-            );
+    let failed = |message: &str, bad_input: bool| {
+        eprintln!("error: {message}");
+        ExitCode::from(if bad_input {
+            EXIT_BAD_INPUT
+        } else {
+            EXIT_INTERNAL
+        })
+    };
+    match registry::run_recorded(&s, &NoMonitor, output) {
+        Err(RecordOutcome::Failed { message, bad_input }) => failed(&message, bad_input),
+        Ok((_, Some(RecordOutcome::Failed { message, bad_input }))) => failed(&message, bad_input),
+        Ok((r, Some(RecordOutcome::Written { path, entities }))) => {
+            if !r.failed_checks().is_empty() {
+                eprintln!(
+                    "error: the run did not pass: {}; the recording {path} holds what was computed",
+                    r.failed_checks().join("; "),
+                );
+                return ExitCode::from(EXIT_INTERNAL);
+            }
+            println!("wrote {path} ({entities} entities); open it with rerun {RERUN_VERSION}");
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(if e.bad_input {
-                EXIT_BAD_INPUT
-            } else {
-                EXIT_INTERNAL
-            })
+        Ok((_, None)) | Err(RecordOutcome::Written { .. }) => {
+            failed("the recorder wrote nothing", false)
         }
     }
-}
-
-#[cfg(not(feature = "rerun"))]
-fn record(_file: &std::path::Path, _output: &std::path::Path) -> ExitCode {
-    eprintln!("error: this mxer was built without the `rerun` feature\n  hint: rebuild with default features");
-    ExitCode::from(EXIT_BAD_INPUT)
 }
 
 /// The rerun version the recorder is pinned to; open recordings with the same viewer.

@@ -5,18 +5,26 @@
 use std::path::PathBuf;
 
 use mxer::monitor::NoMonitor;
-use mxer::run::Results;
+use mxer::registry::{self, Results};
+use mxer::workbench::RecordOutcome;
+
+/// Run `s` recorded to `out`: the results and the entities written.
+fn record(s: &mxer::scenario::Scenario, out: &std::path::Path) -> (Results, usize) {
+    match registry::run_recorded(s, &NoMonitor, out).unwrap() {
+        (r, Some(RecordOutcome::Written { entities, .. })) => (r, entities),
+        (_, other) => panic!("not recorded: {other:?}"),
+    }
+}
 
 #[test]
 fn ahp_recording_decodes_to_the_expected_entities() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let s = mxer::scenario::load(&root.join("scenarios/ahp_capture_trade_study.ron")).unwrap();
-    let r = mxer::run::run(&s, &NoMonitor);
     let dir = std::env::temp_dir().join(format!("mxer-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("study.rrd");
-    let Results::Ahp(a) = &r else { panic!() };
-    let sum = mxer::record::record_ahp(a, s.name(), &out).unwrap();
+    let (r, entities) = record(&s, &out);
+    assert!(matches!(r, Results::Ahp(_)));
     assert!(out.is_file());
     assert!(
         !dir.join("study.rrd.partial").exists(),
@@ -24,13 +32,7 @@ fn ahp_recording_decodes_to_the_expected_entities() {
     );
     let c = mxer::record::read_rrd(&out).unwrap();
     assert!(c.has_blueprint, "a default layout is sent");
-    assert_eq!(
-        c.entities,
-        sum.entities
-            .iter()
-            .map(|e| format!("/{e}"))
-            .collect::<Vec<_>>()
-    );
+    assert_eq!(c.entities.len(), entities);
     for e in [
         "/ahp/weights/eigenvector",
         "/ahp/totals/recomputed",
@@ -58,13 +60,18 @@ fn ahp_recording_decodes_to_the_expected_entities() {
 fn bad_output_paths_are_refused_cleanly() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let s = mxer::scenario::load(&root.join("scenarios/ahp_leader_example.ron")).unwrap();
-    let r = mxer::run::run(&s, &NoMonitor);
-    let Results::Ahp(a) = &r else { panic!() };
-    let e = mxer::record::record_ahp(a, s.name(), std::path::Path::new("/no/such/folder/x.rrd"))
-        .unwrap_err();
-    assert!(e.problem.contains("does not exist"), "{e}");
-    let e = mxer::record::record_ahp(a, s.name(), &std::env::temp_dir()).unwrap_err();
-    assert!(e.problem.contains("directory"), "{e}");
+    // Refused before anything runs, as bad input (exit 2).
+    let refused = |out: &std::path::Path| match registry::run_recorded(&s, &NoMonitor, out) {
+        Err(RecordOutcome::Failed { message, bad_input }) => {
+            assert!(bad_input, "{message}");
+            message
+        }
+        _ => panic!("{} was accepted", out.display()),
+    };
+    let e = refused(std::path::Path::new("/no/such/folder/x.rrd"));
+    assert!(e.contains("does not exist"), "{e}");
+    let e = refused(&std::env::temp_dir());
+    assert!(e.contains("directory"), "{e}");
 }
 
 /// A short tether run streams into the file: the tether in both frames, the end bodies, the
@@ -83,7 +90,7 @@ fn tether_recording_decodes_to_entities_and_time_points() {
     let dir = std::env::temp_dir().join(format!("mxer-rec-t-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("tether.rrd");
-    let (res, _) = mxer::record::record_scenario(&scen, &NoMonitor, &out).unwrap();
+    let (res, _) = record(&scen, &out);
     let Results::Tether(t) = res else { panic!() };
     assert!(t.error.is_none(), "{:?}", t.error);
     let c = mxer::record::read_rrd(&out).unwrap();

@@ -10,6 +10,7 @@
 //! `sensitivity` (thresholds, sweeps, Monte Carlo), `genealogy` (CCM codes, family tree).
 
 pub mod audit;
+mod bench;
 pub mod genealogy;
 pub mod matrix;
 pub mod sensitivity;
@@ -17,6 +18,7 @@ pub mod study;
 
 use serde::Serialize;
 
+pub use bench::AhpBench;
 pub use study::AhpStudy;
 
 use crate::monitor::Monitor;

@@ -16,8 +16,9 @@ use std::path::{Path, PathBuf};
 
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
-use crate::run::Results;
-use crate::scenario::Scenario;
+use crate::ahp::{AhpBench, AhpResults};
+use crate::tether::{TetherBench, TetherResults};
+use crate::workbench::Recording;
 
 /// Application id shown in the viewer.
 pub const APP_ID: &str = "mxer";
@@ -195,16 +196,32 @@ impl RecordingFile {
     }
 }
 
-/// Write finished AHP results to `out` as a rerun recording.
-pub fn record_ahp(
-    results: &crate::ahp::AhpResults,
-    scenario_name: &str,
-    out: &Path,
-) -> Result<RecordSummary, RecordError> {
-    let mut f = RecordingFile::create(out, scenario_name, ahp::blueprint())?;
-    match ahp::log(&mut f.recorder, results) {
-        Ok(()) => f.finish(),
-        Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
+/// An AHP recording: the file is opened at the start (so a bad output path is reported
+/// before the run), the results are logged at the end (the study streams nothing).
+pub struct AhpRecording {
+    file: RecordingFile,
+}
+
+impl AhpRecording {
+    pub fn create(
+        out: &Path,
+        scenario_name: &str,
+    ) -> Result<Box<dyn Recording<AhpBench>>, RecordError> {
+        Ok(Box::new(AhpRecording {
+            file: RecordingFile::create(out, scenario_name, ahp::blueprint())?,
+        }))
+    }
+}
+
+impl Recording<AhpBench> for AhpRecording {
+    fn live(&mut self, msg: &std::convert::Infallible) {
+        match *msg {}
+    }
+    fn finish(mut self: Box<Self>, r: &AhpResults) -> Result<RecordSummary, RecordError> {
+        match ahp::log(&mut self.file.recorder, r) {
+            Ok(()) => self.file.finish(),
+            Err(e) => Err(self.file.abandon(format!("logging failed: {e}"))),
+        }
     }
 }
 
@@ -249,29 +266,12 @@ impl TetherRecording {
     }
 }
 
-/// Run `s` and record it to `out`. A tether validation case records its base run (the
-/// scenario without `case`), whose samples stream straight into the file, then runs its checks.
-pub fn record_scenario(
-    s: &Scenario,
-    monitor: &dyn crate::monitor::Monitor,
-    out: &Path,
-) -> Result<(Results, RecordSummary), RecordError> {
-    match s {
-        Scenario::Ahp(_) => {
-            let r = crate::run::run(s, monitor);
-            let Results::Ahp(a) = &r else {
-                unreachable!("an AHP scenario gives AHP results")
-            };
-            let sum = record_ahp(a, s.name(), out)?;
-            Ok((r, sum))
-        }
-        Scenario::Tether(t) => {
-            let base = crate::run::base_run(t);
-            let mut rec = TetherRecording::create(out, &base)?;
-            let res = crate::tether::run_scenario(t, monitor, &mut |smp| rec.sample(smp));
-            let sum = rec.finish()?;
-            Ok((Results::Tether(Box::new(res)), sum))
-        }
+impl Recording<TetherBench> for TetherRecording {
+    fn live(&mut self, s: &crate::tether::Sample) {
+        self.sample(s);
+    }
+    fn finish(self: Box<Self>, _r: &TetherResults) -> Result<RecordSummary, RecordError> {
+        TetherRecording::finish(*self)
     }
 }
 

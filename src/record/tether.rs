@@ -6,8 +6,8 @@
 use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
 
 use super::Recorder;
-use crate::run::SeriesRow;
 use crate::tether::Sample;
+use crate::tether::SeriesRow;
 
 /// At most this many time points are logged; samples in between are skipped.
 pub const MAX_TIME_POINTS: usize = 2000;

@@ -2,10 +2,10 @@
 //! (weights 4 decimals, totals 4, probabilities 3) so snapshots are stable across
 //! platforms; JSON carries full precision.
 
-mod ahp;
-mod tether;
+pub mod ahp;
+pub mod tether;
 
-use crate::run::Results;
+use crate::registry::Results;
 
 pub use ahp::{ahp_table, fmt_opt};
 pub use tether::{check_line, sig, tether_table};
@@ -20,10 +20,7 @@ pub enum Format {
 /// Render results as text in `format`.
 pub fn render(r: &Results, format: Format) -> String {
     match format {
-        Format::Table => match r {
-            Results::Ahp(a) => ahp_table(a),
-            Results::Tether(t) => tether_table(t),
-        },
+        Format::Table => r.table(),
         Format::Json => {
             let mut s = serde_json::to_string_pretty(r)
                 .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));

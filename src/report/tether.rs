@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use crate::run::TetherResults;
+use crate::tether::TetherResults;
 use crate::tether::{CheckLine, Rule};
 
 /// Significant-figure formatting for engineering numbers (6 significant digits).

@@ -19,69 +19,13 @@ pub mod locate;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
 /// Re-exported from the core module [`crate::validate`] (engines import it from there).
 pub use crate::validate::{Checker, Validate, Violation};
 
-use crate::ahp::AhpStudy;
-use crate::tether::TetherScenario;
+pub use crate::registry::{Scenario, WorkbenchId};
 
 /// Files larger than this are refused before parsing (4 MiB; the largest shipped is ~30 kB).
 pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
-
-/// The workbenches, in tab order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum Workbench {
-    Ahp,
-    Tether,
-}
-
-impl Workbench {
-    pub const ALL: [Workbench; 2] = [Workbench::Ahp, Workbench::Tether];
-    pub fn title(self) -> &'static str {
-        match self {
-            Workbench::Ahp => "AHP trade study",
-            Workbench::Tether => "Tether",
-        }
-    }
-}
-
-/// A scenario file's content: which workbench, and its typed input.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Scenario {
-    /// AHP capture-concept trade study (report section A 2-3).
-    Ahp(Box<AhpStudy>),
-    /// Tether propagation and its validation matrix (report section B).
-    Tether(Box<TetherScenario>),
-}
-
-impl Scenario {
-    pub fn workbench(&self) -> Workbench {
-        match self {
-            Scenario::Ahp(_) => Workbench::Ahp,
-            Scenario::Tether(_) => Workbench::Tether,
-        }
-    }
-    pub fn name(&self) -> &str {
-        match self {
-            Scenario::Ahp(s) => &s.name,
-            Scenario::Tether(s) => &s.name,
-        }
-    }
-    pub fn description(&self) -> &str {
-        match self {
-            Scenario::Ahp(s) => &s.description,
-            Scenario::Tether(s) => &s.description,
-        }
-    }
-    fn validate(&self, c: &mut Checker) {
-        match self {
-            Scenario::Ahp(s) => s.validate(c),
-            Scenario::Tether(s) => s.validate(c),
-        }
-    }
-}
 
 /// Why a scenario could not be loaded. Display gives a message a person can act on.
 #[derive(Debug, Clone, PartialEq)]
@@ -198,7 +142,14 @@ fn hint_for(problem: &str) -> String {
     {
         "write a plain number such as 3 or 0.25 (no quotes, no units)".into()
     } else if p.contains("enum `scenario`") {
-        "the first word of the file names the workbench: Ahp(...) or Tether(...)".into()
+        let words: Vec<String> = WorkbenchId::ALL
+            .iter()
+            .map(|w| format!("{}(...)", w.keyword()))
+            .collect();
+        format!(
+            "the first word of the file names the workbench: {}",
+            words.join(" or ")
+        )
     } else if p.contains("variant") || p.contains("enum") {
         "use one of the names listed above (names are case-sensitive)".into()
     } else if p.contains("eof") || p.contains("end of file") || p.contains("end of ron") {

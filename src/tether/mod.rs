@@ -45,6 +45,7 @@
 //!   is a *prograde* rotation, so the scenario files carry +0.013881192.
 
 mod bead;
+mod bench;
 mod cases;
 mod continuum;
 mod error;
@@ -61,6 +62,7 @@ mod system;
 
 pub use crate::check::{CheckLine, Figure, Rule};
 pub use bead::BeadSpring;
+pub use bench::TetherBench;
 pub use cases::{
     beating_study, longitudinal_period, validate_case, BeatingRun, BeatingVerdict, CaseReport,
 };

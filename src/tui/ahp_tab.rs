@@ -12,11 +12,245 @@ use ratatui::widgets::{
 };
 use ratatui::Frame;
 
-use super::app::App;
+use std::any::Any;
+
+use ratatui::crossterm::event::KeyCode;
+
+use super::tab::{done_status, Cmd, Ctx, Entry, JobOut, JobSpec, Tab, TabFor, TabKey, TabView};
 use crate::ahp::audit::{self, Severity};
 use crate::ahp::genealogy::NodeKind;
-use crate::ahp::AhpResults;
-use crate::run::Results;
+use crate::ahp::matrix::PriorityMethod;
+use crate::ahp::{AhpBench, AhpResults};
+use crate::registry::{Member, Results, Scenario, WorkbenchId};
+
+/// The AHP tab's views, in order.
+pub const AHP_VIEWS: [&str; 6] = [
+    "Criteria",
+    "Concepts",
+    "Printed",
+    "Audit",
+    "Sensitivity",
+    "Genealogy",
+];
+
+/// How the concept table is sorted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SortKey {
+    Method(PriorityMethod),
+    Printed,
+    Name,
+}
+
+impl SortKey {
+    pub fn label(self) -> &'static str {
+        match self {
+            SortKey::Method(m) => m.label(),
+            SortKey::Printed => "printed total",
+            SortKey::Name => "name",
+        }
+    }
+    fn next(self) -> SortKey {
+        match self {
+            SortKey::Method(PriorityMethod::Eigenvector) => {
+                SortKey::Method(PriorityMethod::GeometricMean)
+            }
+            SortKey::Method(PriorityMethod::GeometricMean) => {
+                SortKey::Method(PriorityMethod::ColumnAverage)
+            }
+            SortKey::Method(PriorityMethod::ColumnAverage) => SortKey::Printed,
+            SortKey::Printed => SortKey::Name,
+            SortKey::Name => SortKey::Method(PriorityMethod::Eigenvector),
+        }
+    }
+}
+
+const SORT: u16 = 1;
+const KEYS: [TabKey; 1] = [TabKey::new(
+    KeyCode::Char('s'),
+    "s",
+    SORT,
+    "sort concepts (method/name)",
+)];
+
+/// The AHP tab: its results and the concept table's sort order.
+pub struct AhpTab {
+    pub results: Option<AhpResults>,
+    pub sort: SortKey,
+}
+
+impl TabFor for AhpBench {
+    fn tab() -> Box<dyn Tab> {
+        Box::new(AhpTab {
+            results: None,
+            sort: SortKey::Method(PriorityMethod::Eigenvector),
+        })
+    }
+}
+
+impl AhpTab {
+    /// Concept indices in the current sort order.
+    pub fn concept_order(&self) -> Vec<usize> {
+        let Some(a) = &self.results else {
+            return vec![];
+        };
+        concept_order(a, self.sort)
+    }
+}
+
+fn concept_order(a: &AhpResults, sort: SortKey) -> Vec<usize> {
+    match sort {
+        SortKey::Method(m) => a.order_by(m),
+        SortKey::Name => {
+            let mut idx: Vec<usize> = (0..a.concepts.len()).collect();
+            idx.sort_by_key(|&j| a.concepts[j].name.to_lowercase());
+            idx
+        }
+        SortKey::Printed => {
+            let printed = |j: usize| {
+                a.printed
+                    .as_ref()
+                    .and_then(|p| p.concepts.iter().find(|c| c.name == a.concepts[j].name))
+                    .and_then(|c| crate::ahp::study::printed_value(&c.total.printed))
+                    .unwrap_or(f64::NEG_INFINITY)
+            };
+            let mut idx: Vec<usize> = (0..a.concepts.len()).collect();
+            idx.sort_by(|&x, &y| printed(y).total_cmp(&printed(x)));
+            idx
+        }
+    }
+}
+
+impl Tab for AhpTab {
+    fn id(&self) -> WorkbenchId {
+        AhpBench::ID
+    }
+    fn views(&self) -> &'static [&'static str] {
+        &AHP_VIEWS
+    }
+    fn keys(&self) -> &'static [TabKey] {
+        &KEYS
+    }
+    fn hint(&self) -> &'static str {
+        "s:sort"
+    }
+    fn on_select(&mut self, entry: usize, _v: &mut TabView, ctx: &Ctx) {
+        self.results = None;
+        if let Some(study) = ctx.entries[entry].scenario::<AhpBench>() {
+            self.sort = SortKey::Method(study.priority_method);
+        }
+    }
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String> {
+        let study = AhpBench::scenario(s).ok_or("not an AHP scenario")?.clone();
+        Ok(super::tab::standard_job::<AhpBench>(
+            study,
+            entry,
+            ctx.record.clone(),
+            |_, _| {},
+        ))
+    }
+    fn on_key(&mut self, id: u16, _v: &mut TabView, _ctx: &Ctx) -> Cmd {
+        if id != SORT {
+            return Cmd::None;
+        }
+        self.sort = self.sort.next();
+        if self.sort == SortKey::Printed
+            && self.results.as_ref().is_none_or(|a| a.printed.is_none())
+        {
+            self.sort = self.sort.next();
+        }
+        Cmd::Status(format!("concepts sorted by {}", self.sort.label()))
+    }
+    /// Enter: in the genealogy, jump to the linked concept's row of the concept table;
+    /// elsewhere, run.
+    fn on_activate(&mut self, v: &mut TabView, _ctx: &Ctx) -> Cmd {
+        let Some(a) = &self.results else {
+            return Cmd::Run;
+        };
+        if v.view != 5 {
+            return Cmd::Run;
+        }
+        let Some(t) = a
+            .genealogy
+            .as_ref()
+            .and_then(|g| g.tree.get(v.sel(5)))
+            .and_then(|r| r.trade.clone())
+        else {
+            return Cmd::None;
+        };
+        let order = self.concept_order();
+        match order.iter().position(|&j| a.concepts[j].name == t.concept) {
+            Some(pos) => {
+                v.view = 1;
+                v.set_sel(1, pos);
+                Cmd::Status(format!(
+                    "{}: rank {} with {:.4}",
+                    t.concept, t.rank, t.total
+                ))
+            }
+            None => Cmd::None,
+        }
+    }
+    fn on_done(&mut self, out: JobOut, entry: Option<usize>, v: &TabView) -> String {
+        let status = done_status(out.results.as_ref(), out.recorded.as_ref());
+        if entry == v.current {
+            if let Some(Results::Ahp(a)) = out.results {
+                self.results = Some(*a);
+            }
+        }
+        status
+    }
+    fn rows(&self, view: usize, _ctx: &Ctx) -> usize {
+        let Some(a) = &self.results else {
+            return 0;
+        };
+        match view {
+            0 => a.criteria.labels.len(),
+            1 => a.concepts.len(),
+            2 => a.printed.as_ref().map_or(0, |p| p.concepts.len()),
+            3 => a.audit.len(),
+            4 => a.criteria.labels.len(),
+            5 => a.genealogy.as_ref().map_or(0, |g| g.tree.len()),
+            _ => 0,
+        }
+    }
+    fn draw(&self, f: &mut Frame, area: Rect, v: &TabView, ctx: &Ctx) {
+        let mut sel = [0usize; 9];
+        for (k, s) in sel.iter_mut().enumerate() {
+            *s = v.sel(k);
+        }
+        let app = Screen {
+            results: self.results.as_ref(),
+            running: ctx.running.is_some(),
+            entry: ctx.entry(v),
+            view: v.view,
+            sel,
+            sort: self.sort,
+        };
+        draw_body(f, area, &app);
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
+/// What the drawing code reads.
+struct Screen<'a> {
+    results: Option<&'a AhpResults>,
+    running: bool,
+    entry: Option<&'a Entry>,
+    view: usize,
+    sel: [usize; 9],
+    sort: SortKey,
+}
+
+impl Screen<'_> {
+    fn concept_order(&self) -> Vec<usize> {
+        self.results.map_or(vec![], |a| concept_order(a, self.sort))
+    }
+}
 
 fn short(s: &str, n: usize) -> String {
     if s.chars().count() <= n {
@@ -32,15 +266,15 @@ fn sel_style() -> Style {
     Style::new().add_modifier(Modifier::REVERSED)
 }
 
-pub fn draw_body(f: &mut Frame, area: Rect, app: &App) {
-    let Some(Results::Ahp(a)) = &app.results else {
-        let msg = match (&app.running, app.current_entry()) {
-            (Some(_), _) => "running…".to_string(),
-            (None, Some(e)) => match &e.loaded {
+fn draw_body(f: &mut Frame, area: Rect, app: &Screen) {
+    let Some(a) = app.results else {
+        let msg = match (app.running, app.entry) {
+            (true, _) => "running…".to_string(),
+            (false, Some(e)) => match &e.loaded {
                 Ok(_) => "press Enter (or r) to run this scenario".to_string(),
                 Err(err) => format!("this file does not load:\n\n{err}"),
             },
-            (None, None) => "press o to pick a scenario".to_string(),
+            (false, None) => "press o to pick a scenario".to_string(),
         };
         f.render_widget(
             Paragraph::new(msg)
@@ -79,7 +313,7 @@ fn cr_badge(a: &AhpResults) -> Span<'static> {
     }
 }
 
-fn criteria(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
+fn criteria(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     let c = &a.criteria;
     let n = c.labels.len() as u16;
     let detail = area.height >= n * 2 + 10;
@@ -207,7 +441,7 @@ fn criteria(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
     }
 }
 
-fn concepts(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
+fn concepts(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     let order = app.concept_order();
     let wide = area.width >= 100;
     let printed_total = |name: &str| {
@@ -280,7 +514,7 @@ fn mark(c: &audit::Cell) -> &'static str {
     }
 }
 
-fn printed(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
+fn printed(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     let Some(p) = &a.printed else {
         f.render_widget(
             Paragraph::new("this study has no printed tables to audit").block(Block::bordered()),
@@ -414,7 +648,7 @@ fn printed(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
     }
 }
 
-fn audit_view(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
+fn audit_view(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     if a.audit.is_empty() {
         f.render_widget(
             Paragraph::new("no printed tables: nothing to audit").block(Block::bordered()),
@@ -497,7 +731,7 @@ const PALETTE: [Color; 6] = [
     Color::Blue,
 ];
 
-fn sensitivity(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
+fn sensitivity(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     let s = &a.sensitivity;
     let n = s.thresholds.len() as u16;
     let [top, bottom] =
@@ -605,7 +839,7 @@ fn sensitivity(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
     f.render_widget(chart, bottom);
 }
 
-fn genealogy(f: &mut Frame, area: Rect, app: &App, a: &AhpResults) {
+fn genealogy(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     let Some(g) = &a.genealogy else {
         f.render_widget(
             Paragraph::new("this study has no genealogy chart").block(Block::bordered()),

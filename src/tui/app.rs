@@ -1,184 +1,74 @@
 //! TUI state and key handling, with no terminal in it, so it can be driven and rendered in
-//! tests (ratatui `TestBackend`). Each workbench tab keeps its own scenario, results, view
-//! and selections; switching tabs swaps them.
+//! tests (ratatui `TestBackend`). The app keeps what is global (the picker, help, the
+//! running job, the status line, the record toggle) and one [`Tab`] per workbench, in
+//! registry order; it knows no workbench by name.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use ratatui::crossterm::event::KeyEvent;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::keys::{Action, KeyMap};
-use crate::ahp::matrix::PriorityMethod;
-use crate::integrate::Method;
+use super::tab::{Cmd, Ctx, Entry, JobSpec, RunningInfo, Tab, TabView};
 use crate::jobs::{Job, JobEvent};
-use crate::run::{Results, SeriesRow};
-use crate::scenario::{self, Checker, LoadError, Scenario, Validate, Workbench};
-use crate::tether::{CaseReport, Sample, TetherScenario};
+use crate::registry::WorkbenchId;
+use crate::scenario;
 
-/// The AHP tab's views, in order.
-pub const AHP_VIEWS: [&str; 6] = [
-    "Criteria",
-    "Concepts",
-    "Printed",
-    "Audit",
-    "Sensitivity",
-    "Genealogy",
-];
-/// The tether tab's views, in order.
-pub const TETHER_VIEWS: [&str; 4] = ["Setup", "Live", "Shape", "Validation"];
-const MAX_VIEWS: usize = 6;
+pub use super::tab::JobOut;
 
-/// How the concept table is sorted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SortKey {
-    Method(PriorityMethod),
-    Printed,
-    Name,
+/// A tab and the view state the app keeps for it.
+pub struct Slot {
+    pub tab: Box<dyn Tab>,
+    pub view: TabView,
 }
 
-impl SortKey {
-    pub fn label(self) -> &'static str {
-        match self {
-            SortKey::Method(m) => m.label(),
-            SortKey::Printed => "printed total",
-            SortKey::Name => "name",
-        }
-    }
-    fn next(self) -> SortKey {
-        match self {
-            SortKey::Method(PriorityMethod::Eigenvector) => {
-                SortKey::Method(PriorityMethod::GeometricMean)
-            }
-            SortKey::Method(PriorityMethod::GeometricMean) => {
-                SortKey::Method(PriorityMethod::ColumnAverage)
-            }
-            SortKey::Method(PriorityMethod::ColumnAverage) => SortKey::Printed,
-            SortKey::Printed => SortKey::Name,
-            SortKey::Name => SortKey::Method(PriorityMethod::Eigenvector),
-        }
-    }
-}
-
-/// A scenario file known to the picker.
-pub struct Entry {
-    pub path: PathBuf,
-    pub loaded: Result<Scenario, LoadError>,
-}
-
-impl Entry {
-    pub fn file_name(&self) -> String {
-        self.path
-            .file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_default()
-    }
-    pub fn tether(&self) -> Option<&TetherScenario> {
-        match &self.loaded {
-            Ok(Scenario::Tether(t)) => Some(t),
-            _ => None,
-        }
-    }
-}
-
-/// What a worker streams while it runs (tether runs).
-pub enum LiveMsg {
-    Row(SeriesRow),
-    Shape(Box<Sample>),
-    Case(usize, Result<Box<CaseReport>, String>),
-}
-
-/// Live view of a running (or finished) tether run.
-#[derive(Default)]
-pub struct Live {
-    pub rows: Vec<SeriesRow>,
-    pub shape: Option<Sample>,
-    pub t_end_s: f64,
-}
-
-/// Shared controls of a running tether job.
-pub struct Controls {
-    pub paused: AtomicBool,
-    /// Simulated seconds per wall second while following live, as f64 bits; 0 = no pacing.
-    pub speed: AtomicU64,
-}
-
-/// What a worker hands back: results (none for a batch, whose reports stream as
-/// `LiveMsg::Case`) and, with the record toggle on, where the recording went.
-pub struct JobOut {
-    pub results: Option<Results>,
-    pub recorded: Option<Result<String, String>>,
-}
-
+/// The running job.
 pub struct Running {
     pub job: Job<JobOut>,
-    /// The tab and entry the job belongs to (the user may switch tabs while it runs).
-    pub tab: Workbench,
+    /// The tab (index) and entry the job belongs to (the user may switch tabs meanwhile).
+    pub tab: usize,
     pub entry: Option<usize>,
     pub fraction: f64,
     pub message: String,
     pub started: Instant,
-    pub controls: Arc<Controls>,
-    /// The run is a batch of validation cases (the table fills as they finish).
     pub batch: bool,
 }
 
-/// UI-side changes to a tether scenario (made in the Setup view, not in the file).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Overrides {
-    pub method: Option<Method>,
-    pub nodes: Option<usize>,
-    pub dt_s: Option<f64>,
-    pub duration_s: Option<f64>,
-}
-
-impl Overrides {
-    pub fn apply(&self, s: &TetherScenario) -> TetherScenario {
-        let mut t = s.clone();
-        if let Some(m) = self.method {
-            t.integrator.method = m;
+impl Running {
+    fn info(&self) -> RunningInfo {
+        RunningInfo {
+            entry: self.entry,
+            batch: self.batch,
         }
-        if let Some(n) = self.nodes {
-            t.model.nodes = n;
-        }
-        if let Some(d) = self.dt_s {
-            t.integrator.dt_s = d;
-        }
-        if let Some(d) = self.duration_s {
-            t.duration_s = d;
-        }
-        t
     }
 }
 
-/// Per-tab state.
-#[derive(Default)]
-struct TabState {
-    current: Option<usize>,
-    results: Option<Results>,
-    view: usize,
-    sel: [usize; MAX_VIEWS],
+/// The scenario picker: a filter typed by the user and the selected row.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Picker {
+    pub filter: String,
+    /// Index into [`App::picker_rows`]'s entries (headers are not selectable).
+    pub sel: usize,
+}
+
+/// One row of the picker: a group header or an entry.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PickerRow {
+    /// A group of scenarios: a workbench, or `None` for the files that do not load.
+    Header(Option<WorkbenchId>),
+    Entry(usize),
 }
 
 pub struct App {
     pub keymap: KeyMap,
     pub entries: Vec<Entry>,
-    /// Picker open, with its selected row.
-    pub picker: Option<usize>,
+    pub picker: Option<Picker>,
     pub help: bool,
-    pub tab: Workbench,
-    /// Index into `entries` of the scenario shown in this tab.
-    pub current: Option<usize>,
-    pub results: Option<Results>,
+    pub tabs: Vec<Slot>,
+    /// The visible tab (index into `tabs`).
+    pub active: usize,
     pub running: Option<Running>,
-    pub view: usize,
-    /// Selected row per view.
-    pub sel: [usize; MAX_VIEWS],
-    stash: HashMap<&'static str, TabState>,
-    pub sort: SortKey,
     pub record: bool,
     /// Folder where the record toggle writes `.rrd` files.
     pub record_dir: PathBuf,
@@ -187,19 +77,8 @@ pub struct App {
     /// Set when a worker panicked: the panic hook restored the terminal, so the event loop
     /// must take it back (raw mode, alternate screen) before the next frame.
     pub worker_panicked: bool,
-    // Tether tab.
-    pub overrides: Overrides,
-    pub live: Live,
-    live_rx: Option<Receiver<LiveMsg>>,
-    /// Validation table: per entry index, the last case report (or error).
-    pub cases: HashMap<usize, Result<Box<CaseReport>, String>>,
-    pub zoom: f64,
-    /// Follow-live speed (simulated s per wall s); 0 = as fast as possible.
-    pub speed: f64,
-}
-
-fn tab_key(w: Workbench) -> &'static str {
-    w.title()
+    /// Called whenever a worker has news (the event loop's wake-up); tests use a no-op.
+    wake: Arc<dyn Fn() + Send + Sync>,
 }
 
 impl App {
@@ -224,289 +103,228 @@ impl App {
         } else {
             "press ? for help, o to pick a scenario".to_string()
         };
+        let tabs = crate::registry::tabs()
+            .into_iter()
+            .map(|tab| Slot {
+                view: TabView::default(),
+                tab,
+            })
+            .collect();
         let mut app = App {
             keymap: KeyMap::default(),
             entries,
             picker: None,
             help: false,
-            tab: Workbench::Ahp,
-            current: None,
-            results: None,
+            tabs,
+            active: 0,
             running: None,
-            view: 0,
-            sel: [0; MAX_VIEWS],
-            stash: HashMap::new(),
-            sort: SortKey::Method(PriorityMethod::Eigenvector),
             record: false,
             record_dir: PathBuf::from("."),
             status,
             quit: false,
             worker_panicked: false,
-            overrides: Overrides::default(),
-            live: Live::default(),
-            live_rx: None,
-            cases: HashMap::new(),
-            zoom: 1.0,
-            speed: 0.0,
+            wake: Arc::new(|| {}),
         };
         match current {
             Some(i) => app.select(i),
-            None => app.picker = Some(0),
+            None => app.open_picker(),
         }
         app
     }
 
+    /// Set the event loop's wake-up (called by workers with news).
+    pub fn set_wake(&mut self, wake: Arc<dyn Fn() + Send + Sync>) {
+        self.wake = wake;
+    }
+
+    /// The visible tab's workbench.
+    pub fn tab(&self) -> WorkbenchId {
+        self.tabs[self.active].tab.id()
+    }
+
+    /// The visible tab's views.
     pub fn views(&self) -> &'static [&'static str] {
-        match self.tab {
-            Workbench::Ahp => &AHP_VIEWS,
-            Workbench::Tether => &TETHER_VIEWS,
-        }
+        self.tabs[self.active].tab.views()
+    }
+
+    /// The visible tab's view state (current entry, view, selections).
+    pub fn view(&self) -> &TabView {
+        &self.tabs[self.active].view
+    }
+
+    pub fn view_mut(&mut self) -> &mut TabView {
+        &mut self.tabs[self.active].view
+    }
+
+    /// The tab of type `T` (tests, and a tab file's own helpers).
+    pub fn tab_as<T: Tab>(&self) -> Option<&T> {
+        self.tabs
+            .iter()
+            .find_map(|s| s.tab.as_any().downcast_ref::<T>())
+    }
+
+    pub fn tab_as_mut<T: Tab>(&mut self) -> Option<&mut T> {
+        self.tabs
+            .iter_mut()
+            .find_map(|s| s.tab.as_any_mut().downcast_mut::<T>())
     }
 
     pub fn current_entry(&self) -> Option<&Entry> {
-        self.current.map(|i| &self.entries[i])
+        self.view().current.map(|i| &self.entries[i])
     }
 
-    /// The tether scenario of this tab with the UI's overrides applied.
-    pub fn tether_scenario(&self) -> Option<TetherScenario> {
-        self.current_entry()
-            .and_then(Entry::tether)
-            .map(|t| self.overrides.apply(t))
+    fn slot_of(&self, w: WorkbenchId) -> usize {
+        self.tabs.iter().position(|s| s.tab.id() == w).unwrap_or(0)
     }
 
-    /// Indices of the entries that are validation cases, in file order.
-    pub fn case_entries(&self) -> Vec<usize> {
-        (0..self.entries.len())
-            .filter(|&i| self.entries[i].tether().is_some_and(|t| t.case.is_some()))
-            .collect()
+    /// The context tab `slot` sees: the entries, its running job, where to record.
+    fn ctx(&self, slot: usize) -> Ctx<'_> {
+        make_ctx(
+            &self.entries,
+            &self.running,
+            self.record.then_some(self.record_dir.as_path()),
+            &self.wake,
+            slot,
+            self.tabs[slot].view.current,
+        )
     }
 
-    fn switch_tab(&mut self, w: Workbench) {
-        if w == self.tab {
+    /// Draw the visible tab's body.
+    pub fn draw_tab(&self, f: &mut ratatui::Frame, area: ratatui::layout::Rect) {
+        let s = &self.tabs[self.active];
+        s.tab.draw(f, area, &s.view, &self.ctx(self.active));
+    }
+
+    /// Status-line extras of the visible tab's running job: (before the percentage, after).
+    pub fn status_extra(&self) -> Option<(String, String, bool)> {
+        let r = self.running.as_ref().filter(|r| r.tab == self.active)?;
+        let t = &self.tabs[self.active].tab;
+        let (a, b) = t.status_extra(&r.info());
+        Some((a, b, t.paused()))
+    }
+
+    fn switch_to(&mut self, slot: usize) {
+        self.active = slot;
+        let n = self.views().len();
+        let v = self.view_mut();
+        v.view = v.view.min(n.saturating_sub(1));
+    }
+
+    /// Make entry `i` current in its workbench's tab (its results come from a run).
+    pub fn select(&mut self, i: usize) {
+        let Some(w) = self.entries[i].workbench() else {
+            self.status = match &self.entries[i].loaded {
+                Err(e) => format!("invalid: {}", e.summary()),
+                Ok(_) => String::new(),
+            };
             return;
-        }
-        let mine = TabState {
-            current: self.current.take(),
-            results: self.results.take(),
-            view: self.view,
-            sel: self.sel,
         };
-        self.stash.insert(tab_key(self.tab), mine);
-        let next = self.stash.remove(tab_key(w)).unwrap_or_default();
-        self.tab = w;
-        self.current = next.current;
-        self.results = next.results;
-        self.view = next.view.min(self.views().len() - 1);
-        self.sel = next.sel;
+        let slot = self.slot_of(w);
+        self.switch_to(slot);
+        let r = self.record.then_some(self.record_dir.as_path());
+        let Slot { tab, view } = &mut self.tabs[slot];
+        view.sel.clear();
+        let ctx = make_ctx(&self.entries, &self.running, r, &self.wake, slot, Some(i));
+        // The tab sees the previous entry in `view.current` (to keep or reset its settings).
+        tab.on_select(i, view, &ctx);
+        view.current = Some(i);
+        self.status = format!("{}: press Enter or r to run", self.entries[i].file_name());
     }
 
-    /// Make entry `i` current (its results are computed by `start_run`).
-    fn select(&mut self, i: usize) {
-        if let Ok(s) = &self.entries[i].loaded {
-            self.switch_tab(s.workbench());
-        }
-        if self.current != Some(i) {
-            self.overrides = Overrides::default();
-        }
-        self.current = Some(i);
-        self.results = None;
-        self.sel = [0; MAX_VIEWS];
-        if let Some(pos) = self.case_entries().iter().position(|&c| c == i) {
-            self.sel[3] = pos; // the validation table opens on this case
-        }
-        match &self.entries[i].loaded {
-            Ok(s) => {
-                if let Scenario::Ahp(study) = s {
-                    self.sort = SortKey::Method(study.priority_method);
-                }
-                self.status = format!("{}: press Enter or r to run", self.entries[i].file_name());
-            }
-            Err(e) => {
-                self.status = format!("invalid: {}", e.summary());
-            }
-        }
-    }
-
-    /// Start a run of the current scenario on a worker thread. `wake` is called whenever
-    /// the worker has news.
-    pub fn start_run(&mut self, wake: Arc<dyn Fn() + Send + Sync>) {
-        let Some(entry) = self.current_entry() else {
+    /// Start a run of the visible tab's current scenario on a worker thread.
+    pub fn start_run(&mut self) {
+        let slot = self.active;
+        let Some(i) = self.tabs[slot].view.current else {
             self.status = "no scenario: press o to pick one".into();
             return;
         };
-        let scenario = match &entry.loaded {
-            Ok(Scenario::Tether(_)) => match self.tether_scenario() {
-                Some(t) => {
-                    let mut c = Checker::new();
-                    t.validate(&mut c);
-                    if let Some(v) = c.violations.first() {
-                        self.status = format!("the changed settings are invalid: {v} (undo with the opposite key, or o + Enter reloads the file)");
-                        return;
-                    }
-                    Scenario::Tether(Box::new(t))
-                }
-                None => return,
-            },
+        let scenario = match &self.entries[i].loaded {
             Ok(s) => s.clone(),
             Err(e) => {
                 self.status = format!("cannot run: {}", e.summary());
                 return;
             }
         };
+        // The previous job must close its files before a new one may write the same
+        // recording.
         self.stop_running();
-        let controls = Arc::new(Controls {
-            paused: AtomicBool::new(false),
-            speed: AtomicU64::new(self.speed.to_bits()),
-        });
-        let (tx, rx) = channel();
-        self.live = Live::default();
-        if let Scenario::Tether(t) = &scenario {
-            self.live.t_end_s = t.duration_s;
+        let r = self.record.then_some(self.record_dir.as_path());
+        let Slot { tab, .. } = &mut self.tabs[slot];
+        let ctx = make_ctx(&self.entries, &None, r, &self.wake, slot, Some(i));
+        let spec = tab.run_job(&scenario, i, &ctx);
+        match spec {
+            Ok(spec) => self.start_job(slot, spec, false),
+            Err(msg) => self.status = msg,
         }
-        self.live_rx = Some(rx);
-        let ctl = controls.clone();
-        let w2 = wake.clone();
-        let record = if self.record {
-            Some(self.record_path())
-        } else {
-            None
-        };
-        let job = Job::spawn(
-            move |m| work(&scenario, m, &ctl, &tx, &*w2, record.as_deref()),
-            wake,
-        );
+    }
+
+    fn start_job(&mut self, slot: usize, spec: JobSpec, batch: bool) {
+        self.stop_running();
+        let JobSpec {
+            work,
+            message,
+            entry,
+        } = spec;
+        let job = Job::spawn(work, self.wake.clone());
         self.running = Some(Running {
             job,
-            tab: self.tab,
-            entry: self.current,
+            tab: slot,
+            entry,
             fraction: 0.0,
-            message: "starting".into(),
+            message: message.clone(),
             started: Instant::now(),
-            controls,
-            batch: false,
+            batch,
         });
-        self.status = "running…".into();
+        self.status = if batch {
+            format!("{message}…")
+        } else {
+            "running…".into()
+        };
     }
 
     /// Cancel the running job (if any) and wait briefly for it to close its files, so two
     /// workers never write the same recording.
     pub fn stop_running(&mut self) {
         if let Some(r) = self.running.take() {
-            r.controls.paused.store(false, Ordering::Relaxed);
+            self.tabs[r.tab].tab.on_cancel();
             if !r.job.cancel_and_join(Duration::from_secs(5)) {
                 self.status =
                     "the previous run did not stop within 5 s; it will end on its own".into();
             }
+            self.tabs[r.tab].tab.poll();
         }
     }
 
-    fn record_path(&self) -> PathBuf {
-        let stem = self
-            .current_entry()
-            .and_then(|e| e.path.file_stem().map(|s| s.to_string_lossy().to_string()));
-        self.record_dir
-            .join(format!("{}.rrd", stem.unwrap_or_else(|| "mxer".into())))
-    }
-
-    /// Run every validation case in one job; the table fills as they finish.
-    pub fn start_all_cases(&mut self, wake: Arc<dyn Fn() + Send + Sync>) {
-        let cases: Vec<(usize, TetherScenario)> = self
-            .case_entries()
-            .into_iter()
-            .filter_map(|i| self.entries[i].tether().map(|t| (i, t.clone())))
-            .collect();
-        if cases.is_empty() {
-            self.status = "no validation cases among the scenarios".into();
-            return;
-        }
-        self.stop_running();
-        let (tx, rx) = channel();
-        self.live_rx = Some(rx);
-        let controls = Arc::new(Controls {
-            paused: AtomicBool::new(false),
-            speed: AtomicU64::new(0),
-        });
-        let w2 = wake.clone();
-        let n = cases.len();
-        let job = Job::spawn(
-            move |m| {
-                for (k, (i, s)) in cases.iter().enumerate() {
-                    if m.is_cancelled() {
-                        break;
-                    }
-                    m.report(
-                        k as f64 / n as f64,
-                        &format!("case {} of {n}: {}", k + 1, s.name),
-                    );
-                    let sub = crate::monitor::Scaled {
-                        inner: m,
-                        lo: k as f64 / n as f64,
-                        span: 1.0 / n as f64,
-                    };
-                    let r = crate::tether::validate_case(s, &sub)
-                        .map(Box::new)
-                        .map_err(|e| e.to_string());
-                    let _ = tx.send(LiveMsg::Case(*i, r));
-                    w2();
-                }
-                JobOut {
-                    results: None,
-                    recorded: None,
-                }
-            },
-            wake,
-        );
-        self.running = Some(Running {
-            job,
-            tab: self.tab,
-            entry: None,
-            fraction: 0.0,
-            message: "validation table".into(),
-            started: Instant::now(),
-            controls,
-            batch: true,
-        });
-        self.status = format!("running {n} validation cases…");
-    }
-
-    /// Run synchronously (tests, snapshots).
+    /// Run the visible tab's scenario synchronously (tests, snapshots).
     pub fn run_blocking(&mut self) {
-        self.start_run(Arc::new(|| {}));
+        self.start_run();
+        self.wait_blocking();
+    }
+
+    /// Wait for the running job to finish and take its results (tests).
+    pub fn wait_blocking(&mut self) {
         if let Some(r) = self.running.take() {
+            let (slot, entry) = (r.tab, r.entry);
             let res = r.job.wait();
-            self.drain_live();
+            self.tabs[slot].tab.poll();
             match res {
-                Ok(out) => {
-                    if let Some(res) = out.results {
-                        self.finish(res, out.recorded);
-                    }
-                }
+                Ok(out) => self.finish(slot, entry, out),
                 Err(e) => self.status = format!("internal error: {e}"),
             }
         }
     }
 
-    fn drain_live(&mut self) -> bool {
-        let Some(rx) = &self.live_rx else {
-            return false;
-        };
-        let mut changed = false;
-        for msg in rx.try_iter() {
-            changed = true;
-            match msg {
-                LiveMsg::Row(r) => self.live.rows.push(r),
-                LiveMsg::Shape(s) => self.live.shape = Some(*s),
-                LiveMsg::Case(i, r) => {
-                    self.cases.insert(i, r);
-                }
-            }
-        }
-        changed
+    fn finish(&mut self, slot: usize, entry: Option<usize>, out: JobOut) {
+        let s = &mut self.tabs[slot];
+        self.status = s.tab.on_done(out, entry, &s.view);
     }
 
     /// Drain worker events; returns whether anything changed (so the screen needs a redraw).
     pub fn poll_job(&mut self) -> bool {
-        let mut changed = self.drain_live();
+        let mut changed = false;
+        for s in &mut self.tabs {
+            changed |= s.tab.poll();
+        }
         let Some(r) = &mut self.running else {
             return changed;
         };
@@ -524,30 +342,11 @@ impl App {
         }
         match done {
             Some(Ok(out)) => {
-                let (batch, tab, entry) = (r.batch, r.tab, r.entry);
+                let (slot, entry) = (r.tab, r.entry);
                 self.running = None;
-                self.drain_live();
-                match out.results {
-                    Some(res) => {
-                        // Results go to the tab (and entry) that started the job.
-                        let visible = self.tab;
-                        self.switch_tab(tab);
-                        if self.current == entry {
-                            self.finish(res, out.recorded);
-                        }
-                        self.switch_tab(visible);
-                    }
-                    None if batch => {
-                        let n = self
-                            .cases
-                            .values()
-                            .filter(|c| matches!(c, Ok(k) if k.passed))
-                            .count();
-                        self.status =
-                            format!("validation table: {n} of {} cases pass", self.cases.len());
-                    }
-                    None => {}
-                }
+                self.tabs[slot].tab.poll();
+                // Results go to the tab (and entry) that started the job.
+                self.finish(slot, entry, out);
             }
             Some(Err(m)) => {
                 self.running = None;
@@ -559,74 +358,21 @@ impl App {
         changed
     }
 
-    fn finish(&mut self, res: Results, recorded: Option<Result<String, String>>) {
-        let cancelled = match &res {
-            Results::Ahp(a) => !a.sensitivity.monte_carlo.complete,
-            Results::Tether(t) => t.summary.as_ref().is_some_and(|s| s.cancelled),
-        };
-        self.status = if cancelled {
-            "cancelled: results are partial".into()
-        } else {
-            "done".into()
-        };
-        if let Results::Tether(t) = &res {
-            if let Some(e) = &t.error {
-                self.status = format!("stopped: {e}");
-            }
-            if let (Some(i), Some(c)) = (self.current, &t.case) {
-                self.cases.insert(i, Ok(Box::new(c.clone())));
-            }
-            if let Some(last) = &t.last {
-                self.live.shape = Some(last.clone());
-            }
-            if self.live.rows.is_empty() {
-                self.live.rows = t.series.clone();
-            }
-        }
-        #[cfg(feature = "rerun")]
-        if self.record {
-            let scen = self
-                .current_entry()
-                .and_then(|e| e.loaded.as_ref().ok())
-                .map(|s| s.name().to_string())
-                .unwrap_or_default();
-            if let Results::Ahp(a) = &res {
-                let out = self.record_path();
-                self.status = match crate::record::record_ahp(a, &scen, &out) {
-                    Ok(s) => format!("{}; recorded {}", self.status, s.path.display()),
-                    Err(e) => format!("{}; recording failed: {e}", self.status),
-                };
-            }
-        }
-        match recorded {
-            Some(Ok(p)) => self.status = format!("{}; recorded {p}", self.status),
-            Some(Err(e)) => self.status = format!("{}; recording failed: {e}", self.status),
-            None => {}
-        }
-        self.results = Some(res);
+    /// How often the visible tab wants a tick (an animation or an operator rate); `None`
+    /// when idle.
+    pub fn tick_interval(&self) -> Option<Duration> {
+        self.tabs[self.active].tab.tick_interval()
+    }
+
+    /// Advance the visible tab's animation; true when it needs a redraw.
+    pub fn tick(&mut self) -> bool {
+        self.tabs[self.active].tab.tick()
     }
 
     /// Number of selectable rows in the current view (for clamping).
     pub fn rows_in_view(&self) -> usize {
-        if self.tab == Workbench::Tether {
-            return if self.view == 3 {
-                self.case_entries().len()
-            } else {
-                0
-            };
-        }
-        let Some(Results::Ahp(a)) = &self.results else {
-            return 0;
-        };
-        match self.view {
-            0 => a.criteria.labels.len(),
-            1 => a.concepts.len(),
-            2 => a.printed.as_ref().map_or(0, |p| p.concepts.len()),
-            3 => a.audit.len(),
-            4 => a.criteria.labels.len(),
-            5 => a.genealogy.as_ref().map_or(0, |g| g.tree.len()),
-            _ => 0,
-        }
+        let s = &self.tabs[self.active];
+        s.tab.rows(s.view.view, &self.ctx(self.active))
     }
 
     fn move_sel(&mut self, delta: isize) {
@@ -634,78 +380,195 @@ impl App {
         if n == 0 {
             return;
         }
-        let cur = self.sel[self.view] as isize;
-        self.sel[self.view] = (cur.saturating_add(delta)).clamp(0, n as isize - 1) as usize;
+        let v = self.view_mut();
+        let k = v.view;
+        let cur = v.sel(k) as isize;
+        v.set_sel(
+            k,
+            cur.saturating_add(delta).clamp(0, n as isize - 1) as usize,
+        );
     }
 
-    pub fn on_key(&mut self, ev: KeyEvent, wake: Arc<dyn Fn() + Send + Sync>) {
-        let Some(action) = self.keymap.action(&ev) else {
+    // --- the picker -----------------------------------------------------------------
+
+    /// Open the picker on the visible tab's scenarios (the current one selected).
+    pub fn open_picker(&mut self) {
+        let mut p = Picker::default();
+        let rows = self.picker_entries(&p.filter);
+        if let Some(cur) = self.view().current {
+            p.sel = rows.iter().position(|&i| i == cur).unwrap_or(0);
+        }
+        self.picker = Some(p);
+    }
+
+    /// The picker's rows for `filter`: the visible tab's scenarios first, then the other
+    /// workbenches' in tab order, then the files that do not load; each group under its
+    /// header. The filter keeps entries whose file name, description or workbench contain
+    /// it (case-insensitive).
+    pub fn picker_rows(&self, filter: &str) -> Vec<PickerRow> {
+        let f = filter.to_lowercase();
+        let keep = |e: &Entry| {
+            if f.is_empty() {
+                return true;
+            }
+            let desc = e
+                .loaded
+                .as_ref()
+                .map(|s| format!("{} {} {}", s.description(), s.name(), s.workbench().title()))
+                .unwrap_or_else(|_| "invalid".into());
+            format!("{} {desc}", e.file_name())
+                .to_lowercase()
+                .contains(&f)
+        };
+        let mut order: Vec<Option<WorkbenchId>> = vec![Some(self.tab())];
+        order.extend(
+            WorkbenchId::ALL
+                .iter()
+                .filter(|w| **w != self.tab())
+                .map(|w| Some(*w)),
+        );
+        order.push(None);
+        let mut rows = Vec::new();
+        for g in order {
+            let members: Vec<usize> = (0..self.entries.len())
+                .filter(|&i| self.entries[i].workbench() == g && keep(&self.entries[i]))
+                .collect();
+            if !members.is_empty() {
+                rows.push(PickerRow::Header(g));
+                rows.extend(members.into_iter().map(PickerRow::Entry));
+            }
+        }
+        rows
+    }
+
+    /// The picker's selectable entries for `filter`, in display order.
+    pub fn picker_entries(&self, filter: &str) -> Vec<usize> {
+        self.picker_rows(filter)
+            .into_iter()
+            .filter_map(|r| match r {
+                PickerRow::Entry(i) => Some(i),
+                PickerRow::Header(_) => None,
+            })
+            .collect()
+    }
+
+    fn picker_key(&mut self, ev: &KeyEvent, action: Option<Action>) {
+        let Some(mut p) = self.picker.take() else {
             return;
         };
+        let n = self.picker_entries(&p.filter).len();
+        let ctrl = ev.modifiers.contains(KeyModifiers::CONTROL);
+        match ev.code {
+            KeyCode::Char('c') if ctrl => self.quit = true,
+            KeyCode::Esc if !p.filter.is_empty() => {
+                p.filter.clear();
+                p.sel = 0;
+                self.picker = Some(p);
+            }
+            KeyCode::Esc => {}
+            KeyCode::Backspace => {
+                p.filter.pop();
+                p.sel = 0;
+                self.picker = Some(p);
+            }
+            KeyCode::Up => {
+                p.sel = p.sel.saturating_sub(1);
+                self.picker = Some(p);
+            }
+            KeyCode::Down => {
+                p.sel = (p.sel + 1).min(n.saturating_sub(1));
+                self.picker = Some(p);
+            }
+            KeyCode::PageUp => {
+                p.sel = p.sel.saturating_sub(10);
+                self.picker = Some(p);
+            }
+            KeyCode::PageDown => {
+                p.sel = (p.sel + 10).min(n.saturating_sub(1));
+                self.picker = Some(p);
+            }
+            KeyCode::Home => {
+                p.sel = 0;
+                self.picker = Some(p);
+            }
+            KeyCode::End => {
+                p.sel = n.saturating_sub(1);
+                self.picker = Some(p);
+            }
+            KeyCode::Enter => match self.picker_entries(&p.filter).get(p.sel) {
+                Some(&i) => {
+                    self.select(i);
+                    if self.entries[i].loaded.is_ok() {
+                        self.start_run();
+                    }
+                }
+                None => self.picker = Some(p),
+            },
+            KeyCode::Char('?') => {
+                self.help = true;
+                self.picker = Some(p);
+            }
+            KeyCode::Char(ch) if !ctrl => {
+                p.filter.push(ch);
+                p.sel = 0;
+                self.picker = Some(p);
+            }
+            _ => {
+                self.picker = Some(p);
+                let _ = action;
+            }
+        }
+    }
+
+    // --- keys -------------------------------------------------------------------------
+
+    pub fn on_key(&mut self, ev: KeyEvent) {
+        let action = self.keymap.action(&ev);
         if self.help {
             // Any key closes help; q still quits.
             self.help = false;
-            if action == Action::Quit {
+            if action == Some(Action::Quit) {
                 self.quit = true;
             }
             return;
         }
-        if let Some(sel) = self.picker {
-            let n = self.entries.len();
-            match action {
-                Action::Quit => self.quit = true,
-                Action::Back | Action::OpenPicker => {
-                    let any_loaded =
-                        self.current.is_some() || self.stash.values().any(|t| t.current.is_some());
-                    if any_loaded || action == Action::OpenPicker {
-                        self.picker = None;
-                    } else {
-                        self.quit = true;
-                    }
-                }
-                Action::Up => self.picker = Some(sel.saturating_sub(1)),
-                Action::Down => self.picker = Some((sel + 1).min(n.saturating_sub(1))),
-                Action::PageUp => self.picker = Some(sel.saturating_sub(10)),
-                Action::PageDown => self.picker = Some((sel + 10).min(n.saturating_sub(1))),
-                Action::Top => self.picker = Some(0),
-                Action::Bottom => self.picker = Some(n.saturating_sub(1)),
-                Action::Help => self.help = true,
-                Action::NextTab | Action::PrevTab => {
-                    // Leave the picker and switch tabs as outside it.
-                    self.picker = None;
-                    self.on_key(ev, wake);
-                }
-                Action::Activate if n > 0 => {
-                    self.picker = None;
-                    self.select(sel);
-                    if self.entries[sel].loaded.is_ok() {
-                        self.start_run(wake);
-                    }
-                }
-                _ => {}
-            }
+        if self.picker.is_some() {
+            self.picker_key(&ev, action);
             return;
         }
-        let nviews = self.views().len();
+        let Some(action) = action else {
+            self.tab_key(&ev);
+            return;
+        };
+        let nviews = self.views().len().max(1);
         match action {
             Action::Quit | Action::Back => self.quit = true,
             Action::Help => self.help = true,
-            Action::OpenPicker => self.picker = Some(self.current.unwrap_or(0)),
-            Action::NextView => self.view = (self.view + 1) % nviews,
-            Action::PrevView => self.view = (self.view + nviews - 1) % nviews,
-            Action::JumpView(k) => self.view = k.min(nviews - 1),
+            Action::OpenPicker => self.open_picker(),
+            Action::NextView => {
+                let v = self.view_mut();
+                v.view = (v.view + 1) % nviews;
+            }
+            Action::PrevView => {
+                let v = self.view_mut();
+                v.view = (v.view + nviews - 1) % nviews;
+            }
+            Action::JumpView(k) => self.view_mut().view = k.min(nviews - 1),
             Action::Up => self.move_sel(-1),
             Action::Down => self.move_sel(1),
             Action::PageUp => self.move_sel(-10),
             Action::PageDown => self.move_sel(10),
             Action::Top => self.move_sel(isize::MIN / 2),
             Action::Bottom => self.move_sel(isize::MAX / 2),
-            Action::Rerun => self.start_run(wake),
-            Action::Activate => self.activate(wake),
+            Action::Rerun => self.start_run(),
+            Action::Activate => {
+                let cmd = self.with_tab(|tab, v, ctx| tab.on_activate(v, ctx));
+                self.apply(cmd);
+            }
             Action::Cancel => match &self.running {
                 Some(r) => {
                     r.job.cancel();
-                    r.controls.paused.store(false, Ordering::Relaxed);
+                    self.tabs[r.tab].tab.on_cancel();
                     self.status = "cancelling…".into();
                 }
                 None => self.status = "nothing is running".into(),
@@ -725,282 +588,109 @@ impl App {
                     self.status = "built without the rerun feature: recording unavailable".into();
                 }
             }
-            Action::CycleSort => {
-                self.sort = self.sort.next();
-                if self.sort == SortKey::Printed
-                    && !matches!(&self.results, Some(Results::Ahp(a)) if a.printed.is_some())
-                {
-                    self.sort = self.sort.next();
-                }
-                self.status = format!("concepts sorted by {}", self.sort.label());
-            }
             Action::NextTab | Action::PrevTab => {
-                let all = Workbench::ALL;
-                let k = all.iter().position(|w| *w == self.tab).unwrap_or(0);
+                let n = self.tabs.len();
                 let next = if action == Action::NextTab {
-                    (k + 1) % all.len()
+                    (self.active + 1) % n
                 } else {
-                    (k + all.len() - 1) % all.len()
+                    (self.active + n - 1) % n
                 };
-                self.switch_tab(all[next]);
-                self.status = format!("{} tab", self.tab.title());
-                if self.current.is_none() {
+                self.switch_to(next);
+                self.status = format!("{} tab", self.tab().title());
+                if self.view().current.is_none() {
                     // Offer the scenarios of this tab.
-                    let w = self.tab;
-                    self.picker = self
-                        .entries
-                        .iter()
-                        .position(|e| e.loaded.as_ref().is_ok_and(|s| s.workbench() == w));
+                    self.open_picker();
                 }
             }
-            a if a.is_tether() => self.tether_key(a, wake),
-            _ => {}
         }
     }
 
-    fn tether_key(&mut self, a: Action, wake: Arc<dyn Fn() + Send + Sync>) {
-        if self.tab != Workbench::Tether {
-            self.status = format!(
-                "{}: a tether-tab key (press ] for the tether tab)",
-                a.describe()
-            );
+    /// A key that is not global: the visible tab's, if it binds it.
+    fn tab_key(&mut self, ev: &KeyEvent) {
+        let mods = ev.modifiers - KeyModifiers::SHIFT;
+        if !mods.is_empty() {
             return;
         }
-        let Some(base) = self.current_entry().and_then(Entry::tether).cloned() else {
-            if a == Action::RunAllCases {
-                self.start_all_cases(wake);
-            } else {
-                self.status = "pick a tether scenario first (o)".into();
-            }
-            return;
-        };
-        let cur = self.overrides.apply(&base);
-        match a {
-            Action::Pause => match &self.running {
-                Some(r) if r.batch => {
-                    self.status = "the validation batch cannot pause; x cancels it".into()
-                }
-                Some(r) => {
-                    let was = r.controls.paused.fetch_xor(true, Ordering::Relaxed);
-                    self.status = if was {
-                        "resumed".into()
-                    } else {
-                        "paused (p resumes)".into()
-                    };
-                }
-                None => self.status = "nothing is running".into(),
-            },
-            Action::Faster | Action::Slower => {
-                self.speed = match (a, self.speed) {
-                    (Action::Faster, 0.0) => 0.0,
-                    (Action::Faster, s) if s >= 1e4 => 0.0,
-                    (Action::Faster, s) => s * 10.0,
-                    (Action::Slower, 0.0) => 1e4,
-                    (Action::Slower, s) => (s / 10.0).max(1.0),
-                    _ => self.speed,
-                };
-                if let Some(r) = &self.running {
-                    r.controls
-                        .speed
-                        .store(self.speed.to_bits(), Ordering::Relaxed);
-                }
-                self.status = if self.speed == 0.0 {
-                    "speed: as fast as possible".into()
-                } else {
-                    format!("speed: {}× real time", self.speed)
-                };
-            }
-            Action::CycleIntegrator => {
-                const ORDER: [Method; 6] = Method::ALL;
-                let k = ORDER
+        let keys = self.tabs[self.active].tab.keys();
+        let Some(k) = keys.iter().find(|k| k.code == ev.code) else {
+            // Another tab's key? Say where it belongs.
+            if let Some((w, k)) = self.tabs.iter().find_map(|s| {
+                s.tab
+                    .keys()
                     .iter()
-                    .position(|m| *m == cur.integrator.method)
-                    .unwrap_or(0);
-                self.overrides.method = Some(ORDER[(k + 1) % ORDER.len()]);
-                self.status = format!("integrator: {:?} (r runs)", ORDER[(k + 1) % ORDER.len()]);
+                    .find(|k| k.code == ev.code)
+                    .map(|k| (s.tab.id(), k))
+            }) {
+                self.status = format!(
+                    "{}: a {} tab key ([ and ] switch tabs)",
+                    k.describe,
+                    w.title()
+                );
             }
-            Action::MoreNodes | Action::FewerNodes => {
-                let seg = cur.model.nodes.saturating_sub(1).max(1);
-                let seg = if a == Action::MoreNodes {
-                    (seg * 2).min(3200)
-                } else {
-                    (seg / 2).max(2)
-                };
-                self.overrides.nodes = Some(seg + 1);
-                self.status = format!("nodes: {} (r runs)", seg + 1);
-            }
-            Action::LongerStep | Action::ShorterStep => {
-                let f = if a == Action::LongerStep { 2.0 } else { 0.5 };
-                self.overrides.dt_s = Some(cur.integrator.dt_s * f);
-                self.status = format!("Δt: {} s (r runs)", cur.integrator.dt_s * f);
-            }
-            Action::LongerRun | Action::ShorterRun => {
-                let f = if a == Action::LongerRun { 2.0 } else { 0.5 };
-                self.overrides.duration_s = Some(cur.duration_s * f);
-                self.status = format!("run length: {} s (r runs)", cur.duration_s * f);
-            }
-            Action::ZoomIn => self.zoom = (self.zoom * 2.0).min(1e6),
-            Action::ZoomOut => self.zoom = (self.zoom / 2.0).max(1.0),
-            Action::RunAllCases => self.start_all_cases(wake),
-            _ => {}
-        }
-    }
-
-    /// Enter: run when there are no results yet; in the genealogy, jump to the linked
-    /// concept; in the validation table, run the selected case.
-    fn activate(&mut self, wake: Arc<dyn Fn() + Send + Sync>) {
-        if self.tab == Workbench::Tether {
-            if self.view == 3 {
-                if let Some(&i) = self.case_entries().get(self.sel[3]) {
-                    self.select(i);
-                    self.view = 3;
-                    self.sel[3] = self
-                        .case_entries()
-                        .iter()
-                        .position(|&x| x == i)
-                        .unwrap_or(0);
-                }
-            }
-            self.start_run(wake);
-            return;
-        }
-        let Some(Results::Ahp(a)) = &self.results else {
-            self.start_run(wake);
             return;
         };
-        if self.view == 5 {
-            if let Some(t) = a
-                .genealogy
-                .as_ref()
-                .and_then(|g| g.tree.get(self.sel[5]))
-                .and_then(|r| r.trade.clone())
-            {
-                let order = self.concept_order();
-                if let Some(pos) = order.iter().position(|&j| a.concepts[j].name == t.concept) {
-                    self.view = 1;
-                    self.sel[1] = pos;
-                    self.status = format!("{}: rank {} with {:.4}", t.concept, t.rank, t.total);
-                }
-            }
-        } else {
-            self.start_run(wake);
-        }
+        let id = k.id;
+        let cmd = self.with_tab(|tab, v, ctx| tab.on_key(id, v, ctx));
+        self.apply(cmd);
     }
 
-    /// Concept indices in the current sort order.
-    pub fn concept_order(&self) -> Vec<usize> {
-        let Some(Results::Ahp(a)) = &self.results else {
-            return vec![];
-        };
-        match self.sort {
-            SortKey::Method(m) => a.order_by(m),
-            SortKey::Name => {
-                let mut idx: Vec<usize> = (0..a.concepts.len()).collect();
-                idx.sort_by_key(|&j| a.concepts[j].name.to_lowercase());
-                idx
+    /// Call the visible tab with its view state and context.
+    fn with_tab(&mut self, f: impl FnOnce(&mut dyn Tab, &mut TabView, &Ctx) -> Cmd) -> Cmd {
+        let slot = self.active;
+        let r = self.record.then_some(self.record_dir.as_path());
+        let Slot { tab, view } = &mut self.tabs[slot];
+        let ctx = make_ctx(
+            &self.entries,
+            &self.running,
+            r,
+            &self.wake,
+            slot,
+            view.current,
+        );
+        f(tab.as_mut(), view, &ctx)
+    }
+
+    fn apply(&mut self, cmd: Cmd) {
+        match cmd {
+            Cmd::None => {}
+            Cmd::Status(s) => self.status = s,
+            Cmd::Run => self.start_run(),
+            Cmd::RunEntry(i) => {
+                // Stay on the view the user picked it from.
+                let view = self.view().view;
+                self.select(i);
+                self.view_mut().view = view;
+                self.start_run();
             }
-            SortKey::Printed => {
-                let printed = |j: usize| {
-                    a.printed
-                        .as_ref()
-                        .and_then(|p| p.concepts.iter().find(|c| c.name == a.concepts[j].name))
-                        .and_then(|c| crate::ahp::study::printed_value(&c.total.printed))
-                        .unwrap_or(f64::NEG_INFINITY)
-                };
-                let mut idx: Vec<usize> = (0..a.concepts.len()).collect();
-                idx.sort_by(|&x, &y| printed(y).total_cmp(&printed(x)));
-                idx
-            }
+            Cmd::Job(spec) => self.start_job(self.active, spec, true),
         }
     }
 }
 
-/// The worker: run the scenario; tether runs stream their rows (every sample) and their
-/// shape (at most ~20 times a second) to the UI, honour pause and the follow-live speed,
-/// and feed the recorder when the toggle is on.
-fn work(
-    s: &Scenario,
-    m: &dyn crate::monitor::Monitor,
-    ctl: &Controls,
-    tx: &Sender<LiveMsg>,
-    wake: &(dyn Fn() + Send + Sync),
-    record: Option<&Path>,
-) -> JobOut {
-    let Scenario::Tether(t) = s else {
-        return JobOut {
-            results: Some(crate::run::run(s, m)),
-            recorded: None,
-        };
-    };
-    #[cfg(feature = "rerun")]
-    let (mut rec, mut recorded) =
-        match record.map(|p| crate::record::TetherRecording::create(p, &crate::run::base_run(t))) {
-            Some(Ok(r)) => (Some(r), None),
-            Some(Err(e)) => (None, Some(Err(e.to_string()))),
-            None => (None, None),
-        };
-    #[cfg(not(feature = "rerun"))]
-    let recorded: Option<Result<String, String>> =
-        record.map(|_| Err("built without the rerun feature".to_string()));
-    let mut first: Option<Sample> = None;
-    let mut last_shape = Instant::now() - Duration::from_secs(1);
-    // Follow-live pacing is anchored at the sample where the speed was last changed, so a
-    // new speed applies from now on rather than to the whole run.
-    let mut anchor: Option<(f64, Instant, u64)> = None;
-    let mut sink = |smp: &Sample| {
-        let f = first.get_or_insert_with(|| smp.clone());
-        let _ = tx.send(LiveMsg::Row(SeriesRow::from_sample(smp, f)));
-        if last_shape.elapsed() >= Duration::from_millis(50) {
-            let _ = tx.send(LiveMsg::Shape(Box::new(smp.clone())));
-            last_shape = Instant::now();
-        }
-        #[cfg(feature = "rerun")]
-        if let Some(r) = rec.as_mut() {
-            r.sample(smp);
-        }
-        wake();
-        // Pause, and pace simulated time when following live.
-        loop {
-            if m.is_cancelled() {
-                break;
-            }
-            if ctl.paused.load(Ordering::Relaxed) {
-                anchor = None; // pacing restarts from here after the pause
-                std::thread::sleep(Duration::from_millis(30));
-                continue;
-            }
-            let bits = ctl.speed.load(Ordering::Relaxed);
-            let speed = f64::from_bits(bits);
-            if speed > 0.0 {
-                let (t_a, wall_a, _) = *anchor.get_or_insert((smp.t_s, Instant::now(), bits));
-                if anchor.is_some_and(|a| a.2 != bits) {
-                    anchor = Some((smp.t_s, Instant::now(), bits));
-                    continue;
-                }
-                let due = Duration::from_secs_f64(((smp.t_s - t_a) / speed).max(0.0));
-                let el = wall_a.elapsed();
-                if el < due {
-                    std::thread::sleep((due - el).min(Duration::from_millis(30)));
-                    continue;
-                }
-            } else {
-                anchor = None;
-            }
-            break;
-        }
-    };
-    let res = crate::tether::run_scenario(t, m, &mut sink);
-    #[cfg(feature = "rerun")]
-    if let Some(r) = rec {
-        recorded = Some(
-            r.finish()
-                .map(|s| s.path.display().to_string())
-                .map_err(|e| e.to_string()),
-        );
-    }
-    JobOut {
-        results: Some(Results::Tether(Box::new(res))),
-        recorded,
+/// The context tab `slot` sees (built from the app's fields, so a tab and the entries can
+/// be borrowed at once).
+fn make_ctx<'a>(
+    entries: &'a [Entry],
+    running: &Option<Running>,
+    record_dir: Option<&Path>,
+    wake: &Arc<dyn Fn() + Send + Sync>,
+    slot: usize,
+    current: Option<usize>,
+) -> Ctx<'a> {
+    let record = record_dir.map(|dir| {
+        let stem = current
+            .and_then(|i| entries[i].path.file_stem())
+            .map(|s| s.to_string_lossy().to_string());
+        dir.join(format!("{}.rrd", stem.unwrap_or_else(|| "mxer".into())))
+    });
+    Ctx {
+        entries,
+        running: running
+            .as_ref()
+            .filter(|r| r.tab == slot)
+            .map(Running::info),
+        wake: wake.clone(),
+        record,
     }
 }
 

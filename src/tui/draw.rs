@@ -1,5 +1,5 @@
 //! Drawing: frame layout (tab bar, view bar, body, status and hint lines) and overlays
-//! (help, scenario picker). The AHP views are in `ahp_tab`.
+//! (help, scenario picker). Each tab draws its own body (`Tab::draw`).
 
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style, Stylize};
@@ -7,9 +7,8 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, LineGauge, List, ListItem, ListState, Paragraph, Wrap};
 use ratatui::Frame;
 
-use super::app::App;
-use super::keys::Action;
-use crate::scenario::Workbench;
+use super::app::{App, PickerRow};
+use super::keys::{tab_help_lines, Action};
 
 pub fn draw(f: &mut Frame, app: &App) {
     let [top, views, body, status, hints] = Layout::vertical([
@@ -23,8 +22,9 @@ pub fn draw(f: &mut Frame, app: &App) {
 
     // Tab bar: the workbenches of this build, and the scenario.
     let mut spans = vec![Span::styled(" mxer ", Style::new().bold().reversed())];
-    for w in Workbench::ALL {
-        let st = if w == app.tab {
+    for slot in &app.tabs {
+        let w = slot.tab.id();
+        let st = if w == app.tab() {
             Style::new().bold().fg(Color::Cyan)
         } else {
             Style::new()
@@ -44,7 +44,7 @@ pub fn draw(f: &mut Frame, app: &App) {
 
     let mut vs = Vec::new();
     for (k, v) in app.views().iter().enumerate() {
-        let st = if k == app.view {
+        let st = if k == app.view().view {
             Style::new().reversed().bold()
         } else {
             Style::new().dim()
@@ -53,10 +53,7 @@ pub fn draw(f: &mut Frame, app: &App) {
     }
     f.render_widget(Paragraph::new(Line::from(vs)), views);
 
-    match app.tab {
-        Workbench::Ahp => super::ahp_tab::draw_body(f, body, app),
-        Workbench::Tether => super::tether_tab::draw_body(f, body, app),
-    }
+    app.draw_tab(f, body);
 
     // Status line: progress gauge while running, else the last message.
     if let Some(r) = &app.running {
@@ -66,13 +63,7 @@ pub fn draw(f: &mut Frame, app: &App) {
         } else {
             "-".into()
         };
-        let paused = r.controls.paused.load(std::sync::atomic::Ordering::Relaxed);
-        let sim = match (app.tab, app.live.rows.last()) {
-            (Workbench::Tether, Some(row)) if !r.batch => {
-                format!(" t {:.0}/{:.0} s ·", row.t_s, app.live.t_end_s)
-            }
-            _ => String::new(),
-        };
+        let (sim, keys, paused) = app.status_extra().unwrap_or_default();
         let label = format!(
             "{}{} {}{:>3.0}% · wall {:.1} s · ETA {} · x cancel{}",
             if paused { "PAUSED " } else { "" },
@@ -81,11 +72,7 @@ pub fn draw(f: &mut Frame, app: &App) {
             100.0 * r.fraction,
             wall,
             eta,
-            if app.tab == Workbench::Tether {
-                " · p pause"
-            } else {
-                ""
-            }
+            keys
         );
         let g = LineGauge::default()
             .filled_style(Style::new().fg(Color::Cyan))
@@ -104,7 +91,14 @@ pub fn draw(f: &mut Frame, app: &App) {
         s.push(Span::raw(app.status.clone()));
         f.render_widget(Paragraph::new(Line::from(s)), status);
     }
-    let hint = "?:help o:open Enter:run Tab:view j/k:move s:sort R:rec x:cancel q:quit";
+    let tab_hint = app.tabs[app.active].tab.hint();
+    let hint = if app.picker.is_some() {
+        "type to filter · ↑/↓:move Enter:run Backspace:erase Esc:clear/close ?:help".to_string()
+    } else if tab_hint.is_empty() {
+        "?:help o:open Enter:run Tab:view j/k:move R:rec x:cancel q:quit".to_string()
+    } else {
+        format!("?:help o:open Enter:run Tab:view j/k:move {tab_hint} R:rec x:cancel q:quit")
+    };
     f.render_widget(Paragraph::new(hint).style(Style::new().dim()), hints);
 
     if app.picker.is_some() {
@@ -127,10 +121,10 @@ fn centered(area: Rect, w: u16, h: u16) -> Rect {
 }
 
 fn draw_help(f: &mut Frame, app: &App) {
-    let lines = app.keymap.help_lines();
-    let general: Vec<&(String, &str, bool)> = lines.iter().filter(|l| !l.2).collect();
-    let tether: Vec<&(String, &str, bool)> = lines.iter().filter(|l| l.2).collect();
-    let h = general.len().max(tether.len() + 1) as u16 + 2;
+    let general = app.keymap.help_lines();
+    let tab = app.tabs[app.active].tab.as_ref();
+    let own = tab_help_lines(tab.keys());
+    let h = general.len().max(own.len() + 1) as u16 + 2;
     let area = centered(f.area(), 80, h);
     f.render_widget(Clear, area);
     let block = Block::bordered().title(" keys (any key closes) ");
@@ -138,10 +132,10 @@ fn draw_help(f: &mut Frame, app: &App) {
     f.render_widget(block, area);
     let [left, right] =
         Layout::horizontal([Constraint::Percentage(52), Constraint::Percentage(48)]).areas(inner);
-    let render = |items: &[&(String, &str, bool)], kw: usize| -> Vec<Line<'static>> {
+    let render = |items: &[(String, &str)], kw: usize| -> Vec<Line<'static>> {
         items
             .iter()
-            .map(|(k, d, _)| {
+            .map(|(k, d)| {
                 Line::from(vec![
                     Span::styled(format!("{k:<kw$}"), Style::new().bold()),
                     Span::raw(d.to_string()),
@@ -150,8 +144,13 @@ fn draw_help(f: &mut Frame, app: &App) {
             .collect()
     };
     f.render_widget(Paragraph::new(render(&general, 14)), left);
-    let mut t = vec![Line::from("tether tab").bold().underlined()];
-    t.extend(render(&tether, 4));
+    let mut t = vec![Line::from(format!("{} tab", tab.id().title()))
+        .bold()
+        .underlined()];
+    if own.is_empty() {
+        t.push(Line::from("(no keys of its own)").dim());
+    }
+    t.extend(render(&own, 4));
     f.render_widget(Paragraph::new(t), right);
 }
 
@@ -162,38 +161,61 @@ fn draw_picker(f: &mut Frame, app: &App) {
         f.area().height.saturating_sub(4).max(5),
     );
     f.render_widget(Clear, area);
-    let w = area.width.saturating_sub(4) as usize;
-    let items: Vec<ListItem> = app
-        .entries
-        .iter()
-        .map(|e| {
-            let (tag, text, st) = match &e.loaded {
-                Ok(s) => (
-                    s.workbench().title().to_string(),
-                    s.description().to_string(),
-                    Style::new(),
-                ),
-                Err(err) => (
-                    "INVALID".to_string(),
-                    err.summary(),
-                    Style::new().fg(Color::Red),
-                ),
-            };
-            let line = format!("{:<30} {:<16} {}", e.file_name(), tag, text);
-            ListItem::new(line.chars().take(w).collect::<String>()).style(st)
-        })
-        .collect();
-    let mut state = ListState::default().with_selected(app.picker);
-    let keys = key_of(app, Action::Activate);
-    let list = List::new(items)
-        .block(Block::bordered().title(format!(" scenarios ({keys} runs, Esc closes) ")))
-        .highlight_style(Style::new().add_modifier(Modifier::REVERSED))
-        .highlight_symbol("▶ ");
     if app.entries.is_empty() {
         f.render_widget(
             Paragraph::new("no scenario files found; start with: mxer tui path/to/file.ron")
                 .wrap(Wrap { trim: true })
                 .block(Block::bordered().title(" scenarios ")),
+            area,
+        );
+        return;
+    }
+    let Some(p) = &app.picker else { return };
+    let w = area.width.saturating_sub(4) as usize;
+    let rows = app.picker_rows(&p.filter);
+    let mut selected = None;
+    let mut k = 0usize;
+    let items: Vec<ListItem> = rows
+        .iter()
+        .enumerate()
+        .map(|(r, row)| match row {
+            PickerRow::Header(g) => {
+                let t = g.map_or("invalid files", |w| w.title());
+                ListItem::new(format!("── {t} ")).style(Style::new().bold().fg(Color::Cyan))
+            }
+            PickerRow::Entry(i) => {
+                if k == p.sel {
+                    selected = Some(r);
+                }
+                k += 1;
+                let e = &app.entries[*i];
+                let (text, st) = match &e.loaded {
+                    Ok(s) => (s.description().to_string(), Style::new()),
+                    Err(err) => (err.summary(), Style::new().fg(Color::Red)),
+                };
+                let line = format!("{:<30} {}", e.file_name(), text);
+                ListItem::new(line.chars().take(w).collect::<String>()).style(st)
+            }
+        })
+        .collect();
+    let mut state = ListState::default().with_selected(selected);
+    let keys = key_of(app, Action::Activate);
+    let filter = if p.filter.is_empty() {
+        "type to filter".to_string()
+    } else {
+        format!("filter: {}▏", p.filter)
+    };
+    let list = List::new(items)
+        .block(Block::bordered().title(format!(" scenarios · {filter} ({keys} runs, Esc closes) ")))
+        .highlight_style(Style::new().add_modifier(Modifier::REVERSED))
+        .highlight_symbol("▶ ");
+    if rows.is_empty() {
+        f.render_widget(
+            Paragraph::new(format!(
+                "no scenario matches `{}`; Backspace erases",
+                p.filter
+            ))
+            .block(Block::bordered().title(format!(" scenarios · {filter} "))),
             area,
         );
     } else {

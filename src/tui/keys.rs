@@ -1,9 +1,10 @@
-//! The key map: one table of bindings; the help overlay and the hint line are generated
-//! from it, so they cannot go stale.
+//! The global key map: one table of bindings; the help overlay and the README's key table
+//! are checked against it, so they cannot go stale. Tab-local keys are each tab's own
+//! ([`super::tab::Tab::keys`]) and must not reuse a key bound here.
 
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
-/// Everything a key can ask for.
+/// Everything a global key can ask for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Action {
     Quit,
@@ -22,46 +23,12 @@ pub enum Action {
     Rerun,
     Cancel,
     ToggleRecord,
-    CycleSort,
     NextTab,
     PrevTab,
     JumpView(usize),
-    Pause,
-    Faster,
-    Slower,
-    CycleIntegrator,
-    MoreNodes,
-    FewerNodes,
-    LongerStep,
-    ShorterStep,
-    LongerRun,
-    ShorterRun,
-    ZoomIn,
-    ZoomOut,
-    RunAllCases,
 }
 
 impl Action {
-    /// Keys only the tether tab uses (shown in their own help column).
-    pub fn is_tether(self) -> bool {
-        matches!(
-            self,
-            Action::Pause
-                | Action::Faster
-                | Action::Slower
-                | Action::CycleIntegrator
-                | Action::MoreNodes
-                | Action::FewerNodes
-                | Action::LongerStep
-                | Action::ShorterStep
-                | Action::LongerRun
-                | Action::ShorterRun
-                | Action::ZoomIn
-                | Action::ZoomOut
-                | Action::RunAllCases
-        )
-    }
-
     pub fn describe(self) -> &'static str {
         match self {
             Action::Quit => "quit",
@@ -80,23 +47,9 @@ impl Action {
             Action::Rerun => "run again",
             Action::Cancel => "cancel the running job",
             Action::ToggleRecord => "record .rrd after each run",
-            Action::CycleSort => "sort concepts (method/name)",
             Action::NextTab => "next workbench tab",
             Action::PrevTab => "previous workbench tab",
-            Action::JumpView(_) => "jump to view 1-6",
-            Action::Pause => "pause / resume",
-            Action::Faster => "follow live faster (×10)",
-            Action::Slower => "follow live slower (÷10)",
-            Action::CycleIntegrator => "next integrator",
-            Action::MoreNodes => "more nodes (segments ×2)",
-            Action::FewerNodes => "fewer nodes (segments ÷2)",
-            Action::LongerStep => "double Δt",
-            Action::ShorterStep => "halve Δt",
-            Action::LongerRun => "double the run length",
-            Action::ShorterRun => "halve the run length",
-            Action::ZoomIn => "zoom in (shape view)",
-            Action::ZoomOut => "zoom out (shape view)",
-            Action::RunAllCases => "run all validation cases",
+            Action::JumpView(_) => "jump to view 1-9",
         }
     }
 }
@@ -152,25 +105,11 @@ impl Default for KeyMap {
             b(Char('r'), Action::Rerun, "r"),
             b(Char('x'), Action::Cancel, "x"),
             b(Char('R'), Action::ToggleRecord, "R"),
-            b(Char('s'), Action::CycleSort, "s"),
             b(Char(']'), Action::NextTab, "]"),
             b(Char('['), Action::PrevTab, "["),
-            b(Char('p'), Action::Pause, "p"),
-            b(Char('+'), Action::Faster, "+"),
-            b(Char('='), Action::Faster, "="),
-            b(Char('-'), Action::Slower, "-"),
-            b(Char('i'), Action::CycleIntegrator, "i"),
-            b(Char('n'), Action::MoreNodes, "n"),
-            b(Char('N'), Action::FewerNodes, "N"),
-            b(Char('d'), Action::LongerStep, "d"),
-            b(Char('D'), Action::ShorterStep, "D"),
-            b(Char('t'), Action::LongerRun, "t"),
-            b(Char('T'), Action::ShorterRun, "T"),
-            b(Char('z'), Action::ZoomIn, "z"),
-            b(Char('Z'), Action::ZoomOut, "Z"),
-            b(Char('a'), Action::RunAllCases, "a"),
         ];
-        for (k, label) in ["1", "2", "3", "4", "5", "6"].iter().enumerate() {
+        const DIGITS: [&str; 9] = ["1", "2", "3", "4", "5", "6", "7", "8", "9"];
+        for (k, label) in DIGITS.iter().enumerate() {
             v.push(b(
                 Char((b'1' + k as u8) as char),
                 Action::JumpView(k),
@@ -195,10 +134,14 @@ impl KeyMap {
             .map(|bd| bd.action)
     }
 
-    /// Help lines: all keys of an action together, in first-binding order; the flag says
-    /// whether the action belongs to the tether tab.
-    pub fn help_lines(&self) -> Vec<(String, &'static str, bool)> {
-        let mut out: Vec<(String, &'static str, bool)> = Vec::new();
+    /// Whether any global binding uses `code` (tab keys must not).
+    pub fn binds(&self, code: KeyCode) -> bool {
+        self.bindings.iter().any(|b| b.code == code)
+    }
+
+    /// Help lines: all keys of an action together, in first-binding order.
+    pub fn help_lines(&self) -> Vec<(String, &'static str)> {
+        let mut out: Vec<(String, &'static str)> = Vec::new();
         let mut seen: Vec<Action> = Vec::new();
         for bd in &self.bindings {
             let key_action = match bd.action {
@@ -219,13 +162,32 @@ impl KeyMap {
                 .map(|o| o.label)
                 .collect();
             let keys = if matches!(key_action, Action::JumpView(_)) {
-                "1-6".to_string()
+                "1-9".to_string()
             } else {
                 keys.join(" ")
             };
-            out.push((keys, key_action.describe(), key_action.is_tether()));
+            out.push((keys, key_action.describe()));
         }
-        out.push(("Ctrl-C".into(), "quit", false));
+        out.push(("Ctrl-C".into(), "quit"));
         out
     }
+}
+
+/// Help lines of a tab's own keys: all keys of an id together, in first-binding order.
+pub fn tab_help_lines(keys: &[super::tab::TabKey]) -> Vec<(String, &'static str)> {
+    let mut out: Vec<(String, &'static str)> = Vec::new();
+    let mut seen: Vec<u16> = Vec::new();
+    for k in keys {
+        if seen.contains(&k.id) {
+            continue;
+        }
+        seen.push(k.id);
+        let labels: Vec<&str> = keys
+            .iter()
+            .filter(|o| o.id == k.id)
+            .map(|o| o.label)
+            .collect();
+        out.push((labels.join(" "), k.describe));
+    }
+    out
 }

@@ -3,13 +3,15 @@
 //!
 //! The event loop blocks on one channel fed by an input thread (key presses, resizes) and
 //! by the worker (progress, results), so it uses no CPU when nothing happens and redraws
-//! only on events, at most ~10 times a second while a job reports progress. The terminal is
-//! restored on exit, on error and on panic (ratatui's hook).
+//! only on events, at most ~10 times a second while a job reports progress. A tab that
+//! animates or follows an operator asks for ticks (`Tab::tick_interval`) only while
+//! something moves. The terminal is restored on exit, on error and on panic (ratatui's hook).
 
 pub mod ahp_tab;
 pub mod app;
 pub mod draw;
 pub mod keys;
+pub mod tab;
 pub mod tether_tab;
 
 use std::path::{Path, PathBuf};
@@ -63,8 +65,9 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> Result<
             let _ = t.send(Msg::Wake);
         }
     });
-    if app.current.is_some() && app.results.is_none() {
-        app.start_run(wake.clone());
+    app.set_wake(wake);
+    if app.view().current.is_some() && app.picker.is_none() {
+        app.start_run();
     }
     const FRAME: Duration = Duration::from_millis(100);
     let mut last_draw = Instant::now() - FRAME;
@@ -83,33 +86,38 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> Result<
             return Ok(());
         }
         // Block until something happens; while a frame is pending, only until it is due;
-        // while a job runs, at most half a second (the status line's clock and ETA tick).
-        let msg = if !dirty && app.running.is_some() {
-            match rx.recv_timeout(Duration::from_millis(500)) {
+        // while a job runs, at most half a second (the status line's clock and ETA tick);
+        // while the tab animates, until its next tick.
+        let tick = app.tick_interval();
+        let wait = match (dirty, app.running.is_some(), tick) {
+            (true, _, _) => Some(FRAME.saturating_sub(last_draw.elapsed())),
+            (false, true, t) => Some(t.map_or(Duration::from_millis(500), |t| {
+                t.min(Duration::from_millis(500))
+            })),
+            (false, false, t) => t,
+        };
+        let msg = match wait {
+            Some(w) => match rx.recv_timeout(w) {
                 Ok(m) => Some(m),
                 Err(RecvTimeoutError::Timeout) => {
-                    dirty = true;
+                    if tick.is_some() {
+                        dirty |= app.tick();
+                    }
+                    dirty |= app.running.is_some();
                     None
                 }
                 Err(RecvTimeoutError::Disconnected) => return Ok(()),
-            }
-        } else if dirty {
-            match rx.recv_timeout(FRAME.saturating_sub(last_draw.elapsed())) {
-                Ok(m) => Some(m),
-                Err(RecvTimeoutError::Timeout) => None,
-                Err(RecvTimeoutError::Disconnected) => return Ok(()),
-            }
-        } else {
-            match rx.recv() {
+            },
+            None => match rx.recv() {
                 Ok(m) => Some(m),
                 Err(_) => return Ok(()),
-            }
+            },
         };
         let Some(msg) = msg else { continue };
         for m in std::iter::once(msg).chain(rx.try_iter()) {
             match m {
                 Msg::Input(Event::Key(k)) if k.kind != KeyEventKind::Release => {
-                    app.on_key(k, wake.clone());
+                    app.on_key(k);
                     dirty = true;
                 }
                 Msg::Input(Event::Resize(..)) => dirty = true,

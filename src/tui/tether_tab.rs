@@ -12,12 +12,566 @@ use ratatui::widgets::{
 };
 use ratatui::Frame;
 
-use super::app::App;
-use crate::report::{check_line, sig};
-use crate::run::{Results, SeriesRow};
-use crate::tether::{self, EndBody, Environment, InitialShape, Rule, TetherScenario};
+use std::any::Any;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{channel, Receiver};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
-pub fn draw_body(f: &mut Frame, area: Rect, app: &App) {
+use ratatui::crossterm::event::KeyCode;
+
+use super::tab::{
+    done_status, standard_job, Cmd, Ctx, Entry, JobOut, JobSpec, RunningInfo, Tab, TabFor, TabKey,
+    TabView,
+};
+use crate::integrate::Method;
+use crate::monitor::Monitor;
+use crate::registry::{Member, Results, Scenario, WorkbenchId};
+use crate::report::{check_line, sig};
+use crate::tether::{
+    self, CaseReport, EndBody, Environment, InitialShape, Rule, Sample, SeriesRow, TetherBench,
+    TetherResults, TetherScenario,
+};
+use crate::validate::{Checker, Validate};
+
+/// The tether tab's views, in order.
+pub const TETHER_VIEWS: [&str; 4] = ["Setup", "Live", "Shape", "Validation"];
+
+/// UI-side changes to a tether scenario (made in the Setup view, not in the file).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overrides {
+    pub method: Option<Method>,
+    pub nodes: Option<usize>,
+    pub dt_s: Option<f64>,
+    pub duration_s: Option<f64>,
+}
+
+impl Overrides {
+    pub fn apply(&self, s: &TetherScenario) -> TetherScenario {
+        let mut t = s.clone();
+        if let Some(m) = self.method {
+            t.integrator.method = m;
+        }
+        if let Some(n) = self.nodes {
+            t.model.nodes = n;
+        }
+        if let Some(d) = self.dt_s {
+            t.integrator.dt_s = d;
+        }
+        if let Some(d) = self.duration_s {
+            t.duration_s = d;
+        }
+        t
+    }
+}
+
+/// What the worker streams while it runs.
+pub enum LiveMsg {
+    Row(SeriesRow),
+    Shape(Box<Sample>),
+    Case(usize, Result<Box<CaseReport>, String>),
+}
+
+/// Live view of a running (or finished) tether run.
+#[derive(Default)]
+pub struct Live {
+    pub rows: Vec<SeriesRow>,
+    pub shape: Option<Sample>,
+    pub t_end_s: f64,
+}
+
+/// Shared controls of a running tether job.
+pub struct Controls {
+    pub paused: AtomicBool,
+    /// Simulated seconds per wall second while following live, as f64 bits; 0 = no pacing.
+    pub speed: AtomicU64,
+}
+
+impl Controls {
+    fn new(speed: f64) -> Arc<Controls> {
+        Arc::new(Controls {
+            paused: AtomicBool::new(false),
+            speed: AtomicU64::new(speed.to_bits()),
+        })
+    }
+}
+
+mod key {
+    pub const PAUSE: u16 = 1;
+    pub const FASTER: u16 = 2;
+    pub const SLOWER: u16 = 3;
+    pub const INTEGRATOR: u16 = 4;
+    pub const MORE_NODES: u16 = 5;
+    pub const FEWER_NODES: u16 = 6;
+    pub const LONGER_STEP: u16 = 7;
+    pub const SHORTER_STEP: u16 = 8;
+    pub const LONGER_RUN: u16 = 9;
+    pub const SHORTER_RUN: u16 = 10;
+    pub const ZOOM_IN: u16 = 11;
+    pub const ZOOM_OUT: u16 = 12;
+    pub const ALL_CASES: u16 = 13;
+}
+
+const KEYS: [TabKey; 14] = [
+    TabKey::new(KeyCode::Char('p'), "p", key::PAUSE, "pause / resume"),
+    TabKey::new(
+        KeyCode::Char('+'),
+        "+",
+        key::FASTER,
+        "follow live faster (×10)",
+    ),
+    TabKey::new(
+        KeyCode::Char('='),
+        "=",
+        key::FASTER,
+        "follow live faster (×10)",
+    ),
+    TabKey::new(
+        KeyCode::Char('-'),
+        "-",
+        key::SLOWER,
+        "follow live slower (÷10)",
+    ),
+    TabKey::new(KeyCode::Char('i'), "i", key::INTEGRATOR, "next integrator"),
+    TabKey::new(
+        KeyCode::Char('n'),
+        "n",
+        key::MORE_NODES,
+        "more nodes (segments ×2)",
+    ),
+    TabKey::new(
+        KeyCode::Char('N'),
+        "N",
+        key::FEWER_NODES,
+        "fewer nodes (segments ÷2)",
+    ),
+    TabKey::new(KeyCode::Char('d'), "d", key::LONGER_STEP, "double Δt"),
+    TabKey::new(KeyCode::Char('D'), "D", key::SHORTER_STEP, "halve Δt"),
+    TabKey::new(
+        KeyCode::Char('t'),
+        "t",
+        key::LONGER_RUN,
+        "double the run length",
+    ),
+    TabKey::new(
+        KeyCode::Char('T'),
+        "T",
+        key::SHORTER_RUN,
+        "halve the run length",
+    ),
+    TabKey::new(
+        KeyCode::Char('z'),
+        "z",
+        key::ZOOM_IN,
+        "zoom in (shape view)",
+    ),
+    TabKey::new(
+        KeyCode::Char('Z'),
+        "Z",
+        key::ZOOM_OUT,
+        "zoom out (shape view)",
+    ),
+    TabKey::new(
+        KeyCode::Char('a'),
+        "a",
+        key::ALL_CASES,
+        "run all validation cases",
+    ),
+];
+
+/// The most segments `n` will make (the memory and run time grow with them).
+pub const MAX_SEGMENTS: usize = 3200;
+
+/// The tether tab: UI overrides of the next run, the live view, the validation table.
+pub struct TetherTab {
+    pub overrides: Overrides,
+    pub live: Live,
+    live_rx: Option<Receiver<LiveMsg>>,
+    /// Validation table: per entry index, the last case report (or error).
+    pub cases: HashMap<usize, Result<Box<CaseReport>, String>>,
+    pub results: Option<TetherResults>,
+    pub zoom: f64,
+    /// Follow-live speed (simulated s per wall s); 0 = as fast as possible.
+    pub speed: f64,
+    controls: Arc<Controls>,
+}
+
+impl TabFor for TetherBench {
+    fn tab() -> Box<dyn Tab> {
+        Box::new(TetherTab {
+            overrides: Overrides::default(),
+            live: Live::default(),
+            live_rx: None,
+            cases: HashMap::new(),
+            results: None,
+            zoom: 1.0,
+            speed: 0.0,
+            controls: Controls::new(0.0),
+        })
+    }
+}
+
+/// Indices of the entries that are validation cases, in file order.
+pub fn case_entries(entries: &[Entry]) -> Vec<usize> {
+    (0..entries.len())
+        .filter(|&i| {
+            entries[i]
+                .scenario::<TetherBench>()
+                .is_some_and(|t| t.case.is_some())
+        })
+        .collect()
+}
+
+impl TetherTab {
+    /// The current entry's tether scenario with the UI's overrides applied.
+    pub fn scenario(&self, v: &TabView, ctx: &Ctx) -> Option<TetherScenario> {
+        ctx.entry(v)
+            .and_then(Entry::scenario::<TetherBench>)
+            .map(|t| self.overrides.apply(t))
+    }
+
+    fn all_cases_job(&mut self, ctx: &Ctx) -> Cmd {
+        let cases: Vec<(usize, TetherScenario)> = case_entries(ctx.entries)
+            .into_iter()
+            .filter_map(|i| {
+                ctx.entries[i]
+                    .scenario::<TetherBench>()
+                    .map(|t| (i, t.clone()))
+            })
+            .collect();
+        if cases.is_empty() {
+            return Cmd::Status("no validation cases among the scenarios".into());
+        }
+        let (tx, rx) = channel();
+        self.live_rx = Some(rx);
+        self.controls = Controls::new(0.0);
+        let wake = ctx.wake.clone();
+        let n = cases.len();
+        Cmd::Job(JobSpec {
+            work: Box::new(move |m: &dyn Monitor| {
+                for (k, (i, s)) in cases.iter().enumerate() {
+                    if m.is_cancelled() {
+                        break;
+                    }
+                    m.report(
+                        k as f64 / n as f64,
+                        &format!("case {} of {n}: {}", k + 1, s.name),
+                    );
+                    let sub = crate::monitor::Scaled {
+                        inner: m,
+                        lo: k as f64 / n as f64,
+                        span: 1.0 / n as f64,
+                    };
+                    let r = tether::validate_case(s, &sub)
+                        .map(Box::new)
+                        .map_err(|e| e.to_string());
+                    let _ = tx.send(LiveMsg::Case(*i, r));
+                    wake();
+                }
+                JobOut {
+                    results: None,
+                    recorded: None,
+                }
+            }),
+            message: format!("running {n} validation cases"),
+            entry: None,
+        })
+    }
+}
+
+impl Tab for TetherTab {
+    fn id(&self) -> WorkbenchId {
+        TetherBench::ID
+    }
+    fn views(&self) -> &'static [&'static str] {
+        &TETHER_VIEWS
+    }
+    fn keys(&self) -> &'static [TabKey] {
+        &KEYS
+    }
+    fn hint(&self) -> &'static str {
+        "p:pause a:all"
+    }
+    fn on_select(&mut self, entry: usize, v: &mut TabView, ctx: &Ctx) {
+        if v.current != Some(entry) {
+            // Another file: its own settings (the overrides apply to one file's next run).
+            self.overrides = Overrides::default();
+        }
+        self.results = None;
+        if let Some(pos) = case_entries(ctx.entries).iter().position(|&c| c == entry) {
+            v.set_sel(3, pos); // the validation table opens on this case
+        }
+    }
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String> {
+        let file = TetherBench::scenario(s).ok_or("not a tether scenario")?;
+        let t = self.overrides.apply(file);
+        let mut c = Checker::new();
+        t.validate(&mut c);
+        if let Some(v) = c.violations.first() {
+            return Err(format!("the changed settings are invalid: {v} (undo with the opposite key, or o + Enter reloads the file)"));
+        }
+        let (tx, rx) = channel();
+        self.live = Live {
+            t_end_s: t.duration_s,
+            ..Live::default()
+        };
+        self.live_rx = Some(rx);
+        self.controls = Controls::new(self.speed);
+        let ctl = self.controls.clone();
+        let wake = ctx.wake.clone();
+        let mut first: Option<Sample> = None;
+        let mut last_shape = Instant::now() - Duration::from_secs(1);
+        // Follow-live pacing is anchored at the sample where the speed was last changed, so
+        // a new speed applies from now on rather than to the whole run.
+        let mut anchor: Option<(f64, Instant, u64)> = None;
+        let forward = move |smp: &Sample, m: &dyn Monitor| {
+            let f = first.get_or_insert_with(|| smp.clone());
+            let _ = tx.send(LiveMsg::Row(SeriesRow::from_sample(smp, f)));
+            if last_shape.elapsed() >= Duration::from_millis(50) {
+                let _ = tx.send(LiveMsg::Shape(Box::new(smp.clone())));
+                last_shape = Instant::now();
+            }
+            wake();
+            // Pause, and pace simulated time when following live.
+            loop {
+                if m.is_cancelled() {
+                    break;
+                }
+                if ctl.paused.load(Ordering::Relaxed) {
+                    anchor = None; // pacing restarts from here after the pause
+                    std::thread::sleep(Duration::from_millis(30));
+                    continue;
+                }
+                let bits = ctl.speed.load(Ordering::Relaxed);
+                let speed = f64::from_bits(bits);
+                if speed > 0.0 {
+                    let (t_a, wall_a, _) = *anchor.get_or_insert((smp.t_s, Instant::now(), bits));
+                    if anchor.is_some_and(|a| a.2 != bits) {
+                        anchor = Some((smp.t_s, Instant::now(), bits));
+                        continue;
+                    }
+                    let due = Duration::from_secs_f64(((smp.t_s - t_a) / speed).max(0.0));
+                    let el = wall_a.elapsed();
+                    if el < due {
+                        std::thread::sleep((due - el).min(Duration::from_millis(30)));
+                        continue;
+                    }
+                } else {
+                    anchor = None;
+                }
+                break;
+            }
+        };
+        Ok(standard_job::<TetherBench>(
+            t,
+            entry,
+            ctx.record.clone(),
+            forward,
+        ))
+    }
+    fn on_key(&mut self, id: u16, v: &mut TabView, ctx: &Ctx) -> Cmd {
+        let Some(cur) = self.scenario(v, ctx) else {
+            return if id == key::ALL_CASES {
+                self.all_cases_job(ctx)
+            } else {
+                Cmd::Status("pick a tether scenario first (o)".into())
+            };
+        };
+        match id {
+            key::PAUSE => match &ctx.running {
+                Some(r) if r.batch => {
+                    Cmd::Status("the validation batch cannot pause; x cancels it".into())
+                }
+                Some(_) => {
+                    let was = self.controls.paused.fetch_xor(true, Ordering::Relaxed);
+                    Cmd::Status(if was {
+                        "resumed".into()
+                    } else {
+                        "paused (p resumes)".into()
+                    })
+                }
+                None => Cmd::Status("nothing is running".into()),
+            },
+            key::FASTER | key::SLOWER => {
+                self.speed = match (id, self.speed) {
+                    (key::FASTER, 0.0) => 0.0,
+                    (key::FASTER, s) if s >= 1e4 => 0.0,
+                    (key::FASTER, s) => s * 10.0,
+                    (key::SLOWER, 0.0) => 1e4,
+                    (key::SLOWER, s) => (s / 10.0).max(1.0),
+                    _ => self.speed,
+                };
+                self.controls
+                    .speed
+                    .store(self.speed.to_bits(), Ordering::Relaxed);
+                Cmd::Status(if self.speed == 0.0 {
+                    "speed: as fast as possible".into()
+                } else {
+                    format!("speed: {}× real time", self.speed)
+                })
+            }
+            key::INTEGRATOR => {
+                const ORDER: [Method; 6] = Method::ALL;
+                let k = ORDER
+                    .iter()
+                    .position(|m| *m == cur.integrator.method)
+                    .unwrap_or(0);
+                self.overrides.method = Some(ORDER[(k + 1) % ORDER.len()]);
+                Cmd::Status(format!(
+                    "integrator: {:?} (r runs)",
+                    ORDER[(k + 1) % ORDER.len()]
+                ))
+            }
+            key::MORE_NODES | key::FEWER_NODES => {
+                let seg = cur.model.nodes.saturating_sub(1).max(1);
+                let seg = if id == key::MORE_NODES {
+                    (seg * 2).min(MAX_SEGMENTS)
+                } else {
+                    (seg / 2).max(2)
+                };
+                self.overrides.nodes = Some(seg + 1);
+                Cmd::Status(format!("nodes: {} (r runs)", seg + 1))
+            }
+            key::LONGER_STEP | key::SHORTER_STEP => {
+                let f = if id == key::LONGER_STEP { 2.0 } else { 0.5 };
+                self.overrides.dt_s = Some(cur.integrator.dt_s * f);
+                Cmd::Status(format!("Δt: {} s (r runs)", cur.integrator.dt_s * f))
+            }
+            key::LONGER_RUN | key::SHORTER_RUN => {
+                let f = if id == key::LONGER_RUN { 2.0 } else { 0.5 };
+                self.overrides.duration_s = Some(cur.duration_s * f);
+                Cmd::Status(format!("run length: {} s (r runs)", cur.duration_s * f))
+            }
+            key::ZOOM_IN => {
+                self.zoom = (self.zoom * 2.0).min(1e6);
+                Cmd::None
+            }
+            key::ZOOM_OUT => {
+                self.zoom = (self.zoom / 2.0).max(1.0);
+                Cmd::None
+            }
+            key::ALL_CASES => self.all_cases_job(ctx),
+            _ => Cmd::None,
+        }
+    }
+    /// Enter: in the validation table, run the selected case (its base run fills the
+    /// charts, then its checks fill the table); elsewhere, run.
+    fn on_activate(&mut self, v: &mut TabView, ctx: &Ctx) -> Cmd {
+        if v.view == 3 {
+            let cases = case_entries(ctx.entries);
+            if let Some(&i) = cases.get(v.sel(3)) {
+                return Cmd::RunEntry(i);
+            }
+        }
+        Cmd::Run
+    }
+    fn poll(&mut self) -> bool {
+        let Some(rx) = &self.live_rx else {
+            return false;
+        };
+        let mut changed = false;
+        for msg in rx.try_iter() {
+            changed = true;
+            match msg {
+                LiveMsg::Row(r) => self.live.rows.push(r),
+                LiveMsg::Shape(s) => self.live.shape = Some(*s),
+                LiveMsg::Case(i, r) => {
+                    self.cases.insert(i, r);
+                }
+            }
+        }
+        changed
+    }
+    fn on_done(&mut self, out: JobOut, entry: Option<usize>, v: &TabView) -> String {
+        let Some(entry) = entry else {
+            // The validation batch: its reports streamed into the table.
+            let n = self
+                .cases
+                .values()
+                .filter(|c| matches!(c, Ok(k) if k.passed))
+                .count();
+            return format!("validation table: {n} of {} cases pass", self.cases.len());
+        };
+        let mut status = done_status(out.results.as_ref(), None);
+        if let Some(Results::Tether(t)) = out.results {
+            if let Some(e) = &t.error {
+                status = format!("stopped: {e}");
+            }
+            if Some(entry) == v.current {
+                if let Some(c) = &t.case {
+                    self.cases.insert(entry, Ok(Box::new(c.clone())));
+                }
+                if let Some(last) = &t.last {
+                    self.live.shape = Some(last.clone());
+                }
+                if self.live.rows.is_empty() {
+                    self.live.rows = t.series.clone();
+                }
+                self.results = Some(*t);
+            }
+        }
+        if let Some(o) = &out.recorded {
+            status = format!("{status}; {o}");
+        }
+        status
+    }
+    fn on_cancel(&mut self) {
+        self.controls.paused.store(false, Ordering::Relaxed);
+    }
+    fn rows(&self, view: usize, ctx: &Ctx) -> usize {
+        if view == 3 {
+            case_entries(ctx.entries).len()
+        } else {
+            0
+        }
+    }
+    fn status_extra(&self, r: &RunningInfo) -> (String, String) {
+        let sim = match self.live.rows.last() {
+            Some(row) if !r.batch => format!(" t {:.0}/{:.0} s ·", row.t_s, self.live.t_end_s),
+            _ => String::new(),
+        };
+        (sim, " · p pause".into())
+    }
+    fn paused(&self) -> bool {
+        self.controls.paused.load(Ordering::Relaxed)
+    }
+    fn draw(&self, f: &mut Frame, area: Rect, v: &TabView, ctx: &Ctx) {
+        let mut sel = [0usize; 9];
+        for (k, s) in sel.iter_mut().enumerate() {
+            *s = v.sel(k);
+        }
+        let app = Screen {
+            tab: self,
+            scenario: self.scenario(v, ctx),
+            entry: ctx.entry(v),
+            entries: ctx.entries,
+            current: v.current,
+            view: v.view,
+            sel,
+        };
+        draw_body(f, area, &app);
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
+/// What the drawing code reads.
+struct Screen<'a> {
+    tab: &'a TetherTab,
+    scenario: Option<TetherScenario>,
+    entry: Option<&'a Entry>,
+    entries: &'a [Entry],
+    current: Option<usize>,
+    view: usize,
+    sel: [usize; 9],
+}
+
+fn draw_body(f: &mut Frame, area: Rect, app: &Screen) {
     match app.view {
         0 => setup(f, area, app),
         1 => live(f, area, app),
@@ -62,9 +616,9 @@ fn kv(k: &str, v: String) -> Line<'static> {
     ])
 }
 
-fn setup(f: &mut Frame, area: Rect, app: &App) {
-    let Some(s) = app.tether_scenario() else {
-        let msg = match app.current_entry() {
+fn setup(f: &mut Frame, area: Rect, app: &Screen) {
+    let Some(s) = app.scenario.clone() else {
+        let msg = match app.entry {
             Some(e) => match &e.loaded {
                 Err(err) => format!("this file does not load:\n\n{err}"),
                 Ok(_) => "not a tether scenario".into(),
@@ -80,7 +634,7 @@ fn setup(f: &mut Frame, area: Rect, app: &App) {
         return;
     };
     let cfl = tether::cfl_estimate(&s);
-    let o = &app.overrides;
+    let o = &app.tab.overrides;
     let t = &s.tether;
     let mut lines = vec![
         Line::from(s.description.clone()).italic(),
@@ -315,8 +869,8 @@ fn small_chart(f: &mut Frame, area: Rect, title: &str, series: &[Series], xb: [f
     f.render_widget(chart, area);
 }
 
-fn live(f: &mut Frame, area: Rect, app: &App) {
-    let rows = &app.live.rows;
+fn live(f: &mut Frame, area: Rect, app: &Screen) {
+    let rows = &app.tab.live.rows;
     if rows.is_empty() {
         f.render_widget(
             Paragraph::new("no samples yet: press r (or Enter) to run")
@@ -373,7 +927,7 @@ fn live(f: &mut Frame, area: Rect, app: &App) {
         &[("ΔH", Color::Green, pts(|r| r.angular_momentum_drift_rel))],
         xb,
     );
-    match &app.live.shape {
+    match &app.tab.live.shape {
         Some(s) if !s.tension_n.is_empty() => {
             let n = s.tension_n.len();
             let tp: Vec<(f64, f64)> = s
@@ -401,8 +955,8 @@ fn live(f: &mut Frame, area: Rect, app: &App) {
     }
 }
 
-fn shape(f: &mut Frame, area: Rect, app: &App) {
-    let Some(s) = &app.live.shape else {
+fn shape(f: &mut Frame, area: Rect, app: &Screen) {
+    let Some(s) = &app.tab.live.shape else {
         f.render_widget(
             Paragraph::new("no tether shape yet: press r to run")
                 .block(Block::bordered().title(" shape ")),
@@ -422,14 +976,14 @@ fn shape(f: &mut Frame, area: Rect, app: &App) {
         .map(|p| p[0].hypot(p[1]))
         .fold(1.0, f64::max)
         * 1.1
-        / app.zoom;
+        / app.tab.zoom;
     let ax = aspect(left);
     let pts: Vec<(f64, f64)> = s.positions_cm_m.iter().map(|p| (p[0], p[1])).collect();
     let cm = Canvas::default()
         .block(Block::bordered().title(format!(
             " CM-relative, t = {} s · zoom {}× (z/Z) ",
             sig(s.t_s),
-            app.zoom
+            app.tab.zoom
         )))
         .marker(Marker::Braille)
         .x_bounds([-reach * ax, reach * ax])
@@ -463,7 +1017,7 @@ fn shape(f: &mut Frame, area: Rect, app: &App) {
     f.render_widget(cm, left);
 
     // The CM on its orbit around the Earth (free space: the CM track only).
-    let track: Vec<(f64, f64)> = thin(&app.live.rows, right.width)
+    let track: Vec<(f64, f64)> = thin(&app.tab.live.rows, right.width)
         .iter()
         .map(|r| (r.cm_x_m, r.cm_y_m))
         .collect();
@@ -482,8 +1036,8 @@ fn shape(f: &mut Frame, area: Rect, app: &App) {
             .fold(reach, f64::max)
             * 1.1
     };
-    let half = far / app.zoom;
-    let (cx, cy) = if in_orbit && app.zoom <= 1.0 {
+    let half = far / app.tab.zoom;
+    let (cx, cy) = if in_orbit && app.tab.zoom <= 1.0 {
         (0.0, 0.0)
     } else {
         (cmp[0], cmp[1])
@@ -529,8 +1083,8 @@ fn shape(f: &mut Frame, area: Rect, app: &App) {
     f.render_widget(orbit, right);
 }
 
-fn validation(f: &mut Frame, area: Rect, app: &App) {
-    let cases = app.case_entries();
+fn validation(f: &mut Frame, area: Rect, app: &Screen) {
+    let cases = case_entries(app.entries);
     if cases.is_empty() {
         f.render_widget(
             Paragraph::new("no validation-case scenarios found").block(Block::bordered()),
@@ -545,8 +1099,10 @@ fn validation(f: &mut Frame, area: Rect, app: &App) {
         .iter()
         .map(|&i| {
             let e = &app.entries[i];
-            let name = e.tether().map_or(String::new(), |t| t.name.clone());
-            let (fig, bound, verdict, st) = match app.cases.get(&i) {
+            let name = e
+                .scenario::<TetherBench>()
+                .map_or(String::new(), |t| t.name.clone());
+            let (fig, bound, verdict, st) = match app.tab.cases.get(&i) {
                 None => (
                     "-".to_string(),
                     "-".to_string(),
@@ -630,7 +1186,7 @@ fn validation(f: &mut Frame, area: Rect, app: &App) {
 
     let i = cases[app.sel[3].min(cases.len() - 1)];
     let mut lines: Vec<Line> = Vec::new();
-    match app.cases.get(&i) {
+    match app.tab.cases.get(&i) {
         None => lines
             .push(Line::from("not run yet: Enter runs this case, a runs the whole table").dim()),
         Some(Err(e)) => lines.push(Line::from(format!("error: {e}")).fg(Color::Red)),
@@ -659,14 +1215,14 @@ fn validation(f: &mut Frame, area: Rect, app: &App) {
             }
         }
     }
-    let is_beating_case = app.entries[i].tether().is_some_and(|t| {
+    let is_beating_case = app.entries[i].scenario::<TetherBench>().is_some_and(|t| {
         matches!(
             t.case,
             Some(tether::ValidationCase::Case5b | tether::ValidationCase::Case5c)
         )
     });
     let mut beating_shown = false;
-    if let Some(Results::Tether(tr)) = &app.results {
+    if let Some(tr) = &app.tab.results {
         if app.current == Some(i) {
             if let Some(e) = &tr.error {
                 lines.insert(0, Line::from(format!("error: {e}")).fg(Color::Red));
@@ -691,17 +1247,18 @@ fn validation(f: &mut Frame, area: Rect, app: &App) {
     if is_beating_case && !beating_shown {
         lines.push(Line::from("beating verdict: Enter on this case runs the beating study (refinement and both formulations)").dim());
     }
-    let title = app.entries[i]
-        .tether()
-        .map_or(String::new(), |t: &TetherScenario| {
-            format!(
-                " {} ",
-                t.description
-                    .chars()
-                    .take((area.width as usize).saturating_sub(6))
-                    .collect::<String>()
-            )
-        });
+    let title =
+        app.entries[i]
+            .scenario::<TetherBench>()
+            .map_or(String::new(), |t: &TetherScenario| {
+                format!(
+                    " {} ",
+                    t.description
+                        .chars()
+                        .take((area.width as usize).saturating_sub(6))
+                        .collect::<String>()
+                )
+            });
     f.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: true })
