@@ -4,7 +4,7 @@
 //!
 //! | method | interpolant on `[t_prev, t]`                                   | order p* | extra rhs |
 //! |--------|----------------------------------------------------------------|----------|-----------|
-//! | RK4    | cubic Hermite through `y0, f0, y1, f1`                         | 3        | 0         |
+//! | RK4    | cubic Hermite through `y0, f0, y1, f1` (stage form)            | 3        | 0         |
 //! | RK6    | continuous extension, 1 bootstrapped stage at `θ = 1/2`        | 5        | 1, lazy   |
 //! | RKF45  | free continuous extension from the 6 stages + FSAL             | 4        | 0         |
 //! | RK78   | continuous extension, 5 bootstrapped stages                    | 7        | 5, lazy   |
@@ -14,8 +14,9 @@
 //! "Order p*" means a local error `O(h^{p*+1})` at every point of the step, against the exact
 //! solution through `(t_prev, y_prev)`. A method of global order p needs `p* >= p - 1` to keep
 //! its accuracy between the step ends (the interpolation error is then `O(h^p)`, like the
-//! global error): every row meets that, RK6 and RK78 and BDF with `p* = p - 1`, RKF45
-//! (5th order propagated) with `p* = 4`, RK4 and ABM4 with `p* = 3`.
+//! global error); every row has exactly `p* = p - 1` (RKF45 propagates its 5th-order
+//! solution). A cubic Hermite would meet that for RK4 and ABM4 only: for RK6 and RK78 it
+//! gives `O(h^4)` where the steps are accurate to `O(h^6)`, `O(h^8)`.
 //!
 //! * **Hermite cubic** (RK4, ABM4): `u(θ) = y0 + θ Δ + θ(1-θ)[(1-θ)(h f0 - Δ) - θ(h f1 - Δ)]`,
 //!   `Δ = y1 - y0`; error `h^4 θ²(1-θ)²/4! y''''` for exact data (Hairer, Nørsett & Wanner,
@@ -28,7 +29,12 @@
 //!   stages evaluated on a lower-order extension ("bootstrapping": W. H. Enright, K. R.
 //!   Jackson, S. P. Nørsett, P. G. Thomsen, "Interpolants for Runge-Kutta formulas", ACM TOMS
 //!   12 (1986) 193-218). The free extensions of these stages stop at order 4 (RK6) and 5
-//!   (RK78), one and two orders short, which is why the extra stages are worth their cost. The
+//!   (RK78), one and two orders short, which is why the extra stages are worth their cost
+//!   (RK6's is the "midpoint stage" of a quintic, in Runge-Kutta form). For RKF45 every free
+//!   order-4 extension of its 6 + FSAL stages lies in a one-parameter family (the conditions
+//!   have rank 6 in 7 weights at every θ), so any published free order-4 RKF45 interpolant
+//!   on these stages is a member of it; order 5 is impossible without extra stages. Free
+//!   parameters are fixed by least squares on the next order's error coefficients. The
 //!   tables are derived by `dense_coefficients.py` (exact rational arithmetic) into
 //!   `dense_tables.rs`; the test suite re-checks every order condition. The extra stages are
 //!   evaluated **lazily**, on the first [`Step::interpolate`] of a step, so steps nobody
@@ -37,6 +43,13 @@
 //!   form `P(t1 + s h) = Σ_{k<=q} D_k Π_{j=1}^{k} (s + j - 1)/j`, `s ∈ [-1, 0]` (Shampine &
 //!   Reichelt 1997, section 2.2; as SciPy's `BdfDenseOutput`). It interpolates `y_{n+1},
 //!   y_n, ..., y_{n+1-q}` (at the current step size), error `O(h^{q+1})`.
+//!
+//! Size of the interpolation error: the leading (order p* + 1) error coefficients of the
+//! RKF45 and RK78 extensions, maximised over θ, are 1.03 and 0.85 times those of the step's
+//! own error estimate (the embedded difference the controller keeps below the tolerance;
+//! 1/σ(t)-weighted tree residuals, computed with `dense_coefficients.py`'s machinery), so
+//! their interior error is of the size of the accepted local error. The cubic Hermite's
+//! midpoint error is `h^4/384 |y''''|` (tested against this closed form on RK4).
 //!
 //! Endpoints are exact: `interpolate(t_prev)` returns `y_prev` and `interpolate(t)` returns `y`
 //! bit for bit. The FSAL reuse assumes what every integrator assumes: `rhs` is a function of

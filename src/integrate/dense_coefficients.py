@@ -4,6 +4,8 @@
 
     python3 src/integrate/dense_coefficients.py > src/integrate/dense_tables.rs && cargo fmt
 
+(diagnostics quoted in dense.rs go to stderr)
+
 Needs sympy (exact rational arithmetic); about 30 s. The Rust tests re-check every order
 condition of the printed tables independently (tests/integrate_dense_events.rs), so the
 tables do not depend on trusting this script.
@@ -263,6 +265,29 @@ def emit(const, doc, tab, order, A, s, b, nodes, base):
     print()
 
 
+def error_norm(A, s, b, p, th):
+    """Norm of the (1/sigma)-weighted order-p error coefficients of weights b at theta."""
+    H, rh, W = conditions(A, s, p, p, th)
+    return float((W * (H * b - rh)).norm())
+
+
+def report(name, A, s, b, p, bhat):
+    """Diagnostics quoted in dense.rs (to stderr): the extension's order p+1 error coefficients
+    (max over theta) against those of the step's error estimate (b - bhat), and the weights'
+    coefficient sums (round-off amplification)."""
+    if bhat is not None:
+        full = Matrix(list(bhat) + [0] * (s - len(bhat)))
+        est = error_norm(A, s, full, p + 1, 1)
+        ext = max(error_norm(A, s, b.subs(theta, R(j, 20)), p + 1, R(j, 20)) for j in range(1, 20))
+        print(f"{name}: order-{p + 1} error coefficients, extension / embedded = {ext / est:.3f}",
+              file=sys.stderr)
+    polys = [Poly(e, theta) for e in b]
+    csum = max(sum(abs(float(c)) for c in q.all_coeffs()) for q in polys)
+    lebesgue = max(sum(abs(float(e.subs(theta, R(j, 100)))) for e in b) for j in range(101))
+    print(f"{name}: max coefficient sum {csum:.4g}, max_theta sum_i |b_i(theta)| {lebesgue:.3f}",
+          file=sys.stderr)
+
+
 def main():
     out = []
     A, s, b = hermite_rk4()
@@ -274,6 +299,7 @@ def main():
     ], "RK4", 3, A, s, b, [], s))
     A, s, b, nodes = derive(RKF45, 4, [])
     check("RKF45", A, s, b, 4, RKF45["b"])
+    report("RKF45", A, s, b, 4, [R(25, 216), 0, R(1408, 2565), R(2197, 4104), R(-1, 5), 0])
     out.append(("RKF45_DENSE", [
         "RKF45: free continuous extension of order 4 from the six stages and the FSAL stage",
         "(no extra evaluation; order 5 is impossible with these stages). Derived from the",
@@ -282,6 +308,7 @@ def main():
     ], "RKF45", 4, A, s, b, nodes, s))
     A, s, b, nodes = derive(RK6, 5, [(4, R(1, 2))])
     check("RK6", A, s, b, 5, RK6["b"])
+    report("RK6", A, s, b, 5, None)
     out.append(("RK6_DENSE", [
         "Butcher's RK6: order 5 with one extra stage at `theta = 1/2`, evaluated on the",
         "order-4 free extension (bootstrapping, Enright-Jackson-Norsett-Thomsen 1986).",
@@ -290,6 +317,8 @@ def main():
     A, s, b, nodes = derive(RKF78, 7, [(5, R(1, 3)), (5, R(2, 3)), (6, R(1, 4)), (6, R(1, 2)),
                                       (6, R(3, 4))])
     check("RKF78", A, s, b, 7, RKF78["b"])
+    report("RKF78", A, s, b, 7, [R(41, 840), 0, 0, 0, 0, R(34, 105), R(9, 35), R(9, 35), R(9, 280),
+                                 R(9, 280), R(41, 840), 0, 0])
     out.append(("RKF78_DENSE", [
         "RKF78: order 7 with five extra stages: two at `theta = 1/3, 2/3` on the order-5 free",
         "extension (giving order 6), three at `1/4, 1/2, 3/4` on that order-6 extension",

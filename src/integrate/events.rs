@@ -43,6 +43,37 @@
 //!
 //! Accuracy of a hit time: `t_tol_s` on the interpolant's `g`, plus the state error there
 //! (global error + interpolant error) divided by `|dg/dt|` at the crossing.
+//!
+//! Closest approach of a tether tip to a payload (state: tip `r, v`, then payload `r, v`):
+//!
+//! ```
+//! # use std::ops::ControlFlow;
+//! # use mxer::integrate::{integrate_events, Direction, Event, EventSet, IntegratorConfig, Method, OdeSystem};
+//! # struct Free; // two force-free bodies, for the example
+//! # impl OdeSystem for Free {
+//! #     fn dim(&self) -> usize { 12 }
+//! #     fn rhs(&mut self, _t: f64, y: &[f64], d: &mut [f64]) {
+//! #         for b in [0, 6] { for i in 0..3 { d[b + i] = y[b + 3 + i]; d[b + 3 + i] = 0.0; } }
+//! #     }
+//! # }
+//! # let mut sys = Free;
+//! # let mut y = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 50.0, 10.0, 0.0, -1.0, 0.0, 0.0];
+//! // g = d/dt |Δr|^2 = 2 Δr·Δv; a rising zero is a minimum of the distance
+//! let mut g = |_t: f64, y: &[f64], out: &mut [f64]| {
+//!     out[0] = 2.0 * (0..3).map(|i| (y[6 + i] - y[i]) * (y[9 + i] - y[3 + i])).sum::<f64>();
+//! };
+//! let mut events = EventSet::new(vec![Event::new(Direction::Rising, 1e-6)], &mut g);
+//! let cfg = IntegratorConfig::new(Method::Rk78, 1.0).with_tolerances(1e-10, 1e-6);
+//! let run = integrate_events(&mut sys, &cfg, 0.0, &mut y, 600.0, &mut events,
+//!                            &mut |_| ControlFlow::Continue(()))?;
+//! for hit in &run.hits {
+//!     let d = (0..3).map(|i| (hit.y[6 + i] - hit.y[i]).powi(2)).sum::<f64>().sqrt();
+//!     println!("closest approach {d:.3} m at t = {:.6} s", hit.t);
+//! }
+//! # assert_eq!(run.hits.len(), 1);
+//! # assert!((run.hits[0].t - 25.0).abs() < 2e-6);
+//! # Ok::<(), mxer::integrate::IntegrateError>(())
+//! ```
 
 use std::ops::ControlFlow;
 
@@ -362,6 +393,9 @@ pub(crate) fn locate(
         }
         let margin = 0.5 * tol;
         c = c.clamp(lo + margin, hi - margin);
+        if c <= lo || c >= hi {
+            break; // no representable time strictly inside: the bracket is at round-off of t
+        }
         let gc = phi(c);
         if gc == 0.0 {
             return c;
@@ -441,6 +475,32 @@ mod tests {
                     "root {root}, tol {tol}: {calls} calls"
                 );
             }
+            // a tolerance below round-off of t stops at adjacent floats, the zero inside
+            let t = locate(f, 0.0, f(0.0), 1.0, f(1.0), 1e-300);
+            assert!(
+                (t - root).abs() <= 4.0 * f64::EPSILON,
+                "root {root}: got {t} at tol 1e-300"
+            );
         }
+    }
+
+    /// Superlinear on a simple root: far fewer calls than bisection.
+    #[test]
+    fn locate_is_fast_on_simple_roots() {
+        let mut calls = 0;
+        let t = locate(
+            |x: f64| {
+                calls += 1;
+                x.exp() - 2.0
+            },
+            0.0,
+            -1.0,
+            1.0,
+            1f64.exp() - 2.0,
+            1e-13,
+        );
+        assert!(t >= 2f64.ln() && t <= 2f64.ln() + 1e-13);
+        // bisection: 44 calls
+        assert!(calls <= 12, "{calls} calls");
     }
 }

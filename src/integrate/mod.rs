@@ -3,14 +3,22 @@
 //! Integrators know nothing about tethers: any system behind [`OdeSystem`] can be stepped.
 //! Issue 3, section "Integrators"; the interface is fixed by `CONTRACT.md`.
 //!
-//! | [`Method`] | scheme                                             | file        |
-//! |------------|----------------------------------------------------|-------------|
-//! | `Rk4`      | classic 4-stage Runge-Kutta, fixed step            | `rk.rs`     |
-//! | `Rk6`      | Butcher's 7-stage 6th-order Runge-Kutta, fixed step | `rk.rs`     |
-//! | `Rkf45`    | Fehlberg 4(5), adaptive                            | `rk.rs`     |
-//! | `Rk78`     | Fehlberg 7(8), 13 stages, adaptive                 | `rk.rs`     |
-//! | `Abm4`     | Adams-Bashforth-Moulton 4 (PECE), RK4 start-up     | `abm.rs`    |
-//! | `Bdf`      | variable-order (1..=5) variable-step BDF, Newton   | `bdf.rs`    |
+//! | [`Method`] | scheme                                              | dense output (interpolant, order p*)              | file     |
+//! |------------|-----------------------------------------------------|---------------------------------------------------|----------|
+//! | `Rk4`      | classic 4-stage Runge-Kutta, fixed step             | cubic Hermite `y0, f0, y1, f1`, 3                 | `rk.rs`  |
+//! | `Rk6`      | Butcher's 7-stage 6th-order Runge-Kutta, fixed step | continuous extension + 1 bootstrapped stage, 5    | `rk.rs`  |
+//! | `Rkf45`    | Fehlberg 4(5), adaptive                             | free continuous extension (6 stages + FSAL), 4    | `rk.rs`  |
+//! | `Rk78`     | Fehlberg 7(8), 13 stages, adaptive                  | continuous extension + 5 bootstrapped stages, 7   | `rk.rs`  |
+//! | `Abm4`     | Adams-Bashforth-Moulton 4 (PECE), RK4 start-up      | cubic Hermite `y0, f0, y1, f1`, 3                 | `abm.rs` |
+//! | `Bdf`      | variable-order (1..=5) variable-step BDF, Newton    | its backward-difference polynomial, q (1..=5)     | `bdf.rs` |
+//!
+//! Order p* of an interpolant: local error `O(h^{p*+1})` anywhere in the step; every method's
+//! p* is at least its global order minus one, so the dense output is as accurate as the step
+//! ends. Sources, derivations and costs: [`dense`] (tables in `dense_tables.rs`, generated
+//! by `dense_coefficients.py`). Entry points: [`integrate`] (step ends only),
+//! [`integrate_dense`] (a [`Step`] with `interpolate` per accepted step), [`integrate_events`]
+//! (zero crossings of user functions located on the dense output, with direction and
+//! terminal stop; see [`events`]).
 //!
 //! The implicit BDF method solves its Newton systems with the banded LU of `banded.rs` when
 //! [`OdeSystem::bandwidth`] is `Some`, and with a dense nalgebra LU only when it is `None`;
@@ -313,10 +321,12 @@ pub fn integrate(
 /// `[step.t_prev, step.t]` (see [`dense`] for each method's interpolant and its order).
 /// Not called at `t0` (a step has two ends). Returning `Break` stops the run at the step end.
 ///
-/// Same steps and, bit for bit, the same states at the step ends as [`integrate`] (the
-/// explicit Runge-Kutta methods reuse `f(t1, y1)` as the next step's first stage, so cost
-/// about one rhs call per step less than `integrate` plus the interpolant's extra stages,
-/// which RK6 and RK78 evaluate only in steps that are interpolated).
+/// Same steps and, bit for bit, the same states at the step ends as [`integrate`]. Cost: the
+/// same rhs calls as `integrate` give or take one (the explicit Runge-Kutta methods evaluate
+/// `f(t1, y1)` for the interpolant and reuse it as the next step's first stage, also across
+/// a rejected attempt; ABM4 evaluates its final E before the observer instead of after),
+/// plus the extra stages of RK6 (1) and RK78 (5), evaluated only in steps that are
+/// interpolated.
 /// Returns the work counters and the time reached; `y` holds the state there.
 pub fn integrate_dense(
     sys: &mut dyn OdeSystem,
