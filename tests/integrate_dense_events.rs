@@ -1005,6 +1005,90 @@ fn several_crossings_per_step_need_sub_sampling() {
     assert!(most >= 10, "at most {most} zeros in one step");
 }
 
+/// Several crossings per step on a real oscillator: x = cos(wt), v = -w sin(wt), stepped
+/// with RK78 at w h = 0.5 (accurate there), and g = sin(N φ) with φ = atan2(-v/w, x) = w t
+/// its phase (N = 40: zeros kπ/(N w), 6.4 per step, continuous across the wrap of atan2).
+/// Rising zeros are at 2jπ/(N w). With one check per step most are missed; with 32 checks
+/// per step (h/32 below the π/(N w) spacing) all are found. Time bound: t_tol plus the phase
+/// error over w, the phase error at most |δz|/|z|, δz the state error inside the step: the
+/// global error at the step start plus the interpolant's local error, both measured against
+/// closed forms in the same run (the exact solution, and the exact solution through each
+/// step's start, at θ = 1/4, 1/2, 3/4), plus round-off of N φ (~ N w t eps, over N w).
+#[test]
+fn oscillator_phase_crossings_several_per_step() {
+    let (w, n, h, tol, t_end) = (1.0f64, 40.0f64, 0.5, 1e-10, 10.0);
+    let cfg = fixed_cfg(Method::Rk78, h);
+    let (mut e_g, mut e_loc) = (0.0f64, 0.0f64);
+    let mut run_with = |m: u32| -> EventRun {
+        let mut y = [1.0, 0.0];
+        let mut g = |_t: f64, y: &[f64], out: &mut [f64]| {
+            out[0] = (n * (-y[1] / w).atan2(y[0])).sin();
+        };
+        let mut ev = EventSet::new(vec![Event::new(Direction::Rising, tol)], &mut g)
+            .with_samples_per_step(m);
+        let mut u = [0.0; 2];
+        integrate_events(
+            &mut Harmonic { w },
+            &cfg,
+            0.0,
+            &mut y,
+            t_end,
+            &mut ev,
+            &mut |s| {
+                let zerr = |a: &[f64], b: [f64; 2]| {
+                    ((a[0] - b[0]).powi(2) + ((a[1] - b[1]) / w).powi(2)).sqrt()
+                };
+                e_g = e_g.max(zerr(
+                    s.y_prev,
+                    [(w * s.t_prev).cos(), -w * (w * s.t_prev).sin()],
+                ));
+                for th in [0.25, 0.5, 0.75] {
+                    let tau = th * (s.t - s.t_prev);
+                    s.interpolate(s.t_prev + tau, &mut u);
+                    let (x0, v0) = (s.y_prev[0], s.y_prev[1]);
+                    let (c, sn) = ((w * tau).cos(), (w * tau).sin());
+                    e_loc = e_loc.max(zerr(&u, [x0 * c + v0 / w * sn, -x0 * w * sn + v0 * c]));
+                }
+                ControlFlow::Continue(())
+            },
+        )
+        .expect("run")
+    };
+    let coarse = run_with(1);
+    let fine = run_with(32);
+    let want: Vec<f64> = (1..)
+        .map(|j| 2.0 * PI * j as f64 / (n * w))
+        .take_while(|&t| t <= t_end)
+        .collect();
+    assert!(
+        coarse.hits.len() < want.len() / 2,
+        "coarse found {}",
+        coarse.hits.len()
+    );
+    assert_eq!(fine.hits.len(), want.len());
+    let bound = tol + (e_g + e_loc) / w + 8.0 * f64::EPSILON * t_end;
+    for (hit, &t) in fine.hits.iter().zip(&want) {
+        assert!(
+            (hit.t - t).abs() <= bound,
+            "zero at {} vs {t} (bound {bound:e})",
+            hit.t
+        );
+    }
+    let per_step = (0..(t_end / h) as usize)
+        .map(|k| {
+            let (a, b) = (k as f64 * h, (k + 1) as f64 * h);
+            fine.hits.iter().filter(|x| x.t > a && x.t <= b).count()
+        })
+        .max()
+        .unwrap_or(0);
+    assert!(per_step >= 3, "at most {per_step} rising zeros in one step");
+    println!(
+        "phase crossings: {} rising zeros, up to {per_step} per step, bound {bound:.1e} s \
+         (global {e_g:.1e}, interpolant {e_loc:.1e})",
+        fine.hits.len()
+    );
+}
+
 /// Simultaneous events in one step: reported in time order; a terminal one stops the run at
 /// its time, and a later hit of the same step (never reached) is dropped; the direction
 /// filter drops the falling crossing of a rising-only event; an event exactly at t0 is not
@@ -1141,6 +1225,12 @@ fn kepler_apsides_rk78_and_bdf() {
             let bound = tol + (d_r * v + r * d_v) / gdot;
             let dt = hit.t - want;
             worst = worst.max(dt.abs());
+            println!(
+                "{method:?} apsis {}: t = {:.6} s, closed form {want:.6} s, off {dt:+.2e} s \
+                 (bound {bound:.2e}), r = {r:.3} m",
+                i + 1,
+                hit.t
+            );
             assert!(
                 dt.abs() <= bound,
                 "{method:?} apsis {}: {dt:e} s off (bound {bound:e})",
