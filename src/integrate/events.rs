@@ -2,9 +2,10 @@
 //! output of each accepted step (see [`dense`](super::dense)), with a direction filter and an
 //! optional stop ("terminal" event) exactly at the event.
 //!
-//! Typical uses: closest approach of two bodies (`g = d/dt |Δr|² = 2 Δr·Δv`, [`Direction::
-//! Rising`]: a minimum of the distance), impact (`g` = gap, [`Direction::Falling`], terminal),
-//! release of a contact (`g` = contact force, [`Direction::Falling`], terminal).
+//! Typical uses: closest approach of two bodies (`g = d/dt |Δr|² = 2 Δr·Δv`,
+//! [`Direction::Rising`]: a minimum of the distance), impact (`g` = gap,
+//! [`Direction::Falling`], terminal), release of a contact (`g` = contact force,
+//! [`Direction::Falling`], terminal).
 //!
 //! Per accepted step `[t_prev, t]`:
 //! 1. **Detection.** `g` is evaluated at the step end (exact state) and, with
@@ -309,7 +310,8 @@ pub fn integrate_events(
                 found.push((th, k, crossing));
             }
             g_left.copy_from_slice(&g_right);
-            found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            // (t, k) is a total order (k unique): the unstable sort is exact and allocation-free
+            found.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             for &(th, k, crossing) in found.iter() {
                 if stop.is_some_and(|(ts, _)| th > ts) {
                     break; // after the terminal event: never reached
