@@ -32,24 +32,25 @@ fn ahp_recording_decodes_to_the_expected_entities() {
     );
     let c = mxer::record::read_rrd(&out).unwrap();
     assert!(c.has_blueprint, "a default layout is sent");
-    assert_eq!(c.entities.len(), entities);
+    // Every entity logged, plus rerun's `/__properties` (the recording's name).
+    assert!(c.entities.iter().any(|e| e == "/__properties"));
+    assert_eq!(c.entities.len(), entities + 1);
     for e in [
-        "/ahp/weights/eigenvector",
-        "/ahp/totals/recomputed",
-        "/ahp/totals/printed",
+        "/ahp/weights",
+        "/ahp/totals",
         "/ahp/genealogy",
         "/ahp/report",
-        "/ahp/monte_carlo/p_first",
+        "/ahp/monte_carlo",
     ] {
         assert!(c.entities.iter().any(|x| x == e), "missing {e}");
     }
-    // 7 criteria × (22 concepts + the weight line) series.
+    // 7 criteria × 22 concepts series.
     let series = c
         .entities
         .iter()
         .filter(|e| e.starts_with("/ahp/sensitivity/"))
         .count();
-    assert_eq!(series, 7 * 23);
+    assert_eq!(series, 7 * 22);
     // The sweep timeline has exactly `sweep_points` time points; no wall-clock timeline.
     assert_eq!(c.timelines.get("weight_step").map(Vec::len), Some(41));
     assert!(!c.timelines.contains_key("log_time"));
@@ -103,9 +104,9 @@ fn tether_recording_decodes_to_entities_and_time_points() {
         "/tether/eci/end_bodies",
         "/tether/cm/line",
         "/tether/cm/nodes",
-        "/diagnostics/stretched_length_m",
-        "/diagnostics/energy_change_j",
-        "/diagnostics/max_tension_n",
+        "/diagnostics/length/stretched_length_m",
+        "/diagnostics/energy/energy_change_j",
+        "/diagnostics/tension/max_tension_n",
     ] {
         assert!(
             c.entities.iter().any(|x| x == e),
@@ -117,5 +118,38 @@ fn tether_recording_decodes_to_entities_and_time_points() {
     assert_eq!(t.series.len(), 41);
     assert_eq!(c.timelines.get("sim_time").map(Vec::len), Some(41));
     assert!(!c.timelines.contains_key("log_time"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Two recordings of the same scenario hold the same chunks in the same order (what `rerun
+/// rrd compare` checks): the layout's ids come from the scenario, and chunks are cut by
+/// explicit flushes, not by the wall clock. One scenario per workbench, each recorded twice.
+#[test]
+fn a_scenario_recorded_twice_gives_the_same_recording() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("mxer-rec-twice-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for name in ["ahp_capture_trade_study.ron", "steady_rotation.ron"] {
+        let s = mxer::scenario::load(&root.join("scenarios").join(name)).unwrap();
+        let a = dir.join("a.rrd");
+        let b = dir.join("b.rrd");
+        record(&s, &a);
+        record(&s, &b);
+        let (ca, cb) = (
+            mxer::record::read_rrd(&a).unwrap(),
+            mxer::record::read_rrd(&b).unwrap(),
+        );
+        assert!(!ca.chunks.is_empty() && !ca.blueprint_chunks.is_empty());
+        assert_eq!(ca.chunks.len(), cb.chunks.len(), "{name}: chunk count");
+        for (k, (x, y)) in ca.chunks.iter().zip(&cb.chunks).enumerate() {
+            assert!(x == y, "{name}: chunk {k} differs:\n{:.300}\n{:.300}", x, y);
+        }
+        let mut bx = ca.blueprint_chunks.clone();
+        let mut by = cb.blueprint_chunks.clone();
+        // The layout's chunks are all static one-row rows; rerun may send them in any order.
+        bx.sort();
+        by.sort();
+        assert_eq!(bx, by, "{name}: layout");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,19 +1,31 @@
 //! The rerun recorder: turns engine results into rerun entities and writes `.rrd` files.
 //!
-//! Recordings are reproducible in content: the recording id comes from the scenario name,
-//! the `log_time` wall-clock timeline is switched off and no start time is sent, so every
-//! logged value sits on a timeline this module sets explicitly. (rerun's internal row ids
-//! still carry creation times, so two files are equal in content, not byte for byte.)
+//! Recordings are reproducible in content, so `rerun rrd compare a.rrd b.rrd` passes for two
+//! recordings of the same scenario (users compare recordings across versions):
+//! - the recording id comes from the scenario name, and so does the blueprint's store id
+//!   (rerun would draw it at random);
+//! - chunks are cut by explicit flushes every [`FLUSH_EVERY_ROWS`] logged rows and at the
+//!   end, never by the wall clock (rerun's default 200 ms tick makes one run give 1-row
+//!   chunks where another gives 41) nor by rerun's byte count (its row sizes vary from run
+//!   to run, so a 1 MiB threshold cut the same tether run at 592, 597 or 602 rows); see
+//!   [`BATCHING`];
+//! - the `log_time` wall-clock timeline is switched off and no start time is sent, so every
+//!   logged value sits on a timeline this module sets explicitly.
+//!
+//! (rerun's internal row ids still carry creation times, so two files are equal in content,
+//! not byte for byte.)
 //!
 //! Files are written to `OUT.partial` and renamed to `OUT` only when complete, so an
 //! interrupted run never leaves a half file under the final name.
 
 mod ahp;
+pub mod layout;
 mod tether;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use rerun::log::ChunkBatcherConfig;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::ahp::{AhpBench, AhpResults};
@@ -52,19 +64,40 @@ pub struct RecordSummary {
     pub entities: Vec<String>,
 }
 
-/// Collects entity paths as they are logged, for the summary and tests.
+/// Collects entity paths as they are logged, for the summary and tests, and flushes every
+/// [`FLUSH_EVERY_ROWS`] rows.
 pub struct Recorder {
     pub rec: RecordingStream,
     pub entities: std::collections::BTreeSet<String>,
+    rows: usize,
 }
 
 impl Recorder {
+    fn counted(&mut self, path: &str) {
+        if !self.entities.contains(path) {
+            self.entities.insert(path.to_string());
+        }
+        self.rows += 1;
+        if self.rows.is_multiple_of(FLUSH_EVERY_ROWS) {
+            // In order with the rows on the batcher's command channel: a deterministic cut.
+            let _ = self.rec.flush_async();
+        }
+    }
+    /// Cut the chunks here. Rerun splits one entity's pending rows into one chunk per
+    /// timeline set and per component-type set, and orders those chunks by a hash that
+    /// changes from process to process. So within one flush, an entity must get rows of
+    /// one kind only: call this between an entity's static rows and its timed rows, and
+    /// between two different archetypes logged to the same entity. Otherwise the chunk
+    /// order (and `rerun rrd compare`) differs between two recordings of the same run.
+    pub fn flush(&mut self) {
+        let _ = self.rec.flush_async();
+    }
     pub fn log<A: ?Sized + rerun::AsComponents>(
         &mut self,
         path: &str,
         arch: &A,
     ) -> Result<(), String> {
-        self.entities.insert(path.to_string());
+        self.counted(path);
         self.rec.log(path, arch).map_err(|e| e.to_string())
     }
     pub fn log_static<A: ?Sized + rerun::AsComponents>(
@@ -72,7 +105,7 @@ impl Recorder {
         path: &str,
         arch: &A,
     ) -> Result<(), String> {
-        self.entities.insert(path.to_string());
+        self.counted(path);
         self.rec.log_static(path, arch).map_err(|e| e.to_string())
     }
 }
@@ -88,13 +121,21 @@ fn partial_path(out: &Path) -> PathBuf {
 
 /// A stable recording id from the scenario name (FNV-1a, hex).
 fn recording_id(name: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in name.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("mxer-{h:016x}")
+    format!("mxer-{:016x}", crate::campaign::fnv1a(name.as_bytes()))
 }
+
+/// Chunk batching by explicit flushes only: no periodic tick and no size threshold, so the
+/// chunk layout depends on what is logged, not on how fast the machine logs it.
+pub const BATCHING: ChunkBatcherConfig = ChunkBatcherConfig {
+    flush_tick: std::time::Duration::MAX,
+    flush_num_bytes: u64::MAX,
+    flush_num_rows: u64::MAX,
+    ..ChunkBatcherConfig::DEFAULT
+};
+
+/// The recorder flushes after this many logged rows (all entities together), which bounds
+/// the batcher's memory and cuts chunks at the same rows in every run.
+pub const FLUSH_EVERY_ROWS: usize = 4096;
 
 /// An open recording: logs go to `OUT.partial`; [`RecordingFile::finish`] flushes and renames.
 pub struct RecordingFile {
@@ -104,14 +145,11 @@ pub struct RecordingFile {
 }
 
 impl RecordingFile {
-    pub fn create(
-        out: &Path,
-        scenario_name: &str,
-        blueprint: rerun::blueprint::Blueprint,
-    ) -> Result<Self, RecordError> {
-        let file = out.display().to_string();
+    /// Refuse an output path the user must fix (a directory, a missing folder) before any
+    /// work is done.
+    pub fn check_path(out: &Path) -> Result<(), RecordError> {
         let err = |problem: String, hint: &str| RecordError {
-            file: file.clone(),
+            file: out.display().to_string(),
             problem,
             hint: hint.to_string(),
             bad_input: true,
@@ -130,12 +168,29 @@ impl RecordingFile {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Open `out.partial`, send the recording's name and its `layout`.
+    pub fn create(
+        out: &Path,
+        scenario_name: &str,
+        layout: layout::Node,
+    ) -> Result<Self, RecordError> {
+        Self::check_path(out)?;
+        let file = out.display().to_string();
+        let err = |problem: String, hint: &str| RecordError {
+            file: file.clone(),
+            problem,
+            hint: hint.to_string(),
+            bad_input: true,
+        };
         let tmp = partial_path(out);
+        let id = recording_id(scenario_name);
         let rec = RecordingStreamBuilder::new(APP_ID)
-            .recording_id(recording_id(scenario_name))
-            .recording_name(scenario_name)
+            .recording_id(id.clone())
             .send_properties(false)
-            .with_blueprint(blueprint)
+            .batcher_config(BATCHING)
             .save(&tmp)
             .map_err(|e| {
                 err(
@@ -145,10 +200,25 @@ impl RecordingFile {
             })?;
         rec.set_log_time_enabled(false);
         rec.set_log_tick_enabled(false);
+        // The name without the wall-clock start time the builder's properties would carry:
+        // the viewer shows the recording as the scenario, not `<unknown>`.
+        if let Err(e) = rec
+            .send_recording_name(scenario_name)
+            .map_err(|e| e.to_string())
+            .and_then(|()| layout::send(&rec, &layout, &id))
+        {
+            drop(rec);
+            let _ = std::fs::remove_file(&tmp);
+            return Err(RecordError {
+                bad_input: false,
+                ..err(format!("cannot write the layout: {e}"), "")
+            });
+        }
         Ok(RecordingFile {
             recorder: Recorder {
                 rec,
                 entities: Default::default(),
+                rows: 0,
             },
             tmp,
             out: out.to_path_buf(),
@@ -196,10 +266,12 @@ impl RecordingFile {
     }
 }
 
-/// An AHP recording: the file is opened at the start (so a bad output path is reported
-/// before the run), the results are logged at the end (the study streams nothing).
+/// An AHP recording: the output path is checked at the start (so a bad one is reported
+/// before the run); the file is written at the end, when the results (and so the layout:
+/// the leaders, the criteria) are known. The study streams nothing.
 pub struct AhpRecording {
-    file: RecordingFile,
+    out: PathBuf,
+    name: String,
 }
 
 impl AhpRecording {
@@ -207,8 +279,10 @@ impl AhpRecording {
         out: &Path,
         scenario_name: &str,
     ) -> Result<Box<dyn Recording<AhpBench>>, RecordError> {
+        RecordingFile::check_path(out)?;
         Ok(Box::new(AhpRecording {
-            file: RecordingFile::create(out, scenario_name, ahp::blueprint())?,
+            out: out.to_path_buf(),
+            name: scenario_name.to_string(),
         }))
     }
 }
@@ -217,10 +291,11 @@ impl Recording<AhpBench> for AhpRecording {
     fn live(&mut self, msg: &std::convert::Infallible) {
         match *msg {}
     }
-    fn finish(mut self: Box<Self>, r: &AhpResults) -> Result<RecordSummary, RecordError> {
-        match ahp::log(&mut self.file.recorder, r) {
-            Ok(()) => self.file.finish(),
-            Err(e) => Err(self.file.abandon(format!("logging failed: {e}"))),
+    fn finish(self: Box<Self>, r: &AhpResults) -> Result<RecordSummary, RecordError> {
+        let mut f = RecordingFile::create(&self.out, &self.name, ahp::layout(r))?;
+        match ahp::log(&mut f.recorder, r) {
+            Ok(()) => f.finish(),
+            Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
         }
     }
 }
@@ -234,7 +309,7 @@ pub struct TetherRecording {
 
 impl TetherRecording {
     pub fn create(out: &Path, s: &crate::tether::TetherScenario) -> Result<Self, RecordError> {
-        let mut file = RecordingFile::create(out, &s.name, tether::blueprint())?;
+        let mut file = RecordingFile::create(out, &s.name, tether::layout())?;
         let expected = (s.duration_s / s.sample_interval_s).ceil().max(0.0) as usize + 1;
         match tether::TetherLog::new(&mut file.recorder, expected) {
             Ok(log) => Ok(TetherRecording {
@@ -284,6 +359,38 @@ pub struct RrdContents {
     pub timelines: std::collections::BTreeMap<String, Vec<i64>>,
     /// Whether a blueprint (default layout) was found.
     pub has_blueprint: bool,
+    /// The recording's chunks in file order, each as one line of text: entity, row count,
+    /// static or timed, time points per timeline, and every component's values. Row and
+    /// chunk ids (which carry creation times) are left out, so two recordings of the same
+    /// run give equal lists exactly when `rerun rrd compare` accepts them.
+    pub chunks: Vec<String>,
+    /// The same for the blueprint (layout) chunks.
+    pub blueprint_chunks: Vec<String>,
+}
+
+/// One chunk as comparable text (see [`RrdContents::chunks`]).
+fn chunk_digest(chunk: &rerun::log::Chunk) -> String {
+    let mut timelines: Vec<String> = chunk
+        .timelines()
+        .iter()
+        .map(|(name, col)| format!("{name}={:?}", col.times_raw()))
+        .collect();
+    timelines.sort();
+    let mut comps: Vec<String> = chunk
+        .components()
+        .0
+        .values()
+        .map(|c| format!("{}={:?}", c.descriptor.component, c.list_array))
+        .collect();
+    comps.sort();
+    format!(
+        "{} rows={} static={} [{}] {{{}}}",
+        chunk.entity_path(),
+        chunk.num_rows(),
+        chunk.is_static(),
+        timelines.join(" "),
+        comps.join(" ")
+    )
 }
 
 /// Decode an `.rrd` file with rerun's own decoder.
@@ -293,14 +400,18 @@ pub fn read_rrd(path: &Path) -> Result<RrdContents, String> {
     let mut entities = BTreeSet::new();
     let mut timelines: BTreeMap<String, BTreeSet<i64>> = BTreeMap::new();
     let mut has_blueprint = false;
+    let mut chunks = Vec::new();
+    let mut blueprint_chunks = Vec::new();
     for msg in re_log_encoding::DecoderApp::decode_lazy(std::io::BufReader::new(f)) {
         let msg = msg.map_err(|e| format!("{}: cannot decode: {e}", path.display()))?;
         if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg {
+            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| e.to_string())?;
             if !store.is_recording() {
                 has_blueprint = true;
+                blueprint_chunks.push(chunk_digest(&chunk));
                 continue;
             }
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| e.to_string())?;
+            chunks.push(chunk_digest(&chunk));
             entities.insert(chunk.entity_path().to_string());
             for (name, col) in chunk.timelines() {
                 timelines
@@ -317,5 +428,7 @@ pub fn read_rrd(path: &Path) -> Result<RrdContents, String> {
             .map(|(k, v)| (k, v.into_iter().collect()))
             .collect(),
         has_blueprint,
+        chunks,
+        blueprint_chunks,
     })
 }

@@ -1,10 +1,11 @@
 //! Tether runs as rerun entities, streamed sample by sample so memory does not grow:
 //! the tether as a line strip with its nodes (coloured by tension) in ECI and in the
 //! CM-relative frame, the Earth as a sphere, the CM orbit track, the end bodies, and every
-//! diagnostic as a scalar series. Simulated time is the `sim_time` timeline.
+//! diagnostic as a scalar series, one view per quantity or unit (a 6.8e6 m CM radius in the
+//! same view as a 1e-3 strain would flatten the strain to zero). Simulated time is the
+//! `sim_time` timeline; every time-series view opens on the whole run.
 
-use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
-
+use super::layout::{Node, View};
 use super::Recorder;
 use crate::tether::Sample;
 use crate::tether::SeriesRow;
@@ -12,22 +13,48 @@ use crate::tether::SeriesRow;
 /// At most this many time points are logged; samples in between are skipped.
 pub const MAX_TIME_POINTS: usize = 2000;
 
-pub fn blueprint() -> Blueprint {
-    Blueprint::new(Horizontal::new([
-        Vertical::new([
-            Spatial3DView::new("ECI (Earth, orbit, tether)")
-                .with_origin("/")
-                .with_contents(["/earth", "/orbit/**", "/tether/eci/**"])
-                .into(),
-            Spatial3DView::new("CM-relative")
-                .with_origin("/tether/cm")
+/// The diagnostics: (view entity, series entity, series label). One view per quantity or
+/// unit; the label carries the unit.
+const DIAGNOSTICS: [(&str, &str, &str); 9] = [
+    ("length", "stretched_length_m", "stretched length [m]"),
+    ("strain", "mean_strain", "mean strain [-]"),
+    ("strain", "max_strain", "max strain [-]"),
+    ("transverse", "transverse_mid_m", "mid node [m]"),
+    ("transverse", "transverse_quarter_m", "quarter node [m]"),
+    ("energy", "energy_change_j", "E − E0 [J]"),
+    (
+        "angular_momentum",
+        "angular_momentum_drift_rel",
+        "|H − H0| / |H0| [-]",
+    ),
+    ("orbit", "cm_radius_m", "CM radius [m]"),
+    ("tension", "max_tension_n", "max tension [N]"),
+];
+
+/// The layout: the two 3D views on the left, the diagnostics in a grid on the right.
+pub fn layout() -> Node {
+    let ts = |title: &str, group: &str| -> Node {
+        View::time_series(title, &format!("/diagnostics/{group}")).into()
+    };
+    Node::horizontal([
+        Node::vertical([
+            View::spatial3d("tether about its CM (m)", "/tether/cm").into(),
+            View::spatial3d("ECI: Earth, CM orbit, tether (m)", "/")
+                .with_contents(["+ /earth", "+ /orbit/**", "+ /tether/eci/**"])
                 .into(),
         ])
-        .into(),
-        TimeSeriesView::new("diagnostics")
-            .with_origin("/diagnostics")
-            .into(),
-    ]))
+        .with_shares([3.0, 2.0]),
+        Node::grid([
+            ts("stretched length (m)", "length"),
+            ts("strain: mean and max (-)", "strain"),
+            ts("transverse displacement (m)", "transverse"),
+            ts("energy change E − E0 (J)", "energy"),
+            ts("angular-momentum drift |ΔH|/|H0| (-)", "angular_momentum"),
+            ts("CM distance from Earth centre (m)", "orbit"),
+            ts("largest tension (N)", "tension"),
+        ]),
+    ])
+    .with_shares([1.0, 1.2])
 }
 
 /// Blue (slack/low) → red (high) by tension fraction in [0, 1].
@@ -60,27 +87,14 @@ impl TetherLog {
                 .with_colors([rerun::Color::from_rgb(40, 90, 160)])
                 .with_fill_mode(rerun::FillMode::Solid),
         )?;
-        for (name, unit) in [
-            ("stretched_length_m", "m"),
-            ("mean_strain", ""),
-            ("max_strain", ""),
-            ("transverse_mid_m", "m"),
-            ("transverse_quarter_m", "m"),
-            ("energy_change_j", "J"),
-            ("angular_momentum_drift_rel", ""),
-            ("cm_radius_m", "m"),
-            ("max_tension_n", "N"),
-        ] {
-            let label = if unit.is_empty() {
-                name.to_string()
-            } else {
-                format!("{name} [{unit}]")
-            };
+        for (group, name, label) in DIAGNOSTICS {
             r.log_static(
-                &format!("diagnostics/{name}"),
+                &format!("diagnostics/{group}/{name}"),
                 &rerun::SeriesLines::new().with_names([label]),
             )?;
         }
+        // The static rows go out in their own chunks (see `Recorder::flush`).
+        r.flush();
         Ok(TetherLog {
             every: expected_samples.div_ceil(MAX_TIME_POINTS).max(1),
             seen: 0,
@@ -143,18 +157,22 @@ impl TetherLog {
             &rerun::Points3D::new([v3(&s.diagnostics.cm_position_m)]),
         )?;
         let row = SeriesRow::from_sample(s, &first);
-        for (name, v) in [
-            ("stretched_length_m", row.stretched_length_m),
-            ("mean_strain", row.mean_strain),
-            ("max_strain", row.max_strain),
-            ("transverse_mid_m", row.transverse_mid_m),
-            ("transverse_quarter_m", row.transverse_quarter_m),
-            ("energy_change_j", row.energy_change_j),
-            ("angular_momentum_drift_rel", row.angular_momentum_drift_rel),
-            ("cm_radius_m", row.cm_radius_m),
-            ("max_tension_n", tmax),
-        ] {
-            r.log(&format!("diagnostics/{name}"), &rerun::Scalars::single(v))?;
+        let values = [
+            row.stretched_length_m,
+            row.mean_strain,
+            row.max_strain,
+            row.transverse_mid_m,
+            row.transverse_quarter_m,
+            row.energy_change_j,
+            row.angular_momentum_drift_rel,
+            row.cm_radius_m,
+            tmax,
+        ];
+        for ((group, name, _), v) in DIAGNOSTICS.iter().zip(values) {
+            r.log(
+                &format!("diagnostics/{group}/{name}"),
+                &rerun::Scalars::single(v),
+            )?;
         }
         Ok(())
     }

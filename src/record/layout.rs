@@ -1,0 +1,284 @@
+//! Viewer layouts (blueprints) with deterministic ids, and the view properties every
+//! recording needs to read at a glance.
+//!
+//! rerun's `Blueprint` builder draws a random UUID for every view and container and a random
+//! store id for the blueprint, so two recordings of the same scenario never compare equal
+//! (`rerun rrd compare`). This module logs the same blueprint archetypes (`ViewBlueprint`,
+//! `ViewContents`, `ContainerBlueprint`, `ViewportBlueprint`, as `re_sdk`'s
+//! `blueprint/{view,container,api}.rs` do) with ids hashed from the recording id and the
+//! node's position in the tree, and adds what the builder cannot set from Rust: a time
+//! series view's x range (the whole run, not the viewer's default window) and y range.
+
+use rerun::external::re_log_types::BlueprintActivationCommand;
+use rerun::external::re_sdk_types::blueprint::archetypes::{
+    ContainerBlueprint, PlotLegend, ScalarAxis, TimeAxis, ViewBlueprint, ViewContents,
+    ViewportBlueprint,
+};
+use rerun::external::re_sdk_types::blueprint::components::{
+    ColumnShare, ContainerKind, IncludedContent, QueryExpression, RootContainer, RowShare,
+    ViewClass,
+};
+use rerun::external::re_sdk_types::{components, datatypes};
+use rerun::{RecordingStream, RecordingStreamBuilder, StoreKind};
+
+use super::APP_ID;
+
+/// One node of a layout: a container of nodes, or a view.
+pub enum Node {
+    Horizontal(Vec<Node>, Option<Vec<f32>>),
+    Vertical(Vec<Node>, Option<Vec<f32>>),
+    Tabs(Vec<Node>),
+    Grid(Vec<Node>),
+    View(View),
+}
+
+impl Node {
+    pub fn horizontal(children: impl IntoIterator<Item = Node>) -> Node {
+        Node::Horizontal(children.into_iter().collect(), None)
+    }
+    pub fn vertical(children: impl IntoIterator<Item = Node>) -> Node {
+        Node::Vertical(children.into_iter().collect(), None)
+    }
+    pub fn tabs(children: impl IntoIterator<Item = Node>) -> Node {
+        Node::Tabs(children.into_iter().collect())
+    }
+    pub fn grid(children: impl IntoIterator<Item = Node>) -> Node {
+        Node::Grid(children.into_iter().collect())
+    }
+    /// Relative widths (horizontal) or heights (vertical) of the children.
+    pub fn with_shares(self, shares: impl Into<Vec<f32>>) -> Node {
+        match self {
+            Node::Horizontal(c, _) => Node::Horizontal(c, Some(shares.into())),
+            Node::Vertical(c, _) => Node::Vertical(c, Some(shares.into())),
+            other => other,
+        }
+    }
+}
+
+impl From<View> for Node {
+    fn from(v: View) -> Node {
+        Node::View(v)
+    }
+}
+
+/// A view: its class, title, origin and contents, and the properties we set.
+pub struct View {
+    class: &'static str,
+    name: String,
+    origin: String,
+    contents: Vec<String>,
+    /// Time series: show the whole run on the x axis.
+    whole_time: bool,
+    /// Time series: fixed y range.
+    y_range: Option<[f64; 2]>,
+}
+
+impl View {
+    fn new(class: &'static str, name: &str, origin: &str) -> View {
+        View {
+            class,
+            name: name.into(),
+            origin: origin.into(),
+            contents: vec!["$origin/**".into()],
+            whole_time: false,
+            y_range: None,
+        }
+    }
+    /// A time-series view over the whole run (put one quantity or one unit in it, and its
+    /// unit in `name`).
+    pub fn time_series(name: &str, origin: &str) -> View {
+        View {
+            whole_time: true,
+            ..View::new("TimeSeries", name, origin)
+        }
+    }
+    pub fn bar_chart(name: &str, origin: &str) -> View {
+        View::new("BarChart", name, origin)
+    }
+    pub fn spatial3d(name: &str, origin: &str) -> View {
+        View::new("3D", name, origin)
+    }
+    pub fn spatial2d(name: &str, origin: &str) -> View {
+        View::new("2D", name, origin)
+    }
+    pub fn text(name: &str, origin: &str) -> View {
+        View::new("TextDocument", name, origin)
+    }
+    pub fn graph(name: &str, origin: &str) -> View {
+        View::new("Graph", name, origin)
+    }
+    /// Query expressions (`+ /path/**`, `- /path`), replacing `$origin/**`.
+    pub fn with_contents(mut self, q: impl IntoIterator<Item = impl Into<String>>) -> View {
+        self.contents = q.into_iter().map(Into::into).collect();
+        self
+    }
+    /// A fixed y range for a time-series view.
+    pub fn with_y_range(mut self, lo: f64, hi: f64) -> View {
+        self.y_range = Some([lo, hi]);
+        self
+    }
+}
+
+/// A stable UUID for the node at `path` of the layout of recording `rid`: two FNV-1a
+/// hashes of the key, formatted as a version-4-looking UUID.
+fn uuid(rid: &str, path: &str) -> [u8; 16] {
+    let key = format!("{rid}/{path}");
+    let a = crate::campaign::fnv1a(key.as_bytes());
+    let b = crate::campaign::fnv1a(format!("{key}#2").as_bytes());
+    let mut bytes = [0u8; 16];
+    bytes[..8].copy_from_slice(&a.to_be_bytes());
+    bytes[8..].copy_from_slice(&b.to_be_bytes());
+    bytes[6] = (bytes[6] & 0x0f) | 0x40;
+    bytes[8] = (bytes[8] & 0x3f) | 0x80;
+    bytes
+}
+
+fn uuid_text(b: &[u8; 16]) -> String {
+    let h: Vec<String> = b.iter().map(|x| format!("{x:02x}")).collect();
+    format!(
+        "{}-{}-{}-{}-{}",
+        h[0..4].concat(),
+        h[4..6].concat(),
+        h[6..8].concat(),
+        h[8..10].concat(),
+        h[10..16].concat()
+    )
+}
+
+/// Log `node` (at tree position `path`) to the blueprint stream; returns its blueprint
+/// entity path.
+fn log_node(
+    bp: &RecordingStream,
+    rid: &str,
+    path: &str,
+    node: &Node,
+) -> Result<String, rerun::RecordingStreamError> {
+    let id = uuid_text(&uuid(rid, path));
+    let (kind, children, shares) = match node {
+        Node::View(v) => {
+            let vp = format!("view/{id}");
+            bp.log(
+                format!("{vp}/ViewContents"),
+                &ViewContents::new(v.contents.iter().map(|q| QueryExpression(q.clone().into()))),
+            )?;
+            bp.log(
+                vp.as_str(),
+                &ViewBlueprint::new(ViewClass(v.class.into()))
+                    .with_display_name(components::Name(v.name.clone().into()))
+                    .with_space_origin(v.origin.clone()),
+            )?;
+            if v.whole_time {
+                bp.log(
+                    format!("{vp}/TimeAxis"),
+                    &TimeAxis::new().with_view_range(rerun::blueprint::components::TimeRange(
+                        datatypes::TimeRange::EVERYTHING,
+                    )),
+                )?;
+                bp.log(
+                    format!("{vp}/PlotLegend"),
+                    &PlotLegend::new().with_visible(true),
+                )?;
+            }
+            if let Some(r) = v.y_range {
+                bp.log(
+                    format!("{vp}/ScalarAxis"),
+                    &ScalarAxis::new().with_range(datatypes::Range1D(r)),
+                )?;
+            }
+            return Ok(vp);
+        }
+        Node::Horizontal(c, s) => (ContainerKind::Horizontal, c, s.as_ref()),
+        Node::Vertical(c, s) => (ContainerKind::Vertical, c, s.as_ref()),
+        Node::Tabs(c) => (ContainerKind::Tabs, c, None),
+        Node::Grid(c) => (ContainerKind::Grid, c, None),
+    };
+    let mut paths = Vec::new();
+    for (k, child) in children.iter().enumerate() {
+        paths.push(log_node(bp, rid, &format!("{path}/{k}"), child)?);
+    }
+    let mut arch = ContainerBlueprint::new(kind)
+        .with_contents(paths.iter().map(|p| IncludedContent(p.clone().into())));
+    if let Some(s) = shares {
+        arch = match kind {
+            ContainerKind::Horizontal => {
+                arch.with_col_shares(s.iter().map(|&x| ColumnShare(datatypes::Float32(x))))
+            }
+            _ => arch.with_row_shares(s.iter().map(|&x| RowShare(datatypes::Float32(x)))),
+        };
+    }
+    let cp = format!("container/{id}");
+    bp.log(cp.as_str(), &arch)?;
+    Ok(cp)
+}
+
+/// Send `root` as the recording's active and default layout, under ids derived from
+/// `recording_id`.
+pub fn send(rec: &RecordingStream, root: &Node, recording_id: &str) -> Result<(), String> {
+    let bp_rid = format!("{recording_id}-blueprint");
+    let (bp, storage) = RecordingStreamBuilder::new(APP_ID)
+        .recording_id(bp_rid.clone())
+        .send_properties(false)
+        .blueprint()
+        .batcher_config(super::BATCHING)
+        .memory()
+        .map_err(|e| e.to_string())?;
+    bp.set_log_time_enabled(false);
+    bp.set_log_tick_enabled(false);
+    // The viewer finds blueprint data on this timeline.
+    bp.set_time_sequence("blueprint", 0);
+    // A view at the root must sit in a container.
+    let root_id = uuid(&bp_rid, "root");
+    match root {
+        Node::View(_) => {
+            let vpath = log_node(&bp, &bp_rid, "root/0", root).map_err(|e| e.to_string())?;
+            bp.log(
+                format!("container/{}", uuid_text(&root_id)),
+                &ContainerBlueprint::new(ContainerKind::Tabs)
+                    .with_contents([IncludedContent(vpath.into())]),
+            )
+            .map_err(|e| e.to_string())?;
+        }
+        _ => {
+            log_node(&bp, &bp_rid, "root", root).map_err(|e| e.to_string())?;
+        }
+    }
+    bp.log(
+        "viewport",
+        &ViewportBlueprint::new()
+            .with_root_container(RootContainer(datatypes::Uuid { bytes: root_id })),
+    )
+    .map_err(|e| e.to_string())?;
+    let msgs: Vec<_> = storage
+        .take()
+        .into_iter()
+        .filter(|m| m.store_id().kind() == StoreKind::Blueprint)
+        .collect();
+    let id = msgs
+        .first()
+        .map(|m| m.store_id().clone())
+        .ok_or("the layout produced no messages")?;
+    rec.send_blueprint(
+        msgs,
+        BlueprintActivationCommand {
+            blueprint_id: id,
+            make_active: true,
+            make_default: true,
+        },
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_are_stable_and_distinct() {
+        let a = uuid_text(&uuid("mxer-1", "root/0"));
+        assert_eq!(a, uuid_text(&uuid("mxer-1", "root/0")));
+        assert_ne!(a, uuid_text(&uuid("mxer-1", "root/1")));
+        assert_ne!(a, uuid_text(&uuid("mxer-2", "root/0")));
+        assert_eq!(a.len(), 36);
+        assert_eq!(&a[14..15], "4", "version nibble");
+    }
+}
