@@ -189,59 +189,31 @@ fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// Why shard results do not merge.
-#[derive(Clone, Debug, PartialEq)]
+/// Why shard results do not merge. Parts are numbered from 1 in the messages.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum MergeError {
+    #[error("no shard results to merge")]
     Empty,
     /// Part `part` comes from another campaign (hash, seed or size differ).
-    Mismatch {
-        part: usize,
-        what: String,
-    },
+    #[error(
+        "shard result {} belongs to a different campaign ({what}); merge only the shards of \
+         one scenario run with the same file",
+        part + 1
+    )]
+    Mismatch { part: usize, what: String },
     /// An index appears in more than one part.
-    Duplicate {
-        index: usize,
-    },
+    #[error("sample {index} appears in more than one shard result; pass each shard once")]
+    Duplicate { index: usize },
     /// Indices no part holds (the first few, and how many).
-    Missing {
-        first: Vec<usize>,
-        count: usize,
-    },
+    #[error(
+        "{count} sample(s) are in no shard result (first: {first:?}); run the missing shards \
+         and merge again"
+    )]
+    Missing { first: Vec<usize>, count: usize },
     /// A part was cancelled before it finished.
-    Incomplete {
-        part: usize,
-    },
+    #[error("shard result {} was cancelled before it finished; run that shard again", part + 1)]
+    Incomplete { part: usize },
 }
-
-impl std::fmt::Display for MergeError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            MergeError::Empty => write!(f, "no shard results to merge"),
-            MergeError::Mismatch { part, what } => write!(
-                f,
-                "shard result {} belongs to a different campaign ({what}); merge only the shards \
-                 of one scenario run with the same file",
-                part + 1
-            ),
-            MergeError::Duplicate { index } => write!(
-                f,
-                "sample {index} appears in more than one shard result; pass each shard once"
-            ),
-            MergeError::Missing { first, count } => write!(
-                f,
-                "{count} sample(s) are in no shard result (first: {first:?}); run the missing \
-                 shards and merge again"
-            ),
-            MergeError::Incomplete { part } => write!(
-                f,
-                "shard result {} was cancelled before it finished; run that shard again",
-                part + 1
-            ),
-        }
-    }
-}
-
-impl std::error::Error for MergeError {}
 
 /// Merge shard results into the campaign they are parts of: same hash, seed and total,
 /// every index of `0..total` exactly once. Parts may come in any order.

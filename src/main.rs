@@ -5,7 +5,6 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
-use mxer::monitor::NoMonitor;
 use mxer::registry;
 use mxer::report::{render, Format};
 use mxer::scenario;
@@ -213,7 +212,9 @@ fn run(file: &std::path::Path, format: Format, args: &clap::ArgMatches) -> ExitC
     if let Err(e) = s.before_run(args) {
         return exit_with(&e);
     }
-    let r = registry::run(&s, &NoMonitor);
+    let progress = Progress::new();
+    let r = registry::run(&s, &progress);
+    progress.clear();
     match s.after_run(&r, args) {
         Ok(lines) => lines.iter().for_each(|l| eprintln!("{l}")),
         Err(e) => return exit_with(&e),
@@ -241,7 +242,10 @@ fn record(file: &std::path::Path, output: &std::path::Path) -> ExitCode {
             EXIT_INTERNAL
         })
     };
-    match registry::run_recorded(&s, &NoMonitor, output) {
+    let progress = Progress::new();
+    let run = registry::run_recorded(&s, &progress, output);
+    progress.clear();
+    match run {
         Err(RecordOutcome::Failed { message, bad_input }) => failed(&message, bad_input),
         Ok((_, Some(RecordOutcome::Failed { message, bad_input }))) => failed(&message, bad_input),
         Ok((r, Some(RecordOutcome::Written { path, entities }))) => {
@@ -277,5 +281,66 @@ fn tui(scenario: Option<PathBuf>) -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::from(EXIT_INTERNAL)
         }
+    }
+}
+
+/// A progress line on stderr for long headless runs: only when stderr is a terminal (so
+/// nothing extra lands in pipes, logs or CI), only after the run has taken half a second,
+/// and at most ten redraws a second. `clear` erases it before the results are printed.
+struct Progress {
+    tty: bool,
+    started: std::time::Instant,
+    last: std::sync::Mutex<Option<std::time::Instant>>,
+}
+
+impl Progress {
+    fn new() -> Self {
+        use std::io::IsTerminal;
+        Progress {
+            tty: std::io::stderr().is_terminal(),
+            started: std::time::Instant::now(),
+            last: std::sync::Mutex::new(None),
+        }
+    }
+
+    fn clear(&self) {
+        if self.tty && self.last.lock().is_ok_and(|l| l.is_some()) {
+            eprint!("\r\x1b[2K");
+        }
+    }
+}
+
+impl mxer::monitor::Monitor for Progress {
+    fn report(&self, fraction: f64, message: &str) {
+        if !self.tty {
+            return;
+        }
+        let now = std::time::Instant::now();
+        let wall = now.duration_since(self.started).as_secs_f64();
+        let Ok(mut last) = self.last.lock() else {
+            return;
+        };
+        if wall < 0.5 || last.is_some_and(|t| now.duration_since(t).as_secs_f64() < 0.1) {
+            return;
+        }
+        *last = Some(now);
+        let f = fraction.clamp(0.0, 1.0);
+        const W: usize = 24;
+        let filled = (f * W as f64).round() as usize;
+        let eta = if f > 1e-3 {
+            format!("ETA {:.0} s", wall * (1.0 - f) / f)
+        } else {
+            "ETA -".into()
+        };
+        let msg: String = message.chars().take(40).collect();
+        eprint!(
+            "\r\x1b[2K[{}{}] {:>3.0}% {msg} · {wall:.0} s · {eta}",
+            "=".repeat(filled),
+            " ".repeat(W - filled),
+            100.0 * f
+        );
+    }
+    fn is_cancelled(&self) -> bool {
+        false
     }
 }

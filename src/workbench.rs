@@ -19,7 +19,8 @@ use crate::validate::Validate;
 
 /// A failure of a command-line addition (bad flag value, unreadable shard file...), with
 /// the exit code it maps to.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
 pub struct CliError {
     /// What went wrong, where, and how to fix it.
     pub message: String,
@@ -39,12 +40,6 @@ impl CliError {
             message: message.into(),
             bad_input: false,
         }
-    }
-}
-
-impl std::fmt::Display for CliError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message)
     }
 }
 

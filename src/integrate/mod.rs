@@ -33,7 +33,6 @@
 //! once per call of [`integrate`], never per step (the only exception: the dense fallback's
 //! nalgebra LU allocates per factorisation, not per step).
 
-use std::fmt;
 use std::ops::ControlFlow;
 
 use serde::{Deserialize, Serialize};
@@ -228,72 +227,55 @@ pub struct Stats {
 
 /// Why an integration stopped without reaching `t_end`. When it is returned, the `y` passed
 /// to [`integrate`] holds the state at the last accepted time.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum IntegrateError {
     /// An adaptive method wanted a step below `dt_min_s` (or below round-off of `t`).
+    #[error(
+        "step size collapsed to {dt:e} s at t = {t} s (below dt_min_s or round-off): the \
+         solution is probably singular or very stiff there; try method Bdf, looser \
+         rtol/atol, or a smaller dt_min_s"
+    )]
     StepTooSmall { t: f64, dt: f64 },
     /// BDF's Newton iteration kept failing while the step shrank below `dt_min_s`.
+    #[error(
+        "BDF Newton iteration failed to converge at t = {t} s even at the smallest allowed \
+         step: the system may be discontinuous or its Jacobian wrong (check bandwidth()); \
+         try looser tolerances or a smaller dt_min_s"
+    )]
     NewtonFailed { t: f64 },
     /// The state or its derivative became NaN or infinite in the step starting at `t`.
+    #[error(
+        "state or derivative became NaN/infinite in the step from t = {t} s: the model \
+         blew up (step above the stability limit, or a runaway); reduce dt_s, use an \
+         adaptive method, or check the model's inputs"
+    )]
     NonFinite { t: f64 },
     /// The Newton matrix `I - h*gamma*J` was exactly singular at `t`.
+    #[error(
+        "Newton matrix I - h*gamma*J is singular at t = {t} s: the Jacobian has an \
+         eigenvalue 1/(h*gamma); try a different initial dt_s"
+    )]
     SingularMatrix { t: f64 },
     /// `y.len()` differs from `OdeSystem::dim()`.
+    #[error(
+        "state vector has length {got} but the system's dim() is {expected}: build the \
+         initial state from the same model instance"
+    )]
     DimensionMismatch { expected: usize, got: usize },
     /// `t0`/`t_end` not finite, or `t_end < t0` (integration runs forward only).
+    #[error(
+        "cannot integrate from t0 = {t0} s to t_end = {t_end} s: both must be finite and \
+         t_end >= t0 (integration runs forward only)"
+    )]
     InvalidSpan { t0: f64, t_end: f64 },
     /// The configuration failed [`Validate`]; the violations name the fields.
+    #[error("invalid integrator configuration:{}", join_violations(.0))]
     InvalidConfig(Vec<Violation>),
 }
 
-impl fmt::Display for IntegrateError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            IntegrateError::StepTooSmall { t, dt } => write!(
-                f,
-                "step size collapsed to {dt:e} s at t = {t} s (below dt_min_s or round-off): \
-                 the solution is probably singular or very stiff there; try method Bdf, \
-                 looser rtol/atol, or a smaller dt_min_s"
-            ),
-            IntegrateError::NewtonFailed { t } => write!(
-                f,
-                "BDF Newton iteration failed to converge at t = {t} s even at the smallest \
-                 allowed step: the system may be discontinuous or its Jacobian wrong \
-                 (check bandwidth()); try looser tolerances or a smaller dt_min_s"
-            ),
-            IntegrateError::NonFinite { t } => write!(
-                f,
-                "state or derivative became NaN/infinite in the step from t = {t} s: the \
-                 model blew up (step above the stability limit, or a runaway); reduce dt_s, \
-                 use an adaptive method, or check the model's inputs"
-            ),
-            IntegrateError::SingularMatrix { t } => write!(
-                f,
-                "Newton matrix I - h*gamma*J is singular at t = {t} s: the Jacobian has an \
-                 eigenvalue 1/(h*gamma); try a different initial dt_s"
-            ),
-            IntegrateError::DimensionMismatch { expected, got } => write!(
-                f,
-                "state vector has length {got} but the system's dim() is {expected}: build \
-                 the initial state from the same model instance"
-            ),
-            IntegrateError::InvalidSpan { t0, t_end } => write!(
-                f,
-                "cannot integrate from t0 = {t0} s to t_end = {t_end} s: both must be finite \
-                 and t_end >= t0 (integration runs forward only)"
-            ),
-            IntegrateError::InvalidConfig(v) => {
-                write!(f, "invalid integrator configuration:")?;
-                for x in v {
-                    write!(f, " {x};")?;
-                }
-                Ok(())
-            }
-        }
-    }
+fn join_violations(v: &[Violation]) -> String {
+    v.iter().map(|x| format!(" {x};")).collect()
 }
-
-impl std::error::Error for IntegrateError {}
 
 /// Integrate from t0 to t_end (exactly: the last step is shortened to land on t_end).
 /// `observer(t, y)` is called once at t0 and after every accepted step; returning

@@ -22,7 +22,6 @@ mod ahp;
 pub mod layout;
 mod tether;
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 use rerun::log::ChunkBatcherConfig;
@@ -35,7 +34,9 @@ use crate::workbench::Recording;
 /// Application id shown in the viewer.
 pub const APP_ID: &str = "mxer";
 
-#[derive(Debug)]
+/// Why a recording could not be written: what, where, and how to fix it.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {problem}{}", hint_suffix(hint))]
 pub struct RecordError {
     pub file: String,
     pub problem: String,
@@ -44,17 +45,13 @@ pub struct RecordError {
     pub bad_input: bool,
 }
 
-impl fmt::Display for RecordError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.file, self.problem)?;
-        if !self.hint.is_empty() {
-            write!(f, "\n  hint: {}", self.hint)?;
-        }
-        Ok(())
+fn hint_suffix(h: &str) -> String {
+    if h.is_empty() {
+        String::new()
+    } else {
+        format!("\n  hint: {h}")
     }
 }
-
-impl std::error::Error for RecordError {}
 
 /// What was written.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,7 +1,7 @@
 //! The tether engine as a registered workbench (glue only: the engine is
 //! [`super::run_scenario`]).
 
-use super::{Sample, SeriesRow, TetherResults, TetherScenario};
+use super::{Sample, TetherResults, TetherScenario};
 use crate::monitor::Monitor;
 use crate::workbench::{CliError, Workbench};
 
@@ -75,18 +75,18 @@ impl Workbench for TetherBench {
         let Some(path) = args.get_one::<std::path::PathBuf>("csv") else {
             return Ok(Vec::new());
         };
-        let mut text = String::from(SeriesRow::CSV_HEADER);
-        text.push('\n');
-        for row in &t.series {
-            text.push_str(&row.csv());
-            text.push('\n');
-        }
-        std::fs::write(path, text).map_err(|e| {
+        let fail = |e: &dyn std::fmt::Display| {
             CliError::bad_input(format!(
                 "{}: cannot write the CSV: {e}\n  hint: check the folder exists and is writable",
                 path.display()
             ))
-        })?;
+        };
+        // Header and rows from `SeriesRow`'s Serialize impl; floats as shortest round-trip.
+        let mut w = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
+        for row in &t.series {
+            w.serialize(row).map_err(|e| fail(&e))?;
+        }
+        w.flush().map_err(|e| fail(&e))?;
         Ok(vec![format!(
             "wrote {} rows to {}",
             t.series.len(),
