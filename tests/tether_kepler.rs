@@ -4,6 +4,8 @@
 
 #![allow(clippy::needless_range_loop)] // dense matrix checks read clearer with indices
 
+mod tether_common;
+
 use mxer::tether::{
     circular_speed_and_period, longitudinal_period, payload_radius_for_rate,
     steady_rotation_profile, KeplerOrbit, Stencil, MU_EARTH_REPORT, MU_EARTH_TABLES,
@@ -172,4 +174,101 @@ fn longitudinal_period_limits() {
     }
     let want = 2.0 * std::f64::consts::PI * 0.5 * l / (0.5 * (a + b) * c);
     assert!((t - want).abs() / want < 1e-9, "{t} vs {want}");
+}
+
+/// The orbit helper shared with the capture workbench: Table 3's derived entries through
+/// `rendezvous`, to their printed digits with the tables' mu, and the rigid rendezvous
+/// computed independently here (rod CM by moments, tip speed by v_p - w d).
+#[test]
+fn rendezvous_reproduces_table3_and_the_rigid_tip() {
+    use mxer::tether::{rendezvous, RigidTetherSpec, PRINTED_TABLE};
+    let p = PRINTED_TABLE;
+    let rho_a = 970.0 * 1.9635e-5;
+    for (ballast, tip) in [(10_000.0, 500.0), (11_000.0, 250.0)] {
+        let spec = RigidTetherSpec {
+            length_m: 90_000.0,
+            mass_per_length_kg_m: rho_a,
+            ballast_mass_kg: ballast,
+            tip_mass_kg: tip,
+            spin_rate_rad_s: -p.omega_rad_s,
+        };
+        let r = rendezvous(
+            p.perigee_radius_m,
+            p.apogee_radius_m,
+            MU_EARTH_TABLES,
+            &spec,
+        )
+        .unwrap();
+        printed(r.orbit.period_s, p.period_s, 0.01);
+        printed(r.orbit.semi_major_axis_m, p.semi_major_axis_m, 0.01);
+        printed(r.orbit.eccentricity, p.eccentricity, 1e-9);
+        printed(r.orbit.perigee_speed_m_s, p.perigee_speed_m_s, 1e-6);
+        printed(r.orbit.apogee_speed_m_s, p.apogee_speed_m_s, 1e-6);
+        // omega's last printed digit moves the payload radius by 3.1 mm (see above)
+        assert!((r.payload_radius_for_rate_m - p.payload_radius_m).abs() < 3.7e-3);
+        printed(r.payload_speed_m_s, p.payload_speed_m_s, 2e-5);
+        printed(r.payload_period_s, p.payload_period_s, 2e-5);
+        // rigid rod: CM by moments about the ballast
+        let mt = ballast + tip + rho_a * 90_000.0;
+        let xc = (tip * 90_000.0 + rho_a * 90_000.0 * 45_000.0) / mt;
+        assert!((r.cm_below_ballast_m - xc).abs() < 1e-9 * xc);
+        let d = 90_000.0 - xc;
+        assert!((r.cm_to_tip_m - d).abs() < 1e-9 * d);
+        let vt = p.perigee_speed_m_s - (-p.omega_rad_s) * d;
+        assert!((r.tip_speed_m_s - vt).abs() < 1e-6);
+        // the rate for an exact rigid rendezvous makes the mismatch vanish
+        let vc = (MU_EARTH_TABLES / (p.perigee_radius_m - d)).sqrt();
+        assert!((r.orbit.perigee_speed_m_s - r.rate_for_rendezvous_rad_s * d - vc).abs() < 1e-9);
+        // the finding: the tables' omega implies a tip 90,860 m below the CM, beyond the
+        // 90 km tether, so the rigid tip cannot be on the payload orbit with these masses
+        assert!(
+            (r.implied_cm_to_tip_m - 90_860.26).abs() < 0.01,
+            "{}",
+            r.implied_cm_to_tip_m
+        );
+        assert!(r.tip_radius_m - r.payload_radius_for_rate_m > 8_000.0);
+    }
+    // bad input names the field
+    let bad = RigidTetherSpec {
+        length_m: 90_000.0,
+        mass_per_length_kg_m: rho_a,
+        ballast_mass_kg: 1e4,
+        tip_mass_kg: 500.0,
+        spin_rate_rad_s: 0.0,
+    };
+    let e = rendezvous(p.perigee_radius_m, p.apogee_radius_m, MU_EARTH_TABLES, &bad).unwrap_err();
+    assert!(e.to_string().contains("spin_rate_rad_s"), "{e}");
+}
+
+/// The RMA scenario's orbit set-up: the elastic tip starts below the rigid one by the
+/// steady-rotation stretch below the CM, which the closed form of section 5.0 predicts.
+#[test]
+fn rma_orbit_setup_elastic_tip_is_stretched_by_the_steady_profile() {
+    let s = tether_common::load("rma.ron");
+    let g = mxer::tether::orbit_setup(&s)
+        .expect("in orbit")
+        .expect("set-up");
+    let t = &s.tether;
+    let prof = steady_rotation_profile(
+        t.length_m,
+        t.mass_per_length_kg_m,
+        t.youngs_modulus_pa * t.area_m2,
+        10_000.0,
+        500.0,
+        s.initial.rotation_rate_rad_s,
+    )
+    .unwrap();
+    // continuous profile: CM at x = 0, the tip at x(L) (s = L is down: x grows downward)
+    let d = prof.x(t.length_m).abs();
+    // the discrete CM (trapezoid node masses on 100 nodes) differs by O(ds^2 x''): < 1 m
+    assert!(
+        (g.elastic_cm_to_tip_m - d).abs() < 1.0,
+        "{} vs {d}",
+        g.elastic_cm_to_tip_m
+    );
+    assert!((g.elastic_stretch_below_cm_m - (d - g.mu_printed.cm_to_tip_m)).abs() < 1.0);
+    // the report's rendezvous claims are checked and fail, by kilometres
+    assert_eq!(g.claims.len(), 3);
+    assert!(g.claims.iter().all(|c| !c.passed));
+    assert!(g.claims[1].measured > 10_000.0);
 }

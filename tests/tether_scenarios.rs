@@ -186,3 +186,35 @@ fn defaults_are_the_documented_ones() {
     assert_eq!(s.initial.rotation_rate_rad_s, 0.0);
     assert!(s.case.is_none() && s.design_nodes.is_empty());
 }
+
+/// `mxer run scenarios/rma.ron --format json` holds the orbit set-up figures (issue 8 §3):
+/// Table 3's derived values with both mu, the rigid rendezvous and its claims.
+#[test]
+fn rma_json_holds_the_orbit_setup() {
+    let path = format!("{}/scenarios/rma.ron", env!("CARGO_MANIFEST_DIR"));
+    let s = mxer::scenario::load(std::path::Path::new(&path)).expect("load");
+    let r = mxer::run::run(&s, &mxer::monitor::NoMonitor);
+    let json = mxer::report::render(&r, mxer::report::Format::Json);
+    let v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    let g = &v["Tether"]["orbit_setup"];
+    for k in ["mu_printed", "mu_tables"] {
+        for f in [
+            "period_s",
+            "eccentricity",
+            "semi_major_axis_m",
+            "perigee_speed_m_s",
+            "apogee_speed_m_s",
+        ] {
+            assert!(g[k]["orbit"][f].is_number(), "{k}.orbit.{f} missing");
+        }
+        assert!(g[k]["tip_radius_m"].is_number());
+    }
+    let vp = g["mu_tables"]["orbit"]["perigee_speed_m_s"]
+        .as_f64()
+        .unwrap();
+    assert!((vp - 8977.690593).abs() < 5e-7, "{vp}");
+    assert_eq!(g["claims"].as_array().map(|a| a.len()), Some(3));
+    let table = mxer::report::render(&r, mxer::report::Format::Table);
+    assert!(table.contains("== Orbit set-up"), "{table}");
+    assert!(table.contains("8977.690593"));
+}

@@ -41,6 +41,137 @@ pub fn check_line(k: &CheckLine) -> String {
     format!("{tag}  {}: {}{u} ({bound}){basis}", k.name, sig(k.measured))
 }
 
+/// The orbit set-up block: Table 3's derived entries (printed, with the printed mu, with
+/// the mu that reproduces them), the rigid rendezvous, the elastic tip, the claims.
+fn orbit_setup(o: &mut String, g: &crate::tether::OrbitSetup) {
+    let p = &g.printed;
+    let (a, b) = (&g.mu_printed, &g.mu_tables);
+    let _ = writeln!(
+        o,
+        "\n== Orbit set-up (section B Table 3 = section C Table 2), run with mu {:e} ==",
+        g.scenario_mu_m3_s2
+    );
+    let _ = writeln!(
+        o,
+        "{:<36} {:>18} {:>18} {:>18}",
+        "", "printed", "mu 3.986e14", "mu 3.9860044e14"
+    );
+    let row = |o: &mut String, name: &str, pr: f64, x: f64, y: f64, dec: usize| {
+        let _ = writeln!(o, "{name:<36} {pr:>18.dec$} {x:>18.dec$} {y:>18.dec$}");
+    };
+    row(
+        o,
+        "time for one orbit, s",
+        p.period_s,
+        a.orbit.period_s,
+        b.orbit.period_s,
+        2,
+    );
+    row(
+        o,
+        "semi-major axis, m",
+        p.semi_major_axis_m,
+        a.orbit.semi_major_axis_m,
+        b.orbit.semi_major_axis_m,
+        2,
+    );
+    row(
+        o,
+        "eccentricity",
+        p.eccentricity,
+        a.orbit.eccentricity,
+        b.orbit.eccentricity,
+        9,
+    );
+    row(
+        o,
+        "perigee speed, m/s",
+        p.perigee_speed_m_s,
+        a.orbit.perigee_speed_m_s,
+        b.orbit.perigee_speed_m_s,
+        6,
+    );
+    row(
+        o,
+        "apogee speed, m/s",
+        p.apogee_speed_m_s,
+        a.orbit.apogee_speed_m_s,
+        b.orbit.apogee_speed_m_s,
+        6,
+    );
+    row(
+        o,
+        "payload orbit radius for omega, m",
+        p.payload_radius_m,
+        a.payload_radius_for_rate_m,
+        b.payload_radius_for_rate_m,
+        3,
+    );
+    row(
+        o,
+        "payload speed, m/s",
+        p.payload_speed_m_s,
+        a.payload_speed_m_s,
+        b.payload_speed_m_s,
+        5,
+    );
+    row(
+        o,
+        "payload orbit period, s",
+        p.payload_period_s,
+        a.payload_period_s,
+        b.payload_period_s,
+        6,
+    );
+    let _ = writeln!(o, "rigid-tether rendezvous at perigee (mu 3.9860044e14):");
+    let _ = writeln!(
+        o,
+        "  tip below the CM implied by omega and the payload orbit {} m",
+        sig(b.implied_cm_to_tip_m)
+    );
+    let _ = writeln!(
+        o,
+        "  rigid rod: CM {} m below the ballast, tip {} m below the CM",
+        sig(b.cm_below_ballast_m),
+        sig(b.cm_to_tip_m)
+    );
+    let _ = writeln!(o, "  rigid tip radius {:.3} m, speed {:.6} m/s; circular speed there {:.6} m/s (mismatch {} m/s)", b.tip_radius_m, b.tip_speed_m_s, b.circular_speed_at_tip_m_s, sig(b.speed_mismatch_m_s));
+    let _ = writeln!(
+        o,
+        "  spin rate for an exact rigid rendezvous at that radius {:.9} rad/s",
+        b.rate_for_rendezvous_rad_s
+    );
+    let _ = writeln!(
+        o,
+        "elastic initial state (the run's, mu {:e}):",
+        g.scenario_mu_m3_s2
+    );
+    let _ = writeln!(
+        o,
+        "  tip {} m below the CM ({} m of stretch), radius {:.3} m, speed {:.6} m/s",
+        sig(g.elastic_cm_to_tip_m),
+        sig(g.elastic_stretch_below_cm_m),
+        g.elastic_tip_radius_m,
+        g.elastic_tip_speed_m_s
+    );
+    let _ = writeln!(
+        o,
+        "  payload orbit for the run's rate: radius {:.3} m, speed {:.6} m/s",
+        g.payload_radius_m, g.payload_speed_m_s
+    );
+    let _ = writeln!(o, "report's claims (checked, not gating):");
+    for ch in &g.claims {
+        let _ = writeln!(
+            o,
+            "  {}",
+            check_line(ch)
+                .replacen("PASS", "holds", 1)
+                .replacen("FAIL", "fails", 1)
+        );
+    }
+    let _ = writeln!(o, "why: {}", g.explanation);
+}
+
 pub fn tether_table(r: &TetherResults) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "Tether: {}", r.name);
@@ -63,6 +194,9 @@ pub fn tether_table(r: &TetherResults) -> String {
             ""
         }
     );
+    if let Some(g) = &r.orbit_setup {
+        orbit_setup(&mut o, g);
+    }
     if let Some(s) = &r.summary {
         let _ = writeln!(o, "\n== Run ==");
         let _ = writeln!(

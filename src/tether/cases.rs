@@ -745,7 +745,7 @@ fn case6(s: &TetherScenario, monitor: &dyn Monitor) -> Result<CaseReport, Tether
     Ok(rep.finish())
 }
 
-fn node_masses_of(s: &TetherScenario) -> Vec<f64> {
+pub(crate) fn node_masses_of(s: &TetherScenario) -> Vec<f64> {
     let p = params(s);
     match s.model.formulation {
         TetherModel::Continuum | TetherModel::ContinuumRigidRelative => {

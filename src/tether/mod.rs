@@ -51,6 +51,7 @@ mod error;
 mod force;
 mod init;
 mod kepler;
+mod orbit;
 mod relative;
 mod results;
 mod rigid;
@@ -71,6 +72,10 @@ pub use init::{initial_state, steady_rotation_profile, InitialLayout, SteadyProf
 pub use kepler::{
     circular_speed_and_period, payload_radius_for_rate, KeplerOrbit, MU_EARTH_REPORT,
     MU_EARTH_TABLES,
+};
+pub use orbit::{
+    orbit_setup, rendezvous, OrbitSetup, PrintedOrbitTable, Rendezvous, RigidTetherSpec,
+    PRINTED_TABLE,
 };
 pub use relative::RigidRelative;
 pub use results::{base_run, run_scenario, run_tether, validate_into, SeriesRow, TetherResults};

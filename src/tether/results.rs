@@ -81,6 +81,9 @@ pub struct TetherResults {
     pub case: Option<CaseReport>,
     /// Cases 5b/5c: is the "beating" physical or numerical? (refinement and formulations)
     pub beating: Option<tether::BeatingVerdict>,
+    /// In orbit: the Table 3 figures (printed mu and the tables' mu) and the rigid-tether
+    /// rendezvous they imply, against the scenario's elastic tip (`tether::orbit_setup`).
+    pub orbit_setup: Option<tether::OrbitSetup>,
     /// The engine's error, when the run stopped (NaN, runaway strain, ...).
     pub error: Option<String>,
     /// Decimated diagnostics of the plain run (for a case: of its base run).
@@ -104,10 +107,19 @@ pub fn run_tether(
         summary: None,
         case: None,
         beating: None,
+        orbit_setup: None,
         error: None,
         series: Vec::new(),
         last: None,
     };
+    match tether::orbit_setup(s) {
+        Some(Ok(o)) => out.orbit_setup = Some(o),
+        Some(Err(e)) => {
+            out.error = Some(format!("orbit set-up: {e}"));
+            return out;
+        }
+        None => {}
+    }
     let mut first: Option<Sample> = None;
     let mut series = Vec::new();
     let mut last = None;
