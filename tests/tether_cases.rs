@@ -105,7 +105,11 @@ fn case2_rma_convergence() {
     let r = case("case2_rma_convergence.ron");
     // The report's "within 0.15 m" is checked, not assumed: our 3-point/113 GPa model gives
     // max |L100 - L150| of about 0.19 m, so the claim does not hold here (see the report).
-    let _ = claim(&r, "report: 100-node");
+    // Asserted both ways: the claim fails, and by the margin the refinement order implies
+    // (|L100-L150| is 0.38 of |L50-L150| for order 2, checked above, so it cannot be tiny).
+    assert!(!claim(&r, "report: 100-node"));
+    let d100 = figure(&r, "max |L100 - L150|");
+    assert!((0.15..0.3).contains(&d100), "{d100}");
     pinned(&r, "observed spatial order", 1.5, 2.5); // 3-point: 2
     pinned(&r, "observed temporal order", 3.5, 4.5); // RK4: 4
 }
@@ -133,21 +137,63 @@ fn case5a_free_free_rotating() {
     assert!(!claim(&r, "report: primary longitudinal period"));
 }
 
+/// CALIBRATION, not a prediction: EA = 8.8e5 N was inferred from exactly these two
+/// figures of the report (case 5b: 15 s, 8 m peak to peak; see the modulus_source of
+/// scenarios/case5b.ron). This test only shows the calibration took; the prediction made
+/// with the same EA is `case5c_predicted_from_the_5b_calibration`.
 #[test]
-fn case5b_symmetric_rotating() {
+fn case5b_symmetric_rotating_reproduces_its_calibration() {
     let r = case("case5b.ron");
     assert!(claim(&r, "report: longitudinal period ~15 s"));
     assert!(claim(&r, "report: 8 m peak to peak"));
-    // The report's figures: about 15 s and 8 m peak to peak (section 2.3).
     let period = figure(&r, "longitudinal period, measured");
     assert!((14.5..=15.5).contains(&period), "{period}");
     let pp = figure(&r, "length peak-to-peak, measured");
     assert!((7.0..=9.0).contains(&pp), "{pp}");
 }
 
+/// PREDICTION from the 5b calibration: case 5c (1000 kg / 500 kg, 0.0004 start strain) with
+/// the same EA. Its period and swing were not used to fit anything. Closed forms, computed
+/// here: the two-mass spring with the tether's mass lumped by Rayleigh (m_t/3 added to the
+/// reduced mass) and the swing 2 |L_steady - L_0| of the section 5.0 steady state against
+/// the uniform start.
 #[test]
-fn case5c_asymmetric_rotating() {
-    case("case5c.ron");
+fn case5c_predicted_from_the_5b_calibration() {
+    let r = case("case5c.ron");
+    let s = tether_common::load("case5c.ron");
+    let t = &s.tether;
+    let ea = t.youngs_modulus_pa * t.area_m2;
+    assert!((ea - 8.8e5).abs() < 1e3, "the EA calibrated on 5b: {ea}");
+    // two-mass spring without the tether's mass: 2 pi sqrt(L mu / EA)
+    let m_red = 1000.0 * 500.0 / 1500.0;
+    let two_mass = 2.0 * std::f64::consts::PI * (t.length_m * m_red / ea).sqrt();
+    // the tether (48 kg against a 333 kg reduced mass) lengthens it by ~ sqrt(1 + 48/3/333)
+    let predicted = two_mass * (1.0 + t.mass_per_length_kg_m * t.length_m / 3.0 / m_red).sqrt();
+    let measured = figure(&r, "longitudinal period, measured");
+    // Rayleigh's lumping is good to O((m_t/m)^2) ~ 2e-2 here
+    assert!(
+        (measured / predicted - 1.0).abs() < 0.02,
+        "{measured} vs {predicted}"
+    );
+    // swing: 2 |L_steady - L_0|, the section 5.0 steady state (closed form, whose ODE and
+    // end conditions tests/tether_kepler.rs checks) against the uniform 0.0004 start. The
+    // start is within 3 % of the steady mean strain, so the tether's own centripetal load
+    // (48 kg) must be in the prediction: the massless two-mass estimate says 0.42 m.
+    let w = s.initial.rotation_rate_rad_s;
+    let prof = mxer::tether::steady_rotation_profile(
+        t.length_m,
+        t.mass_per_length_kg_m,
+        ea,
+        1000.0,
+        500.0,
+        w,
+    )
+    .unwrap();
+    let pp_pred = 2.0 * (prof.x(t.length_m) - prof.x(0.0) - 1.0004 * t.length_m).abs();
+    let pp = figure(&r, "length peak-to-peak, measured");
+    // 23 nodes, the swing of a discrete bar: O((pi/22)^2) ~ 2 %
+    assert!((pp / pp_pred - 1.0).abs() < 0.03, "{pp} vs {pp_pred}");
+    println!("5c predicted: period {predicted:.3} s (measured {measured:.3}), swing {pp_pred:.3} m (measured {pp:.3})");
 }
 
 #[test]

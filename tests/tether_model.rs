@@ -233,3 +233,146 @@ fn rigid_relative_formulation_matches_the_inertial_one() {
     assert!((a.final_.stretched_length_m - b.final_.stretched_length_m).abs() < 1e-6);
     assert!(b.energy_drift_rel < 1e-8);
 }
+
+/// Issue 8 §3: the last state of a run that does not fall on a sample time must count in
+/// both drifts. Sampling only at t = 0 (interval longer than the run) leaves the final state
+/// as the only other point: both drifts must equal its drift, computed here from the
+/// emitted samples.
+#[test]
+fn final_unsampled_state_counts_in_both_drifts() {
+    let mut s = tether_common::load("case5c.ron");
+    // a coarse RK4 step (0.09 s, inside the 0.095 s bound) so the drifts are well above 0
+    s.integrator = IntegratorConfig::new(Method::Rk4, 0.09);
+    s.duration_s = 200.0;
+    s.sample_interval_s = 1000.0;
+    let (sum, v) = collect(&s);
+    assert_eq!(v.len(), 2, "t = 0 and the final state");
+    let (a, b) = (&v[0].diagnostics, &v[1].diagnostics);
+    let h0 = a.angular_momentum_kg_m2_s;
+    let h1 = b.angular_momentum_kg_m2_s;
+    let dh = ((h1[0] - h0[0]).powi(2) + (h1[1] - h0[1]).powi(2) + (h1[2] - h0[2]).powi(2)).sqrt()
+        / (h0[0] * h0[0] + h0[1] * h0[1] + h0[2] * h0[2]).sqrt();
+    assert!(dh > 0.0, "the final state drifts");
+    assert_eq!(sum.angular_momentum_drift_rel, dh);
+    assert!(sum.energy_drift_rel > 0.0);
+}
+
+/// Issue 8 §3: with damping on, the tension shown is the one integrated,
+/// N = EA (eps + c deps/dt). deps/dt comes from a central difference of the undamped
+/// model's strain along the right-hand side's own direction f(y): independent of the
+/// code that computes it inside `tensions()`.
+#[test]
+fn tensions_include_the_damping_term() {
+    for formulation in [TetherModel::Continuum, TetherModel::BeadSpring] {
+        let mut s = tether_common::load("case5c.ron");
+        s.model.formulation = formulation;
+        s.tether.strain_rate_damping_s = 0.05;
+        let p = params(&s);
+        let mut p0 = p.clone();
+        p0.damping_c = 0.0;
+        fn check<S: TetherSystem>(damped: &mut S, undamped: &S, s: &TetherScenario, c: f64) {
+            let lay = initial_state(s, damped.node_masses()).unwrap();
+            let mut y = damped.state_from(&lay);
+            // a strain-rate field: perturb the velocities along the tether
+            let dof = damped.dof_per_node();
+            for i in 0..damped.nodes() {
+                y[dof * i + 3] += 0.3 * ((i * 37 % 11) as f64 - 5.0) / 5.0;
+                y[dof * i + 4] += 0.2 * ((i * 53 % 7) as f64 - 3.0) / 3.0;
+            }
+            let mut f = vec![0.0; y.len()];
+            damped.rhs(0.0, &y, &mut f);
+            let h = 1e-3;
+            let shift =
+                |k: f64| -> Vec<f64> { y.iter().zip(&f).map(|(a, b)| a + k * h * b).collect() };
+            let (mut np, mut nm, mut n0, mut nd) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            undamped.tensions(&shift(1.0), &mut np);
+            undamped.tensions(&shift(-1.0), &mut nm);
+            undamped.tensions(&y, &mut n0);
+            damped.tensions(&y, &mut nd);
+            let mut seen = 0.0f64;
+            for j in 0..nd.len() {
+                let want = n0[j] + c * (np[j] - nm[j]) / (2.0 * h);
+                seen = seen.max((nd[j] - n0[j]).abs());
+                // central difference error ~ h^2 N''' : relative 1e-6 of the damping term
+                assert!(
+                    (nd[j] - want).abs() <= 1e-5 * (nd[j] - n0[j]).abs() + 1e-6,
+                    "entry {j}: shown {} vs integrated {want}",
+                    nd[j]
+                );
+            }
+            assert!(seen > 1.0, "the damping term is exercised ({seen} N)");
+        }
+        match formulation {
+            TetherModel::Continuum => {
+                let mut d = Continuum::new(&p, Stencil::Three, NoForce);
+                let u = Continuum::new(&p0, Stencil::Three, NoForce);
+                check(&mut d, &u, &s, 0.05);
+            }
+            _ => {
+                let mut d = BeadSpring::new(&p, NoForce);
+                let u = BeadSpring::new(&p0, NoForce);
+                check(&mut d, &u, &s, 0.05);
+            }
+        }
+    }
+}
+
+/// Issue 8 §3: a Fixed end is infinite inertia, in the closed forms and in the models
+/// (`EndBody::inertia_kg`). A bar clamped at s = 0 and free at s = L has the quarter-wave
+/// fundamental, period 4 L / c: `longitudinal_period` must give that with the helper's
+/// infinite mass, and the continuum model, started in that mode, must swing with it.
+#[test]
+fn a_fixed_end_is_infinite_inertia() {
+    let mut s = tether_common::load("case5a.ron");
+    s.case = None;
+    s.end_0 = EndBody::Fixed;
+    s.end_1 = EndBody::Mass(0.0);
+    s.initial.rotation_rate_rad_s = 0.0;
+    let t = &s.tether;
+    let (rho_a, ea, l) = (
+        t.mass_per_length_kg_m,
+        t.youngs_modulus_pa * t.area_m2,
+        t.length_m,
+    );
+    assert_eq!(EndBody::Fixed.inertia_kg(), f64::INFINITY);
+    let c = (ea / rho_a).sqrt();
+    let tp = longitudinal_period(rho_a, ea, l, s.end_0.inertia_kg(), s.end_1.inertia_kg());
+    assert!(
+        (tp - 4.0 * l / c).abs() < 1e-9 * tp,
+        "{tp} vs {}",
+        4.0 * l / c
+    );
+    let both = longitudinal_period(rho_a, ea, l, f64::INFINITY, f64::INFINITY);
+    assert!((both - 2.0 * l / c).abs() < 1e-9 * both);
+    // the fundamental u = A sin(pi s / 2L), at rest
+    let p = params(&s);
+    let mut m = Continuum::new(&p, Stencil::Three, NoForce);
+    let n = p.nodes;
+    let ds = l / (n - 1) as f64;
+    let k = std::f64::consts::PI / (2.0 * l);
+    let a = 1.0;
+    let mut y = vec![0.0; 9 * n];
+    for i in 0..n {
+        let si = i as f64 * ds;
+        y[9 * i] = si + a * (k * si).sin();
+        y[9 * i + 6] = 1.0 + a * k * (k * si).cos();
+    }
+    let (mut tt, mut tip) = (Vec::new(), Vec::new());
+    mxer::integrate::integrate(
+        &mut m,
+        &IntegratorConfig::new(Method::Rk4, 0.005),
+        0.0,
+        &mut y,
+        10.0 * tp,
+        &mut |t, yy| {
+            tt.push(t);
+            tip.push(yy[9 * (n - 1)]);
+            std::ops::ControlFlow::Continue(())
+        },
+    )
+    .unwrap();
+    assert_eq!(y[0], 0.0, "the fixed end stays put");
+    let measured = mxer::signal::period(&tt, &tip).expect("oscillates");
+    // 23 nodes: 3-point dispersion of the fundamental (k ds)^2/6 = 8.5e-4
+    assert!((measured / tp - 1.0).abs() < 2e-3, "{measured} vs {tp}");
+}

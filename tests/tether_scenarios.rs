@@ -218,3 +218,30 @@ fn rma_json_holds_the_orbit_setup() {
     assert!(table.contains("== Orbit set-up"), "{table}");
     assert!(table.contains("8977.690593"));
 }
+
+/// Issue 8 §3: a case-5b mutant with a zero rotation rate is refused by validation (exit 2
+/// from `mxer check`/`run`), naming the case's requirement, instead of failing at run time
+/// with "steady rotation with zero rotation rate".
+#[test]
+fn case5b_with_zero_rotation_rate_is_a_validation_error() {
+    let mut s = tether_common::load("case5b.ron");
+    s.initial.rotation_rate_rad_s = 0.0;
+    let mut c = Checker::new();
+    s.validate(&mut c);
+    assert_eq!(c.violations.len(), 1, "{:?}", c.violations);
+    let v = &c.violations[0];
+    assert_eq!(v.path, "initial.rotation_rate_rad_s");
+    assert!(v.hint.contains("Case5b is a tether rotating"), "{}", v.hint);
+    // and the engine refuses it with the typed error before running
+    let e = mxer::tether::validate_case(&s, &mxer::monitor::NoMonitor).unwrap_err();
+    assert!(matches!(e, TetherError::Invalid(_)), "{e}");
+    // a plain run without `case` is fine: a non-rotating tether from uniform strain
+    s.case = None;
+    assert!(violations(&s).is_empty());
+    // SteadyRotation with a zero rate is refused whatever the case
+    s.initial.shape = mxer::tether::InitialShape::SteadyRotation;
+    assert_eq!(
+        violations(&s),
+        vec!["initial.rotation_rate_rad_s".to_string()]
+    );
+}

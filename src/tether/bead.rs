@@ -178,10 +178,21 @@ impl<F: ForceModel> TetherSystem for BeadSpring<F> {
         }
         e
     }
+    /// N_j = EA (eps_j + c d(eps_j)/dt): the tension the right-hand side integrates,
+    /// damping included.
     fn tensions(&self, y: &[f64], out: &mut Vec<f64>) -> TensionLocation {
         out.clear();
         for j in 0..self.n - 1 {
-            let mut nn = self.ea * (seg_len(y, j) / self.ds - 1.0);
+            let l = seg_len(y, j);
+            let mut nn = self.ea * (l / self.ds - 1.0);
+            if self.ea_c != 0.0 {
+                let (a, b) = (&y[6 * j..6 * j + 6], &y[6 * j + 6..6 * j + 12]);
+                let mut ddv = 0.0;
+                for k in 0..3 {
+                    ddv += (b[k] - a[k]) * (b[3 + k] - a[3 + k]);
+                }
+                nn += self.ea_c * ddv / (l * self.ds);
+            }
             if self.slack && nn < 0.0 {
                 nn = 0.0;
             }

@@ -13,7 +13,7 @@ use super::kepler::KeplerOrbit;
 use super::rigid::RigidTether;
 use super::run::{check, diagnostics, params, run_from_state, Diagnostics, RunSummary, Sample};
 use super::scenario::{
-    EndBody, Environment, InitialShape, Stencil, TetherModel, TetherScenario, ValidationCase,
+    Environment, InitialShape, Stencil, TetherModel, TetherScenario, ValidationCase,
 };
 use super::{
     BeadSpring, Continuum, NoForce, PointGravity, RigidRelative, TetherError, TetherSystem,
@@ -129,12 +129,24 @@ fn tip_rel_diff(a: &[Rec], b: &[Rec]) -> f64 {
 /// mu1 (cos kL - mu0 sin kL) + sin kL + mu0 cos kL = 0, mu_i = m_i k / rho_a (from
 /// u = cos kx - mu0 sin kx and the end-mass conditions), omega = k sqrt(ea/rho_a).
 /// m0 = m1 = 0 gives k = pi/L (free-free, T = 2L/c); rho_a -> 0 gives the two-mass spring
-/// omega^2 = (EA/L)(1/m0 + 1/m1).
+/// omega^2 = (EA/L)(1/m0 + 1/m1). An infinite mass (`f64::INFINITY`, a Fixed end) is a
+/// clamped end.
 pub fn longitudinal_period(rho_a: f64, ea: f64, l: f64, m0: f64, m1: f64) -> f64 {
+    // Divided by (1 + mu0)(1 + mu1) so that an infinite end mass (a Fixed end) is the
+    // limit p = mu/(1+mu) -> 1, q = 1/(1+mu) -> 0: fixed-fixed gives sin kL = 0 (T = 2L/c),
+    // fixed-free cos kL = 0 (T = 4L/c).
+    let pq = |m: f64, k: f64| {
+        if m.is_infinite() {
+            (1.0, 0.0)
+        } else {
+            let mu = m * k / rho_a;
+            (mu / (1.0 + mu), 1.0 / (1.0 + mu))
+        }
+    };
     let f = |k: f64| {
-        let (mu0, mu1) = (m0 * k / rho_a, m1 * k / rho_a);
+        let ((p0, q0), (p1, q1)) = (pq(m0, k), pq(m1, k));
         let (s, c) = (k * l).sin_cos();
-        mu1 * (c - mu0 * s) + s + mu0 * c
+        p1 * (c * q0 - p0 * s) + s * q0 * q1 + p0 * c * q1
     };
     // scan upward from a small k for the first sign change, then bisect
     let kmax = std::f64::consts::PI / l * 1.0001;
@@ -164,12 +176,9 @@ pub fn longitudinal_period(rho_a: f64, ea: f64, l: f64, m0: f64, m1: f64) -> f64
     2.0 * std::f64::consts::PI / (root * (ea / rho_a).sqrt())
 }
 
+/// End-body inertias (infinite for a Fixed end, [`EndBody::inertia_kg`]).
 fn end_masses(s: &TetherScenario) -> (f64, f64) {
-    let m = |b: &EndBody| match b {
-        EndBody::Mass(m) => *m,
-        EndBody::Fixed => f64::INFINITY,
-    };
-    (m(&s.end_0), m(&s.end_1))
+    (s.end_0.inertia_kg(), s.end_1.inertia_kg())
 }
 
 /// Run the validation case named by `s.case` and return its check lines.

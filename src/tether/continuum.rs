@@ -36,13 +36,6 @@ use super::ForceModel;
 use super::ForcePoint;
 use crate::integrate::OdeSystem;
 
-fn end_m(b: &EndBody) -> f64 {
-    match b {
-        EndBody::Mass(m) => *m,
-        EndBody::Fixed => 0.0,
-    }
-}
-
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum End {
     Fixed,
@@ -77,7 +70,8 @@ pub struct Continuum<F: ForceModel> {
     ends: [End; 2],
     force: F,
     masses: Vec<f64>,
-    end_mass: [f64; 2],
+    /// The tether's SBP boundary share w ds of each end node, m (times rho A: its mass).
+    share: [f64; 2],
     p: Vec<[f64; 3]>,
     m: Vec<[f64; 3]>,
     // Reeling (section 1.2.6): unstretched pay-out rates at end 0 / end 1, m/s.
@@ -120,6 +114,12 @@ impl<F: ForceModel> Continuum<F> {
                 masses[k] += m;
             }
         }
+        // (m_node - m_body) / rho A, as the boundary rows always computed it (w ds up to
+        // round-off; kept in this form so results stay bit for bit)
+        let share = [(0, ends[0]), (n - 1, ends[1])].map(|(i, e)| match e {
+            End::Mass(m) => (masses[i] - m) * (1.0 / p.rho_a),
+            _ => masses[i] * (1.0 / p.rho_a),
+        });
         Self {
             n,
             length: p.length_m,
@@ -135,12 +135,12 @@ impl<F: ForceModel> Continuum<F> {
             ends,
             force,
             masses,
-            end_mass: [end_m(&p.end_0), end_m(&p.end_1)],
+            share,
             p: vec![[0.0; 3]; n],
             m: vec![[0.0; 3]; n],
             reel: p.reel_rates_m_s,
             reeling: p.reel_rates_m_s != [0.0; 2],
-            end_mass0: [end_m(&p.end_0), end_m(&p.end_1)],
+            end_mass0: [p.end_0.inertia_kg(), p.end_1.inertia_kg()],
             tmp_a: vec![[0.0; 3]; n],
             tmp_b: vec![[0.0; 3]; n],
         }
@@ -151,7 +151,8 @@ impl<F: ForceModel> Continuum<F> {
         self.length + (self.reel[0] + self.reel[1]) * t
     }
 
-    /// Mass of end body k at time t (it gains what it reels in): m_k - rho A rate_k t.
+    /// Mass of end body k at time t (it gains what it reels in): m_k - rho A rate_k t
+    /// (infinite for a Fixed end, [`EndBody::inertia_kg`]).
     pub fn end_mass_at(&self, k: usize, t: f64) -> f64 {
         self.end_mass0[k] - self.rho_a * self.reel[k] * t
     }
@@ -366,7 +367,7 @@ impl<F: ForceModel> Continuum<F> {
             let (k, kj) = (9 * i, 9 * j);
             let g = grav(&y[k..k + 9]);
             let mt = self.masses[i];
-            let share = (mt - self.end_mass[usize::from(i != 0)]) * self.inv_rho_a;
+            let share = self.share[usize::from(i != 0)];
             let inv = self.inv_ds * sign;
             for c in 0..3 {
                 dy[k + c] = y[k + 3 + c];
@@ -488,7 +489,7 @@ impl<F: ForceModel> Continuum<F> {
             if let End::Free | End::Mass(_) = e {
                 let k = 9 * i;
                 let mt = self.masses[i];
-                let share = (mt - self.end_mass[usize::from(i != 0)]) * self.inv_rho_a;
+                let share = self.share[usize::from(i != 0)];
                 // dy holds (D P)/(rho A); share * rho A * that = w ds (D P)
                 let p = self.p[i];
                 for c in 0..3 {
@@ -639,11 +640,28 @@ impl<F: ForceModel> TetherSystem for Continuum<F> {
         }
         e
     }
+    /// N = EA (eta - 1 + c d(eta)/dt), d(eta)/dt = chi . (D v) / eta: the tension the
+    /// right-hand side integrates, damping included (`rhs_general`'s P = N chi / eta).
     fn tensions(&self, y: &[f64], out: &mut Vec<f64>) -> TensionLocation {
         out.clear();
+        let mut dv = Vec::new();
+        if self.ea_c != 0.0 {
+            dv = vec![[0.0; 3]; self.n];
+            apply(
+                self.stencil,
+                self.n,
+                self.inv_ds,
+                |i| [y[9 * i + 3], y[9 * i + 4], y[9 * i + 5]],
+                |i, d| dv[i] = d,
+            );
+        }
         for i in 0..self.n {
             let c = &y[9 * i + 6..9 * i + 9];
-            let mut nn = self.ea * ((c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() - 1.0);
+            let eta = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            let mut nn = self.ea * (eta - 1.0);
+            if let Some(d) = dv.get(i) {
+                nn += self.ea_c * (c[0] * d[0] + c[1] * d[1] + c[2] * d[2]) / eta;
+            }
             if self.slack && nn < 0.0 {
                 nn = 0.0;
             }

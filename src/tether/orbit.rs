@@ -62,12 +62,12 @@ pub const PRINTED_TABLE: PrintedOrbitTable = PrintedOrbitTable {
     period_s: 11_176.25,
     semi_major_axis_m: 10_804_136.00,
     eccentricity: 0.371_987_172,
-    perigee_speed_m_s: 8977.690_593,
-    apogee_speed_m_s: 4109.444_293,
+    perigee_speed_m_s: 8_977.690_593,
+    apogee_speed_m_s: 4_109.444_293,
     omega_rad_s: -0.013_881_192,
     payload_radius_m: 6_694_275.739,
-    payload_speed_m_s: 7716.441_86,
-    payload_period_s: 5450.876_936,
+    payload_speed_m_s: 7_716.441_86,
+    payload_period_s: 5_450.876_936,
 };
 
 /// A rigid tether for the rendezvous: a uniform rod with point masses at its ends.

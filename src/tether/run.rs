@@ -576,6 +576,8 @@ pub(crate) fn run_from_state<S: TetherSystem>(
     if last_sampled_t != t_end {
         let d = fin.clone();
         e_drift = e_drift.max((d.energy_j - init.energy_j).abs() / e_scale);
+        let dh = sub(d.angular_momentum_kg_m2_s, init.angular_momentum_kg_m2_s);
+        h_drift = h_drift.max(norm(dh) / h0);
         let smp = sample(&diag_model, y, t_end, d, &mut tbuf);
         sink(&smp);
         samples += 1;

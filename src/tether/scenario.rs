@@ -101,6 +101,18 @@ pub enum EndBody {
     Fixed,
 }
 
+impl EndBody {
+    /// Inertia of the end body, kg: its mass, or infinity for a `Fixed` end (held in
+    /// inertial space = infinite inertia). The one place this is decided: the closed forms
+    /// (`longitudinal_period`), the cases and the models all read it from here.
+    pub fn inertia_kg(&self) -> f64 {
+        match self {
+            EndBody::Mass(m) => *m,
+            EndBody::Fixed => f64::INFINITY,
+        }
+    }
+}
+
 /// A concentrated mass at an interior node (a "design node", Table 3 / Fig. 3.1-7 idx_dn).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -224,6 +236,24 @@ pub enum ValidationCase {
     ReelSpinUp,
 }
 
+impl ValidationCase {
+    /// Why the case needs a rotating tether (`None`: it does not).
+    pub fn rotation_requirement(self) -> Option<&'static str> {
+        match self {
+            ValidationCase::Case5b | ValidationCase::Case5c => Some(
+                "is a tether rotating in free space (section 2.3: 0.01 rad/s); its swing is checked against the section 5.0 steady rotation and its beating study needs the spin",
+            ),
+            ValidationCase::Rma | ValidationCase::SteadyRotation => Some(
+                "starts from the section 5.0 steady rotation, which needs a rate",
+            ),
+            ValidationCase::ReelSpinUp => {
+                Some("measures the spin-up ratio w/w_0, which needs w_0 != 0")
+            }
+            _ => None,
+        }
+    }
+}
+
 impl Validate for TetherScenario {
     fn validate(&self, c: &mut Checker) {
         if self.name.trim().is_empty() {
@@ -328,13 +358,30 @@ impl Validate for TetherScenario {
                     }
                 }
             }
-            c.finite_in(
+            let rate_ok = c.finite_in(
                 "rotation_rate_rad_s",
                 self.initial.rotation_rate_rad_s,
                 -10.0,
                 10.0,
                 "rad/s",
             );
+            if rate_ok && self.initial.rotation_rate_rad_s == 0.0 {
+                if let Some((case, need)) = self.case.and_then(|k| k.rotation_requirement().map(|r| (k, r))) {
+                    c.fail(
+                        "rotation_rate_rad_s",
+                        format!("is 0 with case {case:?}"),
+                        "a non-zero rotation rate, e.g. 0.01 rad/s (section 2.3)",
+                        format!("{case:?} {need}; set rotation_rate_rad_s, or remove `case` for a plain run"),
+                    );
+                } else if self.initial.shape == InitialShape::SteadyRotation {
+                    c.fail(
+                        "rotation_rate_rad_s",
+                        "is 0 with shape SteadyRotation",
+                        "a non-zero rotation rate",
+                        "a steady rotation needs a rate (section 5.0); for a tether at rest use UniformStrain(strain: 0.0)",
+                    );
+                }
+            }
             match (&self.environment, &self.initial.orbit) {
                 (Environment::PointEarth { .. }, None) => c.fail(
                     "orbit",
