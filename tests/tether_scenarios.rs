@@ -185,6 +185,57 @@ fn defaults_are_the_documented_ones() {
     assert_eq!(s.tether.area_moment_m4, 0.0);
     assert_eq!(s.initial.rotation_rate_rad_s, 0.0);
     assert!(s.case.is_none() && s.design_nodes.is_empty());
+    assert_eq!(s.max_steps, 10_000_000);
+}
+
+/// Issue 8 §4: runs that would never end in practice are refused by validation, each with
+/// its field path; the step cap has an explicit override. (The tests/bad/ corpus checks the
+/// messages and exit code 2 of `mxer check`.)
+#[test]
+fn endless_runs_are_refused_and_the_cap_can_be_raised() {
+    use mxer::integrate::Method;
+    let base = tether_common::load("case5b.ron");
+    // 3e5 s at 0.02 s = 1.5e7 RK4 steps: above the default cap of 1e7
+    let mut s = base.clone();
+    s.duration_s = 3e5;
+    s.sample_interval_s = 100.0;
+    assert_eq!(violations(&s), vec!["duration_s".to_string()]);
+    s.max_steps = 20_000_000;
+    assert!(violations(&s).is_empty(), "{:?}", violations(&s));
+    // duration 1e300 (issue 8: ran forever)
+    let mut s = base.clone();
+    s.duration_s = 1e300;
+    assert_eq!(violations(&s), vec!["duration_s".to_string()]);
+    // sample interval 1e-9 (issue 8: stalled)
+    let mut s = base.clone();
+    s.sample_interval_s = 1e-9;
+    assert_eq!(violations(&s), vec!["sample_interval_s".to_string()]);
+    s.sample_interval_s = s.integrator.dt_s;
+    assert!(violations(&s).is_empty());
+    // adaptive: the worst case duration / dt_min_s is held to the cap
+    let mut s = base.clone();
+    s.integrator.method = Method::Rkf45;
+    assert_eq!(violations(&s), vec!["integrator.dt_min_s".to_string()]);
+    s.integrator.dt_min_s = s.duration_s / s.max_steps as f64;
+    assert!(violations(&s).is_empty(), "{:?}", violations(&s));
+    // memory: BDF's banded Jacobian at 100,000 nodes with the 5-point stencil, damping and
+    // bending: 9e5 unknowns x (2 x 349 band rows + history) x 8 B = 5.1 GiB > 4 GiB
+    let mut s = base.clone();
+    s.model.nodes = 100_000;
+    s.model.stencil = mxer::tether::Stencil::Five;
+    s.tether.strain_rate_damping_s = 0.01;
+    s.tether.area_moment_m4 = 1e-12;
+    s.integrator.method = Method::Bdf;
+    s.integrator.dt_min_s = 0.01;
+    s.duration_s = 10.0;
+    assert_eq!(violations(&s), vec!["model.nodes".to_string()]);
+    let gib = s.memory_estimate_bytes() / 1024f64.powi(3);
+    assert!((5.0..5.3).contains(&gib), "{gib}");
+    s.integrator.method = Method::Rk4;
+    assert!(
+        violations(&s).is_empty(),
+        "RK4 needs 20 state vectors: 0.13 GiB"
+    );
 }
 
 /// `mxer run scenarios/rma.ron --format json` holds the orbit set-up figures (issue 8 §3):

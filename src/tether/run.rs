@@ -539,9 +539,10 @@ pub(crate) fn run_from_state<S: TetherSystem>(
             sink(&smp);
             samples += 1;
             last_sampled_t = t;
-            while next_sample <= t + 1e-9 * s.sample_interval_s {
-                next_sample += s.sample_interval_s;
-            }
+            // the next multiple of the interval after t, in one step (a loop of `+=` would
+            // take t / interval iterations after a long adaptive step)
+            let k = ((t + 1e-9 * s.sample_interval_s) / s.sample_interval_s).floor() + 1.0;
+            next_sample = next_sample.max(k * s.sample_interval_s);
             monitor.report((t / dur).clamp(0.0, 1.0), "propagating tether");
         }
         if steps.is_multiple_of(256) && monitor.is_cancelled() {

@@ -50,6 +50,81 @@ pub struct TetherScenario {
     /// the ~3.5 % break strain of HMPE fibre).
     #[serde(default = "default_max_strain")]
     pub max_strain: f64,
+    /// Cap on the number of integrator steps a run may need, the guard against runs that
+    /// would never end in practice. Default [`DEFAULT_MAX_STEPS`] = 10,000,000 (about 15 s
+    /// of RK4 at the RMA's n = 100 on one core, and 10x the longest run of the validation
+    /// matrix). Fixed-step methods need `duration_s / dt_s` steps; adaptive methods may
+    /// need up to `duration_s / integrator.dt_min_s`. Raise it explicitly (up to 1e12) to
+    /// run longer. The memory of a run is capped separately ([`MEMORY_LIMIT_BYTES`]).
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+}
+
+/// Default [`TetherScenario::max_steps`].
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+/// Largest [`TetherScenario::max_steps`] accepted.
+pub const MAX_STEPS_LIMIT: u64 = 1_000_000_000_000;
+/// Memory a run may plan for (integrator workspace plus the samples an adapter keeps):
+/// 4 GiB, a sixth of this project's 24 GiB machines, which several people share.
+pub const MEMORY_LIMIT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// A number for a message: plain when moderate, else in e-notation (1e300, 1e-9).
+fn num(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-3..1e7).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Default [`TetherScenario::max_steps`]: [`DEFAULT_MAX_STEPS`].
+pub fn default_max_steps() -> u64 {
+    DEFAULT_MAX_STEPS
+}
+
+impl TetherScenario {
+    /// Steps the run needs (fixed step) or may need at most (adaptive: at `dt_min_s`).
+    pub fn step_bound(&self) -> f64 {
+        let dt = if self.integrator.method.is_adaptive() {
+            self.integrator.dt_min_s
+        } else {
+            self.integrator.dt_s
+        };
+        (self.duration_s / dt).ceil()
+    }
+
+    /// Planned memory of a run, bytes: the integrator's workspace (state vectors, and for
+    /// BDF its history and the banded Jacobian's LU, LAPACK band storage 2 kl + ku + 1 rows)
+    /// plus one kept record per sample (a series row and the diagnostics, ~0.5 kB; a
+    /// validation case keeps node positions too, 48 B per node).
+    pub fn memory_estimate_bytes(&self) -> f64 {
+        let n = self.model.nodes as f64;
+        let dof = match self.model.formulation {
+            TetherModel::BeadSpring => 6.0,
+            _ => 9.0,
+        };
+        let dim = dof * n;
+        // RK78: 13 stages + y, y_new, error, scratch; BDF: 8 + 6 history + 6 corrections + 8
+        let mut vectors = 20.0;
+        if self.integrator.method == crate::integrate::Method::Bdf {
+            let reach = match self.model.formulation {
+                TetherModel::BeadSpring => 1.0,
+                _ => self.model.stencil.reach() as f64,
+            };
+            let mut hops = 1.0;
+            if self.tether.strain_rate_damping_s != 0.0 {
+                hops += 1.0;
+            }
+            if self.tether.area_moment_m4 > 0.0 {
+                hops += 2.0;
+            }
+            let b = (dof * reach * hops + dof - 1.0).min(dim);
+            vectors = 28.0 + 2.0 * (3.0 * b + 1.0);
+        }
+        let samples = (self.duration_s / self.sample_interval_s).ceil() + 2.0;
+        8.0 * dim * vectors + samples * (512.0 + 48.0 * n)
+    }
 }
 
 /// Default [`TetherScenario::sample_interval_s`]: 1 s.
@@ -464,10 +539,116 @@ impl Validate for TetherScenario {
                 }
             });
         }
-        c.at("integrator", |c| self.integrator.validate(c));
-        c.positive("duration_s", self.duration_s, "s");
-        c.positive("sample_interval_s", self.sample_interval_s, "s");
+        let integ_ok = c.at("integrator", |c| {
+            let before = c.violations.len();
+            self.integrator.validate(c);
+            c.violations.len() == before
+        });
+        let dur_ok = c.positive("duration_s", self.duration_s, "s");
+        let smp_ok = c.positive("sample_interval_s", self.sample_interval_s, "s");
         c.finite_in("max_strain", self.max_strain, 1e-6, 10.0, "");
+        if !(1..=MAX_STEPS_LIMIT).contains(&self.max_steps) {
+            c.fail(
+                "max_steps",
+                format!("is {}", self.max_steps),
+                format!("an integer in [1, {MAX_STEPS_LIMIT:e}]"),
+                "the step-count cap; default 10000000",
+            );
+        } else if integ_ok && dur_ok && smp_ok {
+            self.validate_run_length(c);
+        }
+    }
+}
+
+impl TetherScenario {
+    /// The guards against runs that would never end in practice (issue 8 §4): step count,
+    /// adaptive minimum step, sample interval against the step, memory.
+    fn validate_run_length(&self, c: &mut Checker) {
+        let before = c.violations.len();
+        let cap = self.max_steps as f64;
+        let steps = self.step_bound();
+        let m = self.integrator.method;
+        if m.is_adaptive() {
+            if steps > cap {
+                c.fail(
+                    "integrator.dt_min_s",
+                    format!(
+                        "is {} s: an adaptive {m:?} run of {} s may take up to {steps:e} steps at that step",
+                        num(self.integrator.dt_min_s),
+                        num(self.duration_s)
+                    ),
+                    format!(
+                        "dt_min_s >= duration_s / max_steps = {:e} s (at most max_steps = {} steps)",
+                        self.duration_s / cap,
+                        self.max_steps
+                    ),
+                    "raise integrator.dt_min_s (the minimum-step guard of adaptive methods), shorten duration_s, or raise max_steps",
+                );
+            }
+        } else if steps > cap {
+            c.fail(
+                "duration_s",
+                format!(
+                    "is {} s: {steps:e} fixed steps of dt_s = {} s",
+                    num(self.duration_s),
+                    num(self.integrator.dt_s)
+                ),
+                format!(
+                    "at most max_steps = {} steps, i.e. duration_s <= {:e} s at this dt_s",
+                    self.max_steps,
+                    cap * self.integrator.dt_s
+                ),
+                "shorten duration_s, raise integrator.dt_s (within the stability bound), or raise max_steps (the override, up to 1e12)",
+            );
+        }
+        let step = if m.is_adaptive() {
+            self.integrator.dt_min_s
+        } else {
+            self.integrator.dt_s
+        };
+        let step_name = if m.is_adaptive() {
+            "integrator.dt_min_s"
+        } else {
+            "integrator.dt_s"
+        };
+        if self.sample_interval_s < step {
+            c.fail(
+                "sample_interval_s",
+                format!(
+                    "is {} s, below the step ({step_name} = {} s)",
+                    num(self.sample_interval_s),
+                    num(step)
+                ),
+                format!("sample_interval_s >= {} s", num(step)),
+                "a sample can be emitted at most once per step; use the step or a multiple of it",
+            );
+        }
+        let mem = self.memory_estimate_bytes();
+        if c.violations.len() == before && mem > MEMORY_LIMIT_BYTES {
+            let samples = (self.duration_s / self.sample_interval_s).ceil();
+            let field = if samples * (512.0 + 48.0 * self.model.nodes as f64) > 0.5 * mem {
+                "sample_interval_s"
+            } else {
+                "model.nodes"
+            };
+            c.fail(
+                field,
+                format!(
+                    "plans {:.1} GiB of memory ({} nodes, {m:?}, {samples} samples)",
+                    mem / 1024f64.powi(3),
+                    self.model.nodes
+                ),
+                format!(
+                    "at most {:.0} GiB (MEMORY_LIMIT_BYTES)",
+                    MEMORY_LIMIT_BYTES / 1024f64.powi(3)
+                ),
+                if field == "model.nodes" {
+                    "use fewer nodes (or an explicit method instead of BDF)"
+                } else {
+                    "raise sample_interval_s (fewer kept samples) or shorten duration_s"
+                },
+            );
+        }
     }
 }
 
