@@ -218,6 +218,10 @@ fn rigid_relative_formulation_matches_the_inertial_one() {
     // Section 1.4: same equations in 3n+6 coordinates. Over 2000 s of case 6 the two differ
     // by round-off only: at most 4 N eps |r| (1 + w T / 2) (see the RMA case).
     let mut s = tether_common::load("case6.ron");
+    // the collocated continuum is what the rigid-relative form carries (case6.ron itself
+    // runs the staggered scheme)
+    s.model.formulation = TetherModel::Continuum;
+    s.model.stencil = Stencil::Three;
     s.duration_s = 2000.0;
     s.sample_interval_s = 100.0;
     let a = run(&s, &NoMonitor, &mut |_| {}).unwrap();

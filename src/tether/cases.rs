@@ -16,7 +16,8 @@ use super::scenario::{
     Environment, InitialShape, Stencil, TetherModel, TetherScenario, ValidationCase,
 };
 use super::{
-    BeadSpring, Continuum, NoForce, PointGravity, RigidRelative, TetherError, TetherSystem,
+    BeadSpring, Continuum, NoForce, PointGravity, RigidRelative, Staggered, TetherError,
+    TetherSystem,
 };
 use crate::check::{CheckLine, Figure, Rule};
 use crate::integrate::{integrate, IntegratorConfig, Method};
@@ -763,6 +764,7 @@ pub(crate) fn node_masses_of(s: &TetherScenario) -> Vec<f64> {
                 .to_vec()
         }
         TetherModel::BeadSpring => BeadSpring::new(&p, NoForce).node_masses().to_vec(),
+        TetherModel::ContinuumStaggered => Staggered::new(&p, NoForce).node_masses().to_vec(),
     }
 }
 

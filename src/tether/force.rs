@@ -39,6 +39,22 @@ pub trait ForceModel: Clone + Send + Sync {
     fn central_mu(&self) -> Option<f64> {
         None
     }
+    /// `Some(mu)` when the model is exactly [`PointGravity`] (a depending only on r, as
+    /// [`point_gravity`]): lets the tether kernels evaluate it in a vectorised pass. A model
+    /// that adds anything to the central field must return `None` (the default).
+    fn point_mass_mu(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// a = -mu r / |r|^3, with exactly the operations of [`PointGravity::accel`] (so the
+/// kernels' vectorised passes give the same bits as the per-point call).
+#[inline(always)]
+pub fn point_gravity(mu: f64, r: [f64; 3]) -> [f64; 3] {
+    let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    let inv = 1.0 / (r2 * r2.sqrt());
+    let k = -mu * inv;
+    [k * r[0], k * r[1], k * r[2]]
 }
 
 /// Free space: no external force (cases 1, 5a-c).
@@ -81,6 +97,9 @@ impl ForceModel for PointGravity {
         -self.mu / (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
     }
     fn central_mu(&self) -> Option<f64> {
+        Some(self.mu)
+    }
+    fn point_mass_mu(&self) -> Option<f64> {
         Some(self.mu)
     }
 }

@@ -57,6 +57,7 @@ mod results;
 mod rigid;
 mod run;
 mod scenario;
+mod staggered;
 mod stencil;
 mod system;
 
@@ -67,7 +68,7 @@ pub use cases::{
 };
 pub use continuum::{Continuum, TetherParams};
 pub use error::TetherError;
-pub use force::{ForceModel, ForcePoint, NoForce, PointGravity, EARTH_RADIUS_M};
+pub use force::{point_gravity, ForceModel, ForcePoint, NoForce, PointGravity, EARTH_RADIUS_M};
 pub use init::{initial_state, steady_rotation_profile, InitialLayout, SteadyProfile};
 pub use kepler::{
     circular_speed_and_period, payload_radius_for_rate, KeplerOrbit, MU_EARTH_REPORT,
@@ -88,5 +89,6 @@ pub use scenario::{
     DesignNode, EndBody, Environment, InitialShape, InitialState, ModelConfig, OrbitSpec, Reeling,
     Stencil, TetherModel, TetherProperties, TetherScenario, ValidationCase,
 };
+pub use staggered::Staggered;
 
 pub use system::{TensionLocation, TetherSystem};

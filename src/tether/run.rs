@@ -10,6 +10,7 @@ use super::bead::BeadSpring;
 use super::continuum::{Continuum, TetherParams};
 use super::init::{initial_state, InitialLayout};
 use super::scenario::{Environment, Stencil, TetherModel, TetherScenario};
+use super::staggered::Staggered;
 pub use super::system::TensionLocation;
 use super::system::TetherSystem;
 use super::{ForceModel, NoForce, PointGravity, RigidRelative, TetherError};
@@ -170,10 +171,10 @@ pub fn cfl_estimate(s: &TetherScenario) -> CflEstimate {
         TetherModel::Continuum | TetherModel::ContinuumRigidRelative => {
             s.model.stencil.max_wavenumber()
         }
-        TetherModel::BeadSpring => 2.0,
+        TetherModel::BeadSpring | TetherModel::ContinuumStaggered => 2.0,
     };
     let mut w = c * k / ds;
-    if t.area_moment_m4 > 0.0 && s.model.formulation != TetherModel::BeadSpring {
+    if t.area_moment_m4 > 0.0 && s.model.formulation == TetherModel::Continuum {
         let cb = (t.youngs_modulus_pa * t.area_moment_m4 / t.mass_per_length_kg_m).sqrt();
         w = w.max(cb * (k / ds) * (k / ds) * 2.0);
     }
@@ -273,6 +274,15 @@ pub fn run(
         (Environment::PointEarth { mu_m3_s2 }, TetherModel::BeadSpring) => run_with_model(
             s,
             BeadSpring::new(&p, PointGravity { mu: *mu_m3_s2 }),
+            monitor,
+            sink,
+        ),
+        (Environment::FreeSpace, TetherModel::ContinuumStaggered) => {
+            run_with_model(s, Staggered::new(&p, NoForce), monitor, sink)
+        }
+        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => run_with_model(
+            s,
+            Staggered::new(&p, PointGravity { mu: *mu_m3_s2 }),
             monitor,
             sink,
         ),

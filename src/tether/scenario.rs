@@ -109,7 +109,7 @@ impl TetherScenario {
         let mut vectors = 20.0;
         if self.integrator.method == crate::integrate::Method::Bdf {
             let reach = match self.model.formulation {
-                TetherModel::BeadSpring => 1.0,
+                TetherModel::BeadSpring | TetherModel::ContinuumStaggered => 1.0,
                 _ => self.model.stencil.reach() as f64,
             };
             let mut hops = 1.0;
@@ -216,6 +216,11 @@ pub enum TetherModel {
     Continuum,
     /// Lumped masses joined by springs (section 1.3).
     BeadSpring,
+    /// The report's r-v-chi continuum on a staggered grid (issue 8 §2): r, v on nodes,
+    /// chi, strain and tension on segment midpoints; no odd-even null space, exact discrete
+    /// energy with the end bodies (`staggered.rs`). Ignores `stencil`. No bending or
+    /// reeling; interior design nodes allowed.
+    ContinuumStaggered,
     /// The continuum model carried relative to the equivalent rigid tether (section 1.4,
     /// 3n+6 coordinates): same equations, deflections of metres instead of ECI positions,
     /// so less round-off. Not with reeling or Fixed ends.
@@ -351,7 +356,7 @@ impl Validate for TetherScenario {
                 TetherModel::Continuum | TetherModel::ContinuumRigidRelative => {
                     self.model.stencil.min_nodes()
                 }
-                TetherModel::BeadSpring => 3,
+                TetherModel::BeadSpring | TetherModel::ContinuumStaggered => 3,
             };
             if n < min || n > 100_000 {
                 c.fail(
@@ -387,11 +392,26 @@ impl Validate for TetherScenario {
                 "the rigid reference assumes a free, fixed-length tether",
             );
         }
-        if !self.design_nodes.is_empty() && self.model.formulation != TetherModel::BeadSpring {
+        if self.model.formulation == TetherModel::ContinuumStaggered
+            && self.tether.area_moment_m4 > 0.0
+        {
+            c.fail(
+                "tether.area_moment_m4",
+                "is set with formulation ContinuumStaggered",
+                "area_moment_m4 = 0, or formulation Continuum",
+                "the staggered scheme has no bending term (curvature lives on the collocated grid)",
+            );
+        }
+        if !self.design_nodes.is_empty()
+            && !matches!(
+                self.model.formulation,
+                TetherModel::BeadSpring | TetherModel::ContinuumStaggered
+            )
+        {
             c.fail(
                 "design_nodes",
-                "are set with formulation Continuum",
-                "no interior design nodes, or formulation BeadSpring",
+                format!("are set with formulation {:?}", self.model.formulation),
+                "no interior design nodes, or formulation BeadSpring or ContinuumStaggered",
                 "a point mass makes chi = r' jump at the node, which the collocated r-v-chi \
                  stencils cannot represent; use BeadSpring, or put the masses at the ends",
             );
@@ -495,7 +515,7 @@ impl Validate for TetherScenario {
                 if self.model.formulation != TetherModel::Continuum {
                     c.fail(
                         "",
-                        "is set with BeadSpring",
+                        format!("is set with {:?}", self.model.formulation),
                         "formulation Continuum",
                         "reeling uses the xi = s/l(t) continuum form",
                     );
