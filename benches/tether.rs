@@ -13,7 +13,8 @@ use std::time::Instant;
 
 use mxer::integrate::{integrate, IntegratorConfig, Method, OdeSystem};
 use mxer::tether::{
-    initial_state, Continuum, PointGravity, TetherParams, TetherScenario, TetherSystem,
+    initial_state, Continuum, EndBody, ForceModel, ForcePoint, PointGravity, Staggered, Stencil,
+    TetherParams, TetherScenario, TetherSystem,
 };
 
 /// Load and validate `scenarios/<name>` with the library's loader (as `mxer run` does).
@@ -84,39 +85,346 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// P: 3), D P (6), 1/rho A (3), gravity (|r|^2: 5, sqrt, mul, div, scale: 1, 3 mul, 3 add).
 const FLOPS_PER_NODE: f64 = 6.0 + 13.0 + 6.0 + 3.0 + 15.0;
 
+/// The 3-point fast path as it was before the kernel work (issue 9 "Kernel"), kept here
+/// verbatim (AoS passes, per-node gravity through `ForceModel`) so one bench run measures
+/// before and after side by side and checks that the results are the same bits.
+#[derive(Clone)]
+struct LegacyThree {
+    n: usize,
+    ea: f64,
+    inv_ds: f64,
+    rho_a: f64,
+    inv_rho_a: f64,
+    masses: Vec<f64>,
+    end_mass: [f64; 2],
+    g: PointGravity,
+    p: Vec<[f64; 3]>,
+}
+
+impl LegacyThree {
+    fn new(s: &TetherScenario) -> Self {
+        let p = params(s);
+        let mu = match s.environment {
+            mxer::tether::Environment::PointEarth { mu_m3_s2 } => mu_m3_s2,
+            _ => 0.0,
+        };
+        let c = Continuum::new(&p, Stencil::Three, PointGravity { mu });
+        let m = |b: &EndBody| match b {
+            EndBody::Mass(m) => *m,
+            EndBody::Fixed => 0.0,
+        };
+        Self {
+            n: p.nodes,
+            ea: p.ea,
+            inv_ds: (p.nodes - 1) as f64 / p.length_m,
+            rho_a: p.rho_a,
+            inv_rho_a: 1.0 / p.rho_a,
+            masses: c.node_masses().to_vec(),
+            end_mass: [m(&p.end_0), m(&p.end_1)],
+            g: PointGravity { mu },
+            p: vec![[0.0; 3]; p.nodes],
+        }
+    }
+}
+
+impl OdeSystem for LegacyThree {
+    fn dim(&self) -> usize {
+        9 * self.n
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let n = self.n;
+        let ea = self.ea;
+        for (p, s) in self.p.iter_mut().zip(y.chunks_exact(9)) {
+            let (cx, cy, cz) = (s[6], s[7], s[8]);
+            let eta = (cx * cx + cy * cy + cz * cz).sqrt();
+            let nn = ea * (eta - 1.0);
+            let k = nn / eta;
+            *p = [k * cx, k * cy, k * cz];
+        }
+        let h = 0.5 * self.inv_ds;
+        let hr = h * self.inv_rho_a;
+        let rho_a = self.rho_a;
+        let gm = self.g;
+        let grav = |s: &[f64]| -> [f64; 3] {
+            gm.acceleration(&ForcePoint {
+                t_s: t,
+                r: [s[0], s[1], s[2]],
+                v: [s[3], s[4], s[5]],
+                tangent: [s[6], s[7], s[8]],
+                mass_scale: rho_a,
+            })
+        };
+        let p = &self.p;
+        for i in 1..n - 1 {
+            let w = &y[9 * (i - 1)..9 * (i + 2)];
+            let d = &mut dy[9 * i..9 * i + 9];
+            let (pm, pp) = (p[i - 1], p[i + 1]);
+            let g = grav(&w[9..18]);
+            d[0] = w[12];
+            d[1] = w[13];
+            d[2] = w[14];
+            d[3] = (pp[0] - pm[0]) * hr + g[0];
+            d[4] = (pp[1] - pm[1]) * hr + g[1];
+            d[5] = (pp[2] - pm[2]) * hr + g[2];
+            d[6] = (w[21] - w[3]) * h;
+            d[7] = (w[22] - w[4]) * h;
+            d[8] = (w[23] - w[5]) * h;
+        }
+        for (i, j, sign) in [(0usize, 1usize, 1.0), (n - 1, n - 2, -1.0)] {
+            let (k, kj) = (9 * i, 9 * j);
+            let g = grav(&y[k..k + 9]);
+            let mt = self.masses[i];
+            let share = (mt - self.end_mass[usize::from(i != 0)]) * self.inv_rho_a;
+            let inv = self.inv_ds * sign;
+            for c in 0..3 {
+                dy[k + c] = y[k + 3 + c];
+                dy[k + 6 + c] = (y[kj + 3 + c] - y[k + 3 + c]) * inv;
+                let dp = (p[j][c] - p[i][c]) * inv;
+                dy[k + 3 + c] = (share * dp + sign * p[i][c]) / mt + g[c];
+            }
+        }
+    }
+}
+
+/// dy = 0: what the RK4 driver itself costs per step (stage updates, copies, the finite
+/// check), to separate the kernel from the integrator.
+struct ZeroRhs(usize);
+impl OdeSystem for ZeroRhs {
+    fn dim(&self) -> usize {
+        self.0
+    }
+    fn rhs(&mut self, _t: f64, _y: &[f64], dy: &mut [f64]) {
+        dy.fill(0.0);
+    }
+}
+
+/// CPU time of this thread (unused by the tables: 10 ms ticks are too coarse for the
+/// short trials; kept for ad-hoc runs), s (user + system, from /proc/thread-self/stat, 10 ms ticks):
+/// on a shared machine the wall clock also counts the time other users' jobs hold the
+/// core, the CPU time does not. `None` off Linux.
+#[allow(dead_code)]
+fn thread_cpu_s() -> Option<f64> {
+    let st = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    let rest = &st[st.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split(' ').collect();
+    // fields 14 and 15 of stat(5), counted from the state field (3) here
+    let ut: f64 = f.get(11)?.parse().ok()?;
+    let stt: f64 = f.get(12)?.parse().ok()?;
+    Some((ut + stt) / 100.0)
+}
+
+/// Time of an RK4 run of `sys` from `y0` to `t_end`: the minimum wall time over `k`
+/// trials (on a shared machine the minimum of short trials is the run other users' jobs
+/// did not interrupt). Returns (time, rhs evals, final y).
+fn time_rk4(
+    sys: &mut dyn OdeSystem,
+    y0: &[f64],
+    cfg: &IntegratorConfig,
+    t_end: f64,
+    k: usize,
+) -> (f64, u64, Vec<f64>) {
+    let mut best = (f64::INFINITY, 0, Vec::new());
+    for _ in 0..k {
+        let mut y = y0.to_vec();
+        let t0 = Instant::now();
+        let r = integrate(sys, cfg, 0.0, &mut y, t_end, &mut |_, _| {
+            ControlFlow::Continue(())
+        });
+        let wall = t0.elapsed().as_secs_f64();
+        let rhs = r.map(|(st, _)| st.rhs_evals).unwrap_or(0);
+        if wall < best.0 {
+            best = (wall, rhs, y);
+        }
+    }
+    best
+}
+
+/// A fused RK4 driver, for comparison only (the shipped one is `mxer::integrate`, not
+/// this crate's tether code): the same arithmetic in the same order per element (stage
+/// states y + (h a_i) k_i, then y + (h b_1) k_1 + ... + (h b_4) k_4 left to right, so the
+/// same bits), but each stage state built in one pass instead of copy-then-add, the final
+/// combination in one pass over the five arrays with the finite check folded in, and the
+/// result swapped in rather than copied. Shows how much of the per-node-RHS time is the
+/// driver's memory traffic (7 vectors of 9n doubles: 50 kB at n = 100, past L1).
+fn lean_rk4(sys: &mut dyn OdeSystem, y: &mut Vec<f64>, dt: f64, t_end: f64) -> u64 {
+    let n = y.len();
+    let mut k = vec![vec![0.0; n]; 4];
+    let mut yt = vec![0.0; n];
+    let mut yn = vec![0.0; n];
+    let steps = (t_end / dt).round() as u64;
+    let mut t = 0.0;
+    for s in 0..steps {
+        let t1 = if s + 1 == steps {
+            t_end
+        } else {
+            (s + 1) as f64 * dt
+        };
+        let h = t1 - t;
+        sys.rhs(t, y, &mut k[0]);
+        for (st, a, c) in [(1usize, 0.5, 0.5), (2, 0.5, 0.5), (3, 1.0, 1.0)] {
+            let ha = h * a;
+            let prev = &k[st - 1];
+            for ((o, yi), ki) in yt.iter_mut().zip(y.iter()).zip(prev) {
+                *o = yi + ha * ki;
+            }
+            let (done, rest) = k.split_at_mut(st);
+            let _ = done;
+            sys.rhs(t + c * h, &yt, &mut rest[0]);
+        }
+        let (b1, b2, b3, b4) = (
+            h * (1.0 / 6.0),
+            h * (1.0 / 3.0),
+            h * (1.0 / 3.0),
+            h * (1.0 / 6.0),
+        );
+        let mut bad = 0.0;
+        let (k1, k2, k3, k4) = (&k[0][..n], &k[1][..n], &k[2][..n], &k[3][..n]);
+        let (yy, yo) = (&y[..n], &mut yn[..n]);
+        for i in 0..n {
+            let v = yy[i] + b1 * k1[i] + b2 * k2[i] + b3 * k3[i] + b4 * k4[i];
+            bad += v * 0.0; // NaN for an infinite or NaN entry
+            yo[i] = v;
+        }
+        if bad.is_nan() {
+            break;
+        }
+        std::mem::swap(y, &mut yn);
+        t = t1;
+    }
+    4 * steps
+}
+
+/// Kernel alone: ns per node of one `rhs` call on a fixed state, minimum over 15 trials
+/// of 2,000 calls each (short trials, so the minimum escapes other users' jobs on a shared
+/// machine).
+fn rhs_ns_per_node(sys: &mut dyn OdeSystem, y: &[f64], nodes: usize) -> f64 {
+    let mut dy = vec![0.0; y.len()];
+    let mut best = f64::INFINITY;
+    for _ in 0..15 {
+        let t0 = Instant::now();
+        for k in 0..2000 {
+            sys.rhs(k as f64 * 1e-3, y, &mut dy);
+        }
+        let w = t0.elapsed().as_secs_f64();
+        std::hint::black_box(&dy);
+        best = best.min(w / (2000.0 * nodes as f64) * 1e9);
+    }
+    best
+}
+
+fn kernel_table(rma: &TetherScenario) {
+    let n = rma.model.nodes;
+    let cfg = &rma.integrator;
+    let mu = match rma.environment {
+        mxer::tether::Environment::PointEarth { mu_m3_s2 } => mu_m3_s2,
+        _ => 0.0,
+    };
+    let g = PointGravity { mu };
+    let p = params(rma);
+    let mut cont = Continuum::new(&p, Stencil::Three, g);
+    let lay = initial_state(rma, cont.node_masses()).expect("layout");
+    let y0 = cont.state_from(&lay);
+    let mut stag = Staggered::new(&p, g);
+    let lay_s = initial_state(rma, stag.node_masses()).expect("layout");
+    let y0s = stag.state_from(&lay_s);
+    let mut legacy = LegacyThree::new(rma);
+    let mut zero = ZeroRhs(9 * n);
+    // Timed on a tenth of the orbit, minimum of 15 trials, scaled to the orbit's
+    // 447,052 RHS evaluations; the full orbit is run once more for the bit comparison.
+    let part = rma.duration_s / 10.0;
+    let (wz, rz, _) = time_rk4(&mut zero, &y0, cfg, part, 15);
+    let (wl, rl, _) = time_rk4(&mut legacy, &y0, cfg, part, 15);
+    let (wc, rc, _) = time_rk4(&mut cont, &y0, cfg, part, 15);
+    let _ = rc;
+    let (ws, rs, _) = time_rk4(&mut stag, &y0s, cfg, part, 15);
+    let (_, r_orbit, yl) = time_rk4(&mut legacy, &y0, cfg, rma.duration_s, 1);
+    let (_, _, yc) = time_rk4(&mut cont, &y0, cfg, rma.duration_s, 1);
+    let per = |w: f64, r: u64| w / (r as f64 * n as f64) * 1e9;
+    let kern = |w: f64, r: u64| per(w, r) - per(wz, rz);
+    let orbit = |w: f64, r: u64| per(w, r) * 1e-9 * (r_orbit as f64 * n as f64);
+    println!("| kernel | one orbit, s | ns per node-RHS | of which kernel | orbit <= 0.1 s |");
+    println!("|---|---|---|---|---|");
+    for (name, w, r) in [
+        ("RK4 driver alone (dy = 0)", wz, rz),
+        ("3-point, before (AoS, per-node gravity)", wl, rl),
+        ("3-point, now (Continuum fast path)", wc, rc),
+        ("staggered (ContinuumStaggered)", ws, rs),
+    ] {
+        println!(
+            "| {name} | {:.3} | {:.2} | {:.2} | {} |",
+            orbit(w, r),
+            per(w, r),
+            if name.starts_with("RK4 driver") {
+                0.0
+            } else {
+                kern(w, r)
+            },
+            if orbit(w, r) <= 0.1 { "met" } else { "not met" }
+        );
+    }
+    println!(
+        "kernel alone (rhs on a fixed state, min of 15 x 2000 calls): 3-point before {:.2} ns/node, now {:.2} ns/node, staggered {:.2} ns/node",
+        rhs_ns_per_node(&mut legacy, &y0, n),
+        rhs_ns_per_node(&mut cont, &y0, n),
+        rhs_ns_per_node(&mut stag, &y0s, n)
+    );
+    // the fused driver prototype on the 3-point kernel: same bits as the shipped driver?
+    let mut best = f64::INFINITY;
+    let mut rl_ = 0;
+    for _ in 0..15 {
+        let mut y = y0.clone();
+        let t0 = Instant::now();
+        rl_ = lean_rk4(&mut cont, &mut y, cfg.dt_s, part);
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    let mut y = y0.clone();
+    lean_rk4(&mut cont, &mut y, cfg.dt_s, rma.duration_s);
+    let mut zl = f64::INFINITY;
+    for _ in 0..15 {
+        let mut y = y0.clone();
+        let t0 = Instant::now();
+        lean_rk4(&mut zero, &mut y, cfg.dt_s, part);
+        zl = zl.min(t0.elapsed().as_secs_f64());
+    }
+    println!(
+        "fused RK4 driver (prototype, benches only): driver alone {:.2} ns per node-RHS; with the 3-point kernel one orbit {:.3} s, {:.2} ns per node-RHS; {} as the shipped driver",
+        per(zl, rl_),
+        orbit(best, rl_),
+        per(best, rl_),
+        if y == yc { "the same bits" } else { "NOT the same bits" }
+    );
+    let same = yl == yc;
+    let dmax = yl
+        .iter()
+        .zip(&yc)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "3-point before vs now after one orbit: {} (max |dy| = {dmax:e})",
+        if same { "the same bits" } else { "DIFFERENT" }
+    );
+    println!("FLOP per node-RHS (3-point with gravity): {FLOPS_PER_NODE:.0}");
+}
+
 fn main() {
     let rma = load("rma.ron");
     println!(
-        "# 1. RMA orbit, RK4, n = {}, dt = {} s, {} s",
-        rma.model.nodes, rma.integrator.dt_s, rma.duration_s
-    );
-    let mut best = f64::INFINITY;
-    let mut o = run(&rma, &rma.integrator);
-    for _ in 0..3 {
-        let x = run(&rma, &rma.integrator);
-        if x.wall < best {
-            best = x.wall;
-            o = x;
+        "# 1. RMA orbit, RK4, n = {}, dt = {} s, {} s, one core (build: {})",
+        rma.model.nodes,
+        rma.integrator.dt_s,
+        rma.duration_s,
+        if cfg!(target_feature = "avx512f") {
+            "AVX-512"
+        } else if cfg!(target_feature = "avx2") {
+            "AVX2 (x86-64-v3)"
+        } else {
+            "portable x86-64 (SSE2)"
         }
+    );
+    kernel_table(&rma);
+    if std::env::var_os("MXER_BENCH_KERNEL_ONLY").is_some() {
+        return;
     }
-    let node_rhs = o.rhs as f64 * rma.model.nodes as f64;
-    println!(
-        "| wall (best of 3) | steps | rhs evals | ns per node-RHS | FLOP/node-RHS | GFLOP/s |"
-    );
-    println!("|---|---|---|---|---|---|");
-    println!(
-        "| {:.3} s | {} | {} | {:.2} | {:.0} | {:.2} |",
-        o.wall,
-        o.steps,
-        o.rhs,
-        o.wall / node_rhs * 1e9,
-        FLOPS_PER_NODE,
-        FLOPS_PER_NODE * node_rhs / o.wall * 1e-9
-    );
-    println!(
-        "target <= 0.5 s: {}",
-        if o.wall <= 0.5 { "met" } else { "NOT met" }
-    );
 
     println!("\n# 2. Work-precision (tip position in the CM frame after the run)");
     for (label, mut s) in [

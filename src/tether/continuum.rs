@@ -33,7 +33,7 @@ use super::scenario::{EndBody, Stencil};
 use super::stencil::apply;
 use super::system::{TensionLocation, TetherSystem};
 use super::ForceModel;
-use super::ForcePoint;
+use super::{point_gravity, ForcePoint};
 use crate::integrate::OdeSystem;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +51,17 @@ impl From<&EndBody> for End {
             EndBody::Mass(m) => End::Mass(*m),
         }
     }
+}
+
+/// P = N chi / eta with N = EA (eta - 1) (clamped at 0 with slack), in the operation
+/// order of the general path (so the same bits).
+#[inline(always)]
+pub(crate) fn flux(ea: f64, slack: bool, c: [f64; 3]) -> [f64; 3] {
+    let eta = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+    let nn = ea * (eta - 1.0);
+    let nn = if slack && nn < 0.0 { 0.0 } else { nn };
+    let k = nn / eta;
+    [k * c[0], k * c[1], k * c[2]]
 }
 
 /// Continuum r-v-chi tether (see the module docs).
@@ -311,30 +322,36 @@ impl<F: ForceModel> Continuum<F> {
 
 impl<F: ForceModel> Continuum<F> {
     /// Fast path of [`OdeSystem::rhs`] for the 3-point stencil without damping or bending
-    /// (the RMA / Monte Carlo configuration): the same equations in two fused passes, no
-    /// temporaries. `tests/tether_model.rs` checks it against the general path.
+    /// (the RMA / Monte Carlo configuration): the same equations and the same floating-point
+    /// operations as [`Continuum::rhs_general`] (`tests/tether_model.rs` checks them to the
+    /// bit), in two fused passes. Pass 1 (P = N chi/eta, eqs. 11-12) reads the nodes as one
+    /// 9-strided interleave group, which LLVM vectorises (sqrtpd/divpd); pass 2 writes the
+    /// rows with point gravity inlined (no `ForcePoint` built when the force is exactly
+    /// [`PointGravity`](super::PointGravity)). Measured alternatives (benches/tether.rs,
+    /// issue 9 "Kernel"): a structure-of-arrays scratch with gravity in a vectorised pass of
+    /// its own was 18 % slower on this machine (the deinterleave and six output streams
+    /// cost more than the packed square roots save).
     fn rhs_three(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.n;
+        let y = &y[..9 * n];
+        let dy = &mut dy[..9 * n];
         let (ea, slack) = (self.ea, self.slack);
         for (p, s) in self.p.iter_mut().zip(y.chunks_exact(9)) {
-            let (cx, cy, cz) = (s[6], s[7], s[8]);
-            let eta = (cx * cx + cy * cy + cz * cz).sqrt();
-            let mut nn = ea * (eta - 1.0);
-            if slack && nn < 0.0 {
-                nn = 0.0;
-            }
-            let k = nn / eta;
-            *p = [k * cx, k * cy, k * cz];
+            *p = flux(ea, slack, [s[6], s[7], s[8]]);
         }
         let h = 0.5 * self.inv_ds;
         let hr = h * self.inv_rho_a;
         let zero = self.force.is_zero();
+        let point_mu = self.force.point_mass_mu();
         let rho_a = self.rho_a;
+        let force = &self.force;
         let grav = |s: &[f64]| -> [f64; 3] {
             if zero {
                 [0.0; 3]
+            } else if let Some(mu) = point_mu {
+                point_gravity(mu, [s[0], s[1], s[2]])
             } else {
-                self.force.acceleration(&ForcePoint {
+                force.acceleration(&ForcePoint {
                     t_s: t,
                     r: [s[0], s[1], s[2]],
                     v: [s[3], s[4], s[5]],
@@ -343,7 +360,7 @@ impl<F: ForceModel> Continuum<F> {
                 })
             }
         };
-        let p = &self.p;
+        let p = &self.p[..n];
         for i in 1..n - 1 {
             let w = &y[9 * (i - 1)..9 * (i + 2)];
             let d = &mut dy[9 * i..9 * i + 9];
@@ -359,7 +376,7 @@ impl<F: ForceModel> Continuum<F> {
             d[7] = (w[22] - w[4]) * h;
             d[8] = (w[23] - w[5]) * h;
         }
-        // Boundary rows: D = one-sided (SBP), end bodies as SAT rows (see `rhs`).
+        // Boundary rows: D = one-sided (SBP), end bodies as SAT rows (see `rhs_general`).
         for (e, i, j, sign) in [
             (self.ends[0], 0usize, 1usize, 1.0),
             (self.ends[1], n - 1, n - 2, -1.0),

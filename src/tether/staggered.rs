@@ -41,7 +41,7 @@ use super::continuum::TetherParams;
 use super::init::InitialLayout;
 use super::scenario::EndBody;
 use super::system::{TensionLocation, TetherSystem};
-use super::{ForceModel, ForcePoint};
+use super::{point_gravity, ForceModel, ForcePoint};
 use crate::integrate::OdeSystem;
 
 /// Staggered r-v-chi continuum tether (see the module docs).
@@ -59,10 +59,8 @@ pub struct Staggered<F: ForceModel> {
     force: F,
     masses: Vec<f64>,
     inv_m: Vec<f64>,
-    /// Segment force vectors P_j (SoA scratch, n - 1 each).
-    px: Vec<f64>,
-    py: Vec<f64>,
-    pz: Vec<f64>,
+    /// Segment force vectors P_j, n - 1.
+    p: Vec<[f64; 3]>,
 }
 
 impl<F: ForceModel> Staggered<F> {
@@ -97,9 +95,7 @@ impl<F: ForceModel> Staggered<F> {
             force,
             masses,
             inv_m,
-            px: vec![0.0; n - 1],
-            py: vec![0.0; n - 1],
-            pz: vec![0.0; n - 1],
+            p: vec![[0.0; 3]; n - 1],
         }
     }
 
@@ -128,92 +124,90 @@ impl<F: ForceModel> OdeSystem for Staggered<F> {
         9 * self.n
     }
 
+    /// Two passes (issue 9 "Kernel"): segments (chi_dot and P, the sqrt/div of each
+    /// segment in one loop over node pairs), then nodes (dr, dv with point gravity inlined
+    /// when the force is exactly [`PointGravity`](super::PointGravity)). Slices sized up
+    /// front so the loops carry no bounds checks.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.n;
         let m = n - 1;
         let inv_ds = self.inv_ds;
         let (ea, ea_c, slack) = (self.ea, self.ea_c, self.slack);
-        // Pass 1, segments: chi_dot_j = (v_{j+1} - v_j)/ds into dy's chi slots, and
-        // P_j = N_j chi_j / eta_j into the SoA scratch. Chunked, no bounds checks inside.
-        let (px, py, pz) = (&mut self.px[..m], &mut self.py[..m], &mut self.pz[..m]);
-        let ys = &y[..9 * n];
-        let dys = &mut dy[..9 * n];
-        for j in 0..m {
-            let a = &ys[9 * j..9 * j + 15];
+        let y = &y[..9 * n];
+        let dy = &mut dy[..9 * n];
+        let p = &mut self.p[..m];
+        // Pass 1, segments j (nodes j, j+1): chi_dot_j = (v_{j+1} - v_j)/ds into dy's chi
+        // slot of node j, P_j = N_j chi_j / eta_j.
+        for ((pj, a), d) in p
+            .iter_mut()
+            .zip(y.windows(15).step_by(9))
+            .zip(dy.chunks_exact_mut(9))
+        {
             let (cx, cy, cz) = (a[6], a[7], a[8]);
-            let dcx = (a[12] - a[3]) * inv_ds;
-            let dcy = (a[13] - a[4]) * inv_ds;
-            let dcz = (a[14] - a[5]) * inv_ds;
-            let d = &mut dys[9 * j + 6..9 * j + 9];
-            d[0] = dcx;
-            d[1] = dcy;
-            d[2] = dcz;
+            let dc = [
+                (a[12] - a[3]) * inv_ds,
+                (a[13] - a[4]) * inv_ds,
+                (a[14] - a[5]) * inv_ds,
+            ];
+            d[6] = dc[0];
+            d[7] = dc[1];
+            d[8] = dc[2];
             let eta = (cx * cx + cy * cy + cz * cz).sqrt();
             let mut nn = ea * (eta - 1.0);
             if ea_c != 0.0 {
-                nn += ea_c * (cx * dcx + cy * dcy + cz * dcz) / eta;
+                nn += ea_c * (cx * dc[0] + cy * dc[1] + cz * dc[2]) / eta;
             }
             if slack && nn < 0.0 {
                 nn = 0.0;
             }
             let k = nn / eta;
-            px[j] = k * cx;
-            py[j] = k * cy;
-            pz[j] = k * cz;
+            *pj = [k * cx, k * cy, k * cz];
         }
-        dys[9 * m + 6..9 * m + 9].fill(0.0);
-        // Pass 2, nodes: dr = v, M dv = P_i - P_{i-1} (+ M g).
+        dy[9 * m + 6..9 * m + 9].fill(0.0);
+        // Pass 2, nodes: dr = v, dv = (P_i - P_{i-1}) / M_i + g(r_i).
+        let zero = self.force.is_zero();
+        let point_mu = self.force.point_mass_mu();
+        let force = &self.force;
+        let (rho_a, masses) = (self.rho_a, &self.masses[..n]);
+        let grav = |i: usize, s: &[f64]| -> [f64; 3] {
+            if zero {
+                [0.0; 3]
+            } else if let Some(mu) = point_mu {
+                point_gravity(mu, [s[0], s[1], s[2]])
+            } else {
+                force.acceleration(&ForcePoint {
+                    t_s: t,
+                    r: [s[0], s[1], s[2]],
+                    v: [s[3], s[4], s[5]],
+                    tangent: if i < m { [s[6], s[7], s[8]] } else { [0.0; 3] },
+                    mass_scale: if i == 0 || i == m { masses[i] } else { rho_a },
+                })
+            }
+        };
+        let p = &self.p[..m];
         let inv_m = &self.inv_m[..n];
-        for i in 0..n {
-            let (fx, fy, fz) = match i {
-                0 => (px[0], py[0], pz[0]),
-                _ if i == m => (-px[m - 1], -py[m - 1], -pz[m - 1]),
-                _ => (px[i] - px[i - 1], py[i] - py[i - 1], pz[i] - pz[i - 1]),
-            };
-            let s = &ys[9 * i..9 * i + 6];
-            let d = &mut dys[9 * i..9 * i + 6];
+        let mut node = |i: usize, f: [f64; 3]| {
+            let s = &y[9 * i..9 * i + 9];
+            let g = grav(i, s);
+            let d = &mut dy[9 * i..9 * i + 6];
+            let im = inv_m[i];
             d[0] = s[3];
             d[1] = s[4];
             d[2] = s[5];
-            let im = inv_m[i];
-            d[3] = fx * im;
-            d[4] = fy * im;
-            d[5] = fz * im;
+            d[3] = f[0] * im + g[0];
+            d[4] = f[1] * im + g[1];
+            d[5] = f[2] * im + g[2];
+        };
+        node(0, p[0]);
+        for i in 1..m {
+            let (a, b) = (p[i - 1], p[i]);
+            node(i, [b[0] - a[0], b[1] - a[1], b[2] - a[2]]);
         }
-        if !self.force.is_zero() {
-            if let Some(mu) = self.force.point_mass_mu() {
-                for i in 0..n {
-                    let s = &ys[9 * i..9 * i + 3];
-                    let g = super::force::point_gravity(mu, [s[0], s[1], s[2]]);
-                    let d = &mut dys[9 * i + 3..9 * i + 6];
-                    d[0] += g[0];
-                    d[1] += g[1];
-                    d[2] += g[2];
-                }
-            } else {
-                for i in 0..n {
-                    let s = &ys[9 * i..9 * i + 9];
-                    let g = self.force.acceleration(&ForcePoint {
-                        t_s: t,
-                        r: [s[0], s[1], s[2]],
-                        v: [s[3], s[4], s[5]],
-                        tangent: if i < m { [s[6], s[7], s[8]] } else { [0.0; 3] },
-                        mass_scale: if i == 0 || i == m {
-                            self.masses[i]
-                        } else {
-                            self.rho_a
-                        },
-                    });
-                    let d = &mut dys[9 * i + 3..9 * i + 6];
-                    d[0] += g[0];
-                    d[1] += g[1];
-                    d[2] += g[2];
-                }
-            }
-        }
+        let l = p[m - 1];
+        node(m, [-l[0], -l[1], -l[2]]);
         for (k, i) in [(0usize, 0usize), (1, m)] {
             if self.fixed[k] {
-                dys[9 * i..9 * i + 6].fill(0.0);
+                dy[9 * i..9 * i + 6].fill(0.0);
             }
         }
     }
