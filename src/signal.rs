@@ -116,6 +116,67 @@ pub fn per_window(t: &[f64], x: &[f64], w: f64) -> Vec<Window> {
     out
 }
 
+/// Median (NaN for an empty slice; NaNs sort last).
+pub fn median(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = x.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// One dip of a per-cycle envelope: a run of consecutive cycles whose value is below a
+/// threshold (see [`dips`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Dip {
+    /// Start time of the deepest cycle of the dip.
+    pub t: f64,
+    /// Index of the deepest cycle.
+    pub cycle: usize,
+    /// Consecutive cycles below the threshold.
+    pub cycles: usize,
+    /// Value of the deepest cycle.
+    pub min: f64,
+}
+
+/// Dips of a per-cycle series `x` (cycle start times `t`): maximal runs of consecutive
+/// cycles with `x < threshold`, each reported at its deepest cycle. E.g. a cycle's swing
+/// below half the run's median swing.
+pub fn dips(t: &[f64], x: &[f64], threshold: f64) -> Vec<Dip> {
+    let mut out: Vec<Dip> = Vec::new();
+    let mut open = false;
+    for (k, (&tk, &xk)) in t.iter().zip(x).enumerate() {
+        if xk < threshold {
+            match (open, out.last_mut()) {
+                (true, Some(d)) => {
+                    d.cycles += 1;
+                    if xk < d.min {
+                        d.min = xk;
+                        d.t = tk;
+                        d.cycle = k;
+                    }
+                }
+                _ => out.push(Dip {
+                    t: tk,
+                    cycle: k,
+                    cycles: 1,
+                    min: xk,
+                }),
+            }
+            open = true;
+        } else {
+            open = false;
+        }
+    }
+    out
+}
+
 /// Observed order p from three grid spacings h1 > h2 > h3 and values f1, f2, f3:
 /// (f1 − f2)/(f2 − f3) = (h1^p − h2^p)/(h2^p − h3^p), solved by bisection on p in (0.2, 8).
 /// NaN when no order in that range fits.
@@ -236,6 +297,22 @@ mod tests {
             (mx - 3.0).abs() < 0.1 && (mn - 1.0).abs() < 0.1,
             "{mn} {mx}"
         );
+    }
+
+    #[test]
+    fn dips_group_consecutive_cycles_at_their_deepest() {
+        let t: Vec<f64> = (0..10).map(|k| 15.0 * k as f64).collect();
+        let x = [7.4, 7.4, 3.0, 1.9, 3.5, 7.4, 7.4, 2.0, 7.4, 7.4];
+        let d = dips(&t, &x, 0.5 * median(&x));
+        assert_eq!(d.len(), 2);
+        assert_eq!(
+            (d[0].cycle, d[0].cycles, d[0].min, d[0].t),
+            (3, 3, 1.9, 45.0)
+        );
+        assert_eq!((d[1].cycle, d[1].cycles), (7, 1));
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert!(dips(&t, &[1.0; 10], 0.5).is_empty());
     }
 
     #[test]

@@ -1,15 +1,16 @@
 //! The validation matrix of section B Table 2: one test per scenario file, asserting the
 //! case's check lines (bounds derived in `src/tether/cases.rs`), and the beating verdict of
-//! cases 5b/5c. Run with `--nocapture` to see the measured figures.
+//! cases 5b/5c (per-cycle dips, refinement table). Run with `--nocapture` to see the
+//! measured figures.
 //!
 //! Cost (release, one core): case 1 0.05 s, case 2 ~3 s, case 3 ~1.2 s, case 4 ~0.9 s,
-//! cases 5a-c ~0.3 s each, case 6 ~1 s, RMA ~1 s, beating studies ~12 s each (5000 s of
-//! simulated time at n up to 89).
+//! cases 5a-c ~0.3 s each, case 6 ~1 s, RMA ~1 s, beating studies ~20 s each (ten runs of
+//! 5000 s of simulated time at n up to 89).
 
 mod tether_common;
 
 use mxer::monitor::NoMonitor;
-use mxer::tether::{beating_study, validate_case, CaseReport, CheckLine, Rule};
+use mxer::tether::{beating_study, validate_case, BeatingClass, CaseReport, CheckLine, Rule};
 
 fn show(r: &CaseReport) {
     println!("== {:?} ({})", r.case, r.scenario);
@@ -226,20 +227,75 @@ fn reeling_spins_up_by_angular_momentum_conservation() {
     pinned(&r, "spin-up ratio", 0.995, 1.005);
 }
 
+/// Issue 8 §1: the verdict re-derived from the per-cycle evidence. In the formulations
+/// without an odd-even null space (bead-spring, staggered) the swing (7.44 m) dips to about
+/// 2 m some 11-12 times in 5000 s, first near t = 376 s, at every resolution: physical. The
+/// collocated 3-point scheme adds a numerical effect: its whole-run swing grows with n.
 #[test]
-fn beating_of_case5b_is_numerical() {
+fn beating_of_case5b_is_physical_with_a_numerical_odd_even_effect() {
     let s = tether_common::load("case5b.ron");
     let v = beating_study(&s, &NoMonitor).expect("study");
-    println!("{}", v.verdict);
+    println!("{}\n{}", v.header, v.verdict);
     for e in &v.evidence {
         println!(" - {e}");
     }
-    assert!(!v.physical);
-    assert!(v.verdict.starts_with("numerical"), "{}", v.verdict);
-    assert_eq!(v.runs.len(), 9);
+    assert_eq!(v.runs.len(), 10);
     for r in &v.runs {
-        println!("   {:45} depth {:.3} q {:.3} m (env depth {:.2}, period {:?}) pp {:.3} m compat {:.2e}", r.label, r.beat_depth, r.transverse_peak_m, r.transverse_beat_depth, r.transverse_beat_period_s, r.axial_pp_mean_m, r.compatibility_max);
+        println!(
+            "   {:45} median {:.3} min {:.3} whole {:.2} dips {:2} first {:?} q {:.1} compat {:.1e}",
+            r.label,
+            r.median_swing_m,
+            r.min_swing_m,
+            r.whole_run_swing_m,
+            r.dips.len(),
+            r.dips.first().map(|d| d.t_s),
+            r.transverse_peak_m,
+            r.compatibility_max
+        );
     }
+    assert_eq!(v.class, BeatingClass::Physical, "{}", v.verdict);
+    assert!(v.physical && v.verdict.starts_with("physical"));
+    assert!(v.header.contains("numerical odd-even"), "{}", v.header);
+    // every bead-spring and staggered run: ~7.4 m median swing, dips to ~2 m, first within
+    // one cycle of t = 376 s (the issue's independent measurement: ~360 s), 8-16 dips
+    for r in &v.runs[0..5] {
+        assert!(
+            (r.median_swing_m - 7.42).abs() < 0.05,
+            "{}: {}",
+            r.label,
+            r.median_swing_m
+        );
+        let d = r.dips.first().expect("dips");
+        assert!(
+            (d.t_s - 376.0).abs() < 16.0,
+            "{}: first dip {}",
+            r.label,
+            d.t_s
+        );
+        assert!(
+            (1.5..3.0).contains(&d.min_swing_m),
+            "{}: {}",
+            r.label,
+            d.min_swing_m
+        );
+        assert!(
+            (8..=16).contains(&r.dips.len()),
+            "{}: {}",
+            r.label,
+            r.dips.len()
+        );
+        // the swing goes into the transverse bursts (34 m at the quarter node)
+        assert!(
+            (25.0..45.0).contains(&d.transverse_m),
+            "{}: {}",
+            r.label,
+            d.transverse_m
+        );
+        assert!(r.max_swing_m < 7.5);
+    }
+    // collocated 3-point: the whole-run swing grows under refinement (odd-even decoupling)
+    let col: Vec<f64> = v.runs[5..9].iter().map(|r| r.whole_run_swing_m).collect();
+    assert!(col[0] > 20.0 && col[3] > 2.0 * col[0], "{col:?}");
     for r in &v.runs {
         // undamped: every run conserves its discrete energy (RK4 defect only)
         assert!(
@@ -251,20 +307,25 @@ fn beating_of_case5b_is_numerical() {
     }
 }
 
+/// Case 5c: the swing (0.30 m) never dips in any model: verdict and header both "none".
 #[test]
-fn beating_of_case5c() {
+fn beating_of_case5c_is_none_and_the_header_agrees() {
     let s = tether_common::load("case5c.ron");
     let v = beating_study(&s, &NoMonitor).expect("study");
-    println!("{}", v.verdict);
+    println!("{}\n{}", v.header, v.verdict);
     for e in &v.evidence {
         println!(" - {e}");
     }
+    assert_eq!(v.class, BeatingClass::None, "{}", v.verdict);
+    assert!(!v.physical);
+    assert!(v.verdict.starts_with("none") && v.header.starts_with("none"));
     for r in &v.runs {
-        println!(
-            "   {:45} depth {:.3} q {:.3} m pp {:.3} m compat {:.2e}",
-            r.label, r.beat_depth, r.transverse_peak_m, r.axial_pp_mean_m, r.compatibility_max
+        assert!(r.dips.is_empty(), "{}", r.label);
+        assert!(
+            (r.median_swing_m - 0.30).abs() < 0.01,
+            "{}: {}",
+            r.label,
+            r.median_swing_m
         );
     }
-    assert!(!v.physical);
-    assert!(v.verdict.starts_with("none"), "{}", v.verdict);
 }

@@ -296,3 +296,44 @@ fn case5b_with_zero_rotation_rate_is_a_validation_error() {
         vec!["initial.rotation_rate_rad_s".to_string()]
     );
 }
+
+/// Issue 8 §1: `mxer run scenarios/case5b.ron` prints the per-cycle evidence and the
+/// verdict, in the table and in JSON. (Shortened to 1400 s here, which holds the first three
+/// dips, at 376 s, 797 s and 1188-1263 s, the fewest the verdict calls an exchange;
+/// tests/tether_cases.rs runs the full 5000 s study.)
+#[test]
+fn case5b_table_and_json_hold_the_per_cycle_evidence() {
+    let mut s = tether_common::load("case5b.ron");
+    s.duration_s = 1400.0;
+    let r = mxer::run::run(
+        &mxer::scenario::Scenario::Tether(Box::new(s)),
+        &mxer::monitor::NoMonitor,
+    );
+    let table = mxer::report::render(&r, mxer::report::Format::Table);
+    for want in [
+        "== Beating (cases 5b/5c): physical exchange",
+        "verdict: physical",
+        "dip: a cycle",
+        "dips per run",
+        "bead-spring n = 89, dt = 0.005 s: 376:",
+        "per-cycle swing, first 60 cycles",
+    ] {
+        assert!(table.contains(want), "table lacks {want:?}:\n{table}");
+    }
+    let json = mxer::report::render(&r, mxer::report::Format::Json);
+    let v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    let b = &v["Tether"]["beating"];
+    assert_eq!(b["class"], "Physical");
+    let runs = b["runs"].as_array().expect("runs");
+    assert_eq!(runs.len(), 10);
+    for run in runs.iter().take(5) {
+        assert_eq!(
+            run["dips"].as_array().map(|d| d.len()),
+            Some(3),
+            "{}",
+            run["label"]
+        );
+        // complete windows of 15.036 s in 1400 s
+        assert!(run["cycles"].as_array().is_some_and(|c| c.len() == 93));
+    }
+}

@@ -181,4 +181,22 @@ fn agrees_with_bead_spring_on_case5b() {
     // bursts have amplified the round-off difference
     assert!(first_diff.is_none_or(|k| k >= 50), "{first_diff:?}");
     assert!(maxd < 0.074, "{maxd}");
+    // and the dips (issue 8 §1 criterion: a cycle's swing below half the median): the same
+    // number, the first at the same cycle (t = 376 s)
+    let dips_of = |w: &[mxer::signal::Window]| {
+        let sw: Vec<f64> = w.iter().map(|x| x.peak_to_peak).collect();
+        let t: Vec<f64> = w.iter().map(|x| x.t0).collect();
+        mxer::signal::dips(&t, &sw, 0.5 * mxer::signal::median(&sw))
+    };
+    let (da, db) = (dips_of(&wa), dips_of(&wb));
+    println!(
+        "dips staggered {} bead {}, first at {} / {} s",
+        da.len(),
+        db.len(),
+        da[0].t,
+        db[0].t
+    );
+    assert_eq!(da.len(), db.len());
+    assert_eq!(da[0].cycle, db[0].cycle);
+    assert!((da[0].t - 376.0).abs() < 16.0);
 }

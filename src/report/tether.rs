@@ -172,6 +172,80 @@ fn orbit_setup(o: &mut String, g: &crate::tether::OrbitSetup) {
     let _ = writeln!(o, "why: {}", g.explanation);
 }
 
+/// The beating study: header and verdict (agreeing), the refinement table, the dips of
+/// every run, the raw per-cycle swing of the coarsest runs, the evidence.
+fn beating(o: &mut String, b: &crate::tether::BeatingVerdict) {
+    let _ = writeln!(o, "\n== Beating (cases 5b/5c): {} ==", b.header);
+    let _ = writeln!(o, "verdict: {}", b.verdict);
+    let _ = writeln!(o, "dip: {}", b.dip_criterion);
+    let _ = writeln!(
+        o,
+        "{:<44} {:>7} {:>7} {:>7} {:>8} {:>5} {:>6} {:>7} {:>8} {:>8}",
+        "run", "median", "min", "max", "whole", "dips", "cycles", "1st dip", "transv.", "compat."
+    );
+    let _ = writeln!(
+        o,
+        "{:<44} {:>7} {:>7} {:>7} {:>8} {:>5} {:>6} {:>7} {:>8} {:>8}",
+        "", "swing m", "m", "m", "run m", "", "below", "t s", "peak m", "resid."
+    );
+    for r in &b.runs {
+        let _ = writeln!(
+            o,
+            "{:<44} {:>7.3} {:>7.3} {:>7.2} {:>8.2} {:>5} {:>6} {:>7} {:>8.2} {:>8.1e}",
+            r.label,
+            r.median_swing_m,
+            r.min_swing_m,
+            r.max_swing_m,
+            r.whole_run_swing_m,
+            r.dips.len(),
+            r.dip_cycles,
+            r.dips
+                .first()
+                .map_or("-".to_string(), |d| format!("{:.0}", d.t_s)),
+            r.transverse_peak_m,
+            r.compatibility_max
+        );
+    }
+    let _ = writeln!(o, "dips per run (t s: deepest swing m / cycles below):");
+    for r in &b.runs {
+        let v: Vec<String> = r
+            .dips
+            .iter()
+            .map(|d| format!("{:.0}: {:.2}/{}", d.t_s, d.min_swing_m, d.cycles))
+            .collect();
+        let _ = writeln!(
+            o,
+            "  {}: {}",
+            r.label,
+            if v.is_empty() {
+                "none".to_string()
+            } else {
+                v.join(", ")
+            }
+        );
+    }
+    for k in [0usize, 5] {
+        if let Some(r) = b.runs.get(k) {
+            let v: Vec<String> = r
+                .cycles
+                .iter()
+                .take(60)
+                .map(|c| format!("{:.2}", c.swing_m))
+                .collect();
+            let _ = writeln!(
+                o,
+                "per-cycle swing, first 60 cycles, {} (m): {}",
+                r.label,
+                v.join(" ")
+            );
+        }
+    }
+    let _ = writeln!(o, "evidence:");
+    for e in &b.evidence {
+        let _ = writeln!(o, "  - {e}");
+    }
+}
+
 pub fn tether_table(r: &TetherResults) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "Tether: {}", r.name);
@@ -283,19 +357,7 @@ pub fn tether_table(r: &TetherResults) -> String {
         }
     }
     if let Some(b) = &r.beating {
-        let _ = writeln!(
-            o,
-            "\n== Beating (cases 5b/5c): {} ==",
-            if b.physical {
-                "physical"
-            } else {
-                "not physical"
-            }
-        );
-        let _ = writeln!(o, "verdict: {}", b.verdict);
-        for e in &b.evidence {
-            let _ = writeln!(o, "  - {e}");
-        }
+        beating(&mut o, b);
     }
     if let Some(e) = &r.error {
         let _ = writeln!(o, "\nERROR: {e}");

@@ -30,8 +30,11 @@
 //! - Slack (N >= 0): optional, off by default (the report lets N < 0).
 //! - Reeling: constant rates, recoil rho A rate^2 and mass transfer in the end-body rows.
 //! - The collocated r-v-chi central differences have an odd-even null space through which
-//!   r decouples from chi; that, not physics, is the report's case-5b "beating"
-//!   ([`beating_study`]); [`Diagnostics::compatibility_residual`] watches it.
+//!   r decouples from chi: a numerical effect (the whole-run swing grows with n) on top of
+//!   the report's case-5b "beating", which is physical: the per-cycle swing dips the same
+//!   way at every resolution in the bead-spring and staggered schemes ([`beating_study`]);
+//!   [`Diagnostics::compatibility_residual`] watches the decoupling. The staggered scheme
+//!   ([`Staggered`]) has no such null space; long runs use it.
 //!
 //! Frames and sign conventions (the report is silent or inconsistent, so we fix them here):
 //! - ECI, Earth centre at the origin; the initial CM sits on the +x axis at perigee, moving
@@ -64,7 +67,8 @@ mod system;
 pub use crate::check::{CheckLine, Figure, Rule};
 pub use bead::BeadSpring;
 pub use cases::{
-    beating_study, longitudinal_period, validate_case, BeatingRun, BeatingVerdict, CaseReport,
+    beating_study, longitudinal_period, validate_case, BeatingClass, BeatingRun, BeatingVerdict,
+    CaseReport, Cycle, SwingDip,
 };
 pub use continuum::{Continuum, TetherParams};
 pub use error::TetherError;
