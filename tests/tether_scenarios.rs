@@ -244,7 +244,7 @@ fn endless_runs_are_refused_and_the_cap_can_be_raised() {
 fn rma_json_holds_the_orbit_setup() {
     let path = format!("{}/scenarios/rma.ron", env!("CARGO_MANIFEST_DIR"));
     let s = mxer::scenario::load(std::path::Path::new(&path)).expect("load");
-    let r = mxer::run::run(&s, &mxer::monitor::NoMonitor);
+    let r = mxer::registry::run(&s, &mxer::monitor::NoMonitor);
     let json = mxer::report::render(&r, mxer::report::Format::Json);
     let v: serde_json::Value = serde_json::from_str(&json).expect("json");
     let g = &v["Tether"]["orbit_setup"];
@@ -305,7 +305,7 @@ fn case5b_with_zero_rotation_rate_is_a_validation_error() {
 fn case5b_table_and_json_hold_the_per_cycle_evidence() {
     let mut s = tether_common::load("case5b.ron");
     s.duration_s = 1400.0;
-    let r = mxer::run::run(
+    let r = mxer::registry::run(
         &mxer::scenario::Scenario::Tether(Box::new(s)),
         &mxer::monitor::NoMonitor,
     );
