@@ -256,6 +256,10 @@ fn final_unsampled_state_counts_in_both_drifts() {
     let h1 = b.angular_momentum_kg_m2_s;
     let dh = ((h1[0] - h0[0]).powi(2) + (h1[1] - h0[1]).powi(2) + (h1[2] - h0[2]).powi(2)).sqrt()
         / (h0[0] * h0[0] + h0[1] * h0[1] + h0[2] * h0[2]).sqrt();
+    println!(
+        "final-state drifts: angular momentum {dh:e}, energy {:e}",
+        sum.energy_drift_rel
+    );
     assert!(dh > 0.0, "the final state drifts");
     assert_eq!(sum.angular_momentum_drift_rel, dh);
     assert!(sum.energy_drift_rel > 0.0);

@@ -26,7 +26,9 @@
 //!   boundary row is the 1st-order difference of Fig. 3.1-4; global orders 2 and 3.
 //! - Damping sign: N = EA(eps + c eps_dot) (the report prints a minus: anti-damping).
 //! - Bending: Euler-Bernoulli -(EI r'')'' instead of eq. 24's eta/kappa factors (O(eps)).
-//! - Interior design nodes: bead-spring only (chi = r' jumps at a point mass).
+//! - Interior design nodes: bead-spring and staggered only (chi = r' jumps at a point mass,
+//!   which the collocated stencils cannot represent; on the staggered grid chi lives on
+//!   segments and may jump at a node).
 //! - Slack (N >= 0): optional, off by default (the report lets N < 0).
 //! - Reeling: constant rates, recoil rho A rate^2 and mass transfer in the end-body rows.
 //! - The collocated r-v-chi central differences have an odd-even null space through which
@@ -34,7 +36,18 @@
 //!   the report's case-5b "beating", which is physical: the per-cycle swing dips the same
 //!   way at every resolution in the bead-spring and staggered schemes ([`beating_study`]);
 //!   [`Diagnostics::compatibility_residual`] watches the decoupling. The staggered scheme
-//!   ([`Staggered`]) has no such null space; long runs use it.
+//!   ([`Staggered`]) has no such null space; long runs use it (cases 5a and 6; 5b/5c keep
+//!   the report's scheme, whose beating is their point; the RMA keeps the report's
+//!   "100 nodes, 3-point, 0.1 s" configuration and its rigid-relative cross-check).
+//! - Beating verdict: per-cycle envelope in windows of one closed-form longitudinal
+//!   period; a dip is a cycle whose swing is below half the run's median swing.
+//! - Orbit set-up ([`rendezvous`], [`orbit_setup`]): the tables' omega and payload orbit
+//!   imply a tip 90,860 m below the CM, longer than the tether; the rigid tip with the
+//!   tables' masses is ~80 km below the CM, so the report's rendezvous is a claim that
+//!   fails by ~10 km (shown, not gating).
+//! - Run guards ([`TetherScenario::max_steps`], [`MEMORY_LIMIT_BYTES`]): a step cap of
+//!   1e7 by default (fixed steps duration/dt; adaptive duration/dt_min), sample interval
+//!   at least the step, 4 GiB planned memory: validation errors, not endless runs.
 //!
 //! Frames and sign conventions (the report is silent or inconsistent, so we fix them here):
 //! - ECI, Earth centre at the origin; the initial CM sits on the +x axis at perigee, moving
@@ -93,7 +106,8 @@ pub use run::{
 };
 pub use scenario::{
     DesignNode, EndBody, Environment, InitialShape, InitialState, ModelConfig, OrbitSpec, Reeling,
-    Stencil, TetherModel, TetherProperties, TetherScenario, ValidationCase,
+    Stencil, TetherModel, TetherProperties, TetherScenario, ValidationCase, DEFAULT_MAX_STEPS,
+    MAX_STEPS_LIMIT, MEMORY_LIMIT_BYTES,
 };
 pub use staggered::Staggered;
 
