@@ -138,20 +138,18 @@ impl<F: ForceModel> OdeSystem for Staggered<F> {
         let p = &mut self.p[..m];
         // Pass 1, segments j (nodes j, j+1): chi_dot_j = (v_{j+1} - v_j)/ds into dy's chi
         // slot of node j, P_j = N_j chi_j / eta_j.
-        for ((pj, a), d) in p
-            .iter_mut()
-            .zip(y.windows(15).step_by(9))
-            .zip(dy.chunks_exact_mut(9))
-        {
+        for j in 0..m {
+            let a = &y[9 * j..9 * j + 15];
             let (cx, cy, cz) = (a[6], a[7], a[8]);
             let dc = [
                 (a[12] - a[3]) * inv_ds,
                 (a[13] - a[4]) * inv_ds,
                 (a[14] - a[5]) * inv_ds,
             ];
-            d[6] = dc[0];
-            d[7] = dc[1];
-            d[8] = dc[2];
+            let d = &mut dy[9 * j + 6..9 * j + 9];
+            d[0] = dc[0];
+            d[1] = dc[1];
+            d[2] = dc[2];
             let eta = (cx * cx + cy * cy + cz * cz).sqrt();
             let mut nn = ea * (eta - 1.0);
             if ea_c != 0.0 {
@@ -161,7 +159,7 @@ impl<F: ForceModel> OdeSystem for Staggered<F> {
                 nn = 0.0;
             }
             let k = nn / eta;
-            *pj = [k * cx, k * cy, k * cz];
+            p[j] = [k * cx, k * cy, k * cz];
         }
         dy[9 * m + 6..9 * m + 9].fill(0.0);
         // Pass 2, nodes: dr = v, dv = (P_i - P_{i-1}) / M_i + g(r_i).
@@ -199,12 +197,29 @@ impl<F: ForceModel> OdeSystem for Staggered<F> {
             d[5] = f[2] * im + g[2];
         };
         node(0, p[0]);
-        for i in 1..m {
-            let (a, b) = (p[i - 1], p[i]);
-            node(i, [b[0] - a[0], b[1] - a[1], b[2] - a[2]]);
-        }
         let l = p[m - 1];
         node(m, [-l[0], -l[1], -l[2]]);
+        if let (false, Some(mu)) = (zero, point_mu) {
+            // interior nodes, point gravity: the common case, without per-node branches
+            for i in 1..m {
+                let (a, b) = (p[i - 1], p[i]);
+                let s = &y[9 * i..9 * i + 9];
+                let g = point_gravity(mu, [s[0], s[1], s[2]]);
+                let d = &mut dy[9 * i..9 * i + 6];
+                let im = inv_m[i];
+                d[0] = s[3];
+                d[1] = s[4];
+                d[2] = s[5];
+                d[3] = (b[0] - a[0]) * im + g[0];
+                d[4] = (b[1] - a[1]) * im + g[1];
+                d[5] = (b[2] - a[2]) * im + g[2];
+            }
+        } else {
+            for i in 1..m {
+                let (a, b) = (p[i - 1], p[i]);
+                node(i, [b[0] - a[0], b[1] - a[1], b[2] - a[2]]);
+            }
+        }
         for (k, i) in [(0usize, 0usize), (1, m)] {
             if self.fixed[k] {
                 dy[9 * i..9 * i + 6].fill(0.0);
