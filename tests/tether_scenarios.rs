@@ -185,4 +185,155 @@ fn defaults_are_the_documented_ones() {
     assert_eq!(s.tether.area_moment_m4, 0.0);
     assert_eq!(s.initial.rotation_rate_rad_s, 0.0);
     assert!(s.case.is_none() && s.design_nodes.is_empty());
+    assert_eq!(s.max_steps, 10_000_000);
+}
+
+/// Issue 8 §4: runs that would never end in practice are refused by validation, each with
+/// its field path; the step cap has an explicit override. (The tests/bad/ corpus checks the
+/// messages and exit code 2 of `mxer check`.)
+#[test]
+fn endless_runs_are_refused_and_the_cap_can_be_raised() {
+    use mxer::integrate::Method;
+    let base = tether_common::load("case5b.ron");
+    // 3e5 s at 0.02 s = 1.5e7 RK4 steps: above the default cap of 1e7
+    let mut s = base.clone();
+    s.duration_s = 3e5;
+    s.sample_interval_s = 100.0;
+    assert_eq!(violations(&s), vec!["duration_s".to_string()]);
+    s.max_steps = 20_000_000;
+    assert!(violations(&s).is_empty(), "{:?}", violations(&s));
+    // duration 1e300 (issue 8: ran forever)
+    let mut s = base.clone();
+    s.duration_s = 1e300;
+    assert_eq!(violations(&s), vec!["duration_s".to_string()]);
+    // sample interval 1e-9 (issue 8: stalled)
+    let mut s = base.clone();
+    s.sample_interval_s = 1e-9;
+    assert_eq!(violations(&s), vec!["sample_interval_s".to_string()]);
+    s.sample_interval_s = s.integrator.dt_s;
+    assert!(violations(&s).is_empty());
+    // adaptive: the worst case duration / dt_min_s is held to the cap
+    let mut s = base.clone();
+    s.integrator.method = Method::Rkf45;
+    assert_eq!(violations(&s), vec!["integrator.dt_min_s".to_string()]);
+    s.integrator.dt_min_s = s.duration_s / s.max_steps as f64;
+    assert!(violations(&s).is_empty(), "{:?}", violations(&s));
+    // memory: BDF's banded Jacobian at 100,000 nodes with the 5-point stencil, damping and
+    // bending: 9e5 unknowns x (2 x 349 band rows + history) x 8 B = 5.1 GiB > 4 GiB
+    let mut s = base.clone();
+    s.model.nodes = 100_000;
+    s.model.stencil = mxer::tether::Stencil::Five;
+    s.tether.strain_rate_damping_s = 0.01;
+    s.tether.area_moment_m4 = 1e-12;
+    s.integrator.method = Method::Bdf;
+    s.integrator.dt_min_s = 0.01;
+    s.duration_s = 10.0;
+    assert_eq!(violations(&s), vec!["model.nodes".to_string()]);
+    let gib = s.memory_estimate_bytes() / 1024f64.powi(3);
+    assert!((5.0..5.3).contains(&gib), "{gib}");
+    s.integrator.method = Method::Rk4;
+    assert!(
+        violations(&s).is_empty(),
+        "RK4 needs 20 state vectors: 0.13 GiB"
+    );
+}
+
+/// `mxer run scenarios/rma.ron --format json` holds the orbit set-up figures (issue 8 §3):
+/// Table 3's derived values with both mu, the rigid rendezvous and its claims.
+#[test]
+fn rma_json_holds_the_orbit_setup() {
+    let path = format!("{}/scenarios/rma.ron", env!("CARGO_MANIFEST_DIR"));
+    let s = mxer::scenario::load(std::path::Path::new(&path)).expect("load");
+    let r = mxer::registry::run(&s, &mxer::monitor::NoMonitor);
+    let json = mxer::report::render(&r, mxer::report::Format::Json);
+    let v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    let g = &v["Tether"]["orbit_setup"];
+    for k in ["mu_printed", "mu_tables"] {
+        for f in [
+            "period_s",
+            "eccentricity",
+            "semi_major_axis_m",
+            "perigee_speed_m_s",
+            "apogee_speed_m_s",
+        ] {
+            assert!(g[k]["orbit"][f].is_number(), "{k}.orbit.{f} missing");
+        }
+        assert!(g[k]["tip_radius_m"].is_number());
+    }
+    let vp = g["mu_tables"]["orbit"]["perigee_speed_m_s"]
+        .as_f64()
+        .unwrap();
+    assert!((vp - 8977.690593).abs() < 5e-7, "{vp}");
+    assert_eq!(g["claims"].as_array().map(|a| a.len()), Some(3));
+    let table = mxer::report::render(&r, mxer::report::Format::Table);
+    assert!(table.contains("== Orbit set-up"), "{table}");
+    assert!(table.contains("8977.690593"));
+}
+
+/// Issue 8 §3: a case-5b mutant with a zero rotation rate is refused by validation (exit 2
+/// from `mxer check`/`run`), naming the case's requirement, instead of failing at run time
+/// with "steady rotation with zero rotation rate".
+#[test]
+fn case5b_with_zero_rotation_rate_is_a_validation_error() {
+    let mut s = tether_common::load("case5b.ron");
+    s.initial.rotation_rate_rad_s = 0.0;
+    let mut c = Checker::new();
+    s.validate(&mut c);
+    assert_eq!(c.violations.len(), 1, "{:?}", c.violations);
+    let v = &c.violations[0];
+    assert_eq!(v.path, "initial.rotation_rate_rad_s");
+    assert!(v.hint.contains("Case5b is a tether rotating"), "{}", v.hint);
+    // and the engine refuses it with the typed error before running
+    let e = mxer::tether::validate_case(&s, &mxer::monitor::NoMonitor).unwrap_err();
+    assert!(matches!(e, TetherError::Invalid(_)), "{e}");
+    // a plain run without `case` is fine: a non-rotating tether from uniform strain
+    s.case = None;
+    assert!(violations(&s).is_empty());
+    // SteadyRotation with a zero rate is refused whatever the case
+    s.initial.shape = mxer::tether::InitialShape::SteadyRotation;
+    assert_eq!(
+        violations(&s),
+        vec!["initial.rotation_rate_rad_s".to_string()]
+    );
+}
+
+/// Issue 8 §1: `mxer run scenarios/case5b.ron` prints the per-cycle evidence and the
+/// verdict, in the table and in JSON. (Shortened to 1400 s here, which holds the first three
+/// dips, at 376 s, 797 s and 1188-1263 s, the fewest the verdict calls an exchange;
+/// tests/tether_cases.rs runs the full 5000 s study.)
+#[test]
+fn case5b_table_and_json_hold_the_per_cycle_evidence() {
+    let mut s = tether_common::load("case5b.ron");
+    s.duration_s = 1400.0;
+    let r = mxer::registry::run(
+        &mxer::scenario::Scenario::Tether(Box::new(s)),
+        &mxer::monitor::NoMonitor,
+    );
+    let table = mxer::report::render(&r, mxer::report::Format::Table);
+    for want in [
+        "== Beating (cases 5b/5c): physical exchange",
+        "verdict: physical",
+        "dip: a cycle",
+        "dips per run",
+        "bead-spring n = 89, dt = 0.005 s: 376:",
+        "per-cycle swing, first 60 cycles",
+    ] {
+        assert!(table.contains(want), "table lacks {want:?}:\n{table}");
+    }
+    let json = mxer::report::render(&r, mxer::report::Format::Json);
+    let v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    let b = &v["Tether"]["beating"];
+    assert_eq!(b["class"], "Physical");
+    let runs = b["runs"].as_array().expect("runs");
+    assert_eq!(runs.len(), 10);
+    for run in runs.iter().take(5) {
+        assert_eq!(
+            run["dips"].as_array().map(|d| d.len()),
+            Some(3),
+            "{}",
+            run["label"]
+        );
+        // complete windows of 15.036 s in 1400 s
+        assert!(run["cycles"].as_array().is_some_and(|c| c.len() == 93));
+    }
 }

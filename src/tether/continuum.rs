@@ -33,15 +33,8 @@ use super::scenario::{EndBody, Stencil};
 use super::stencil::apply;
 use super::system::{TensionLocation, TetherSystem};
 use super::ForceModel;
-use super::ForcePoint;
+use super::{point_gravity, ForcePoint};
 use crate::integrate::OdeSystem;
-
-fn end_m(b: &EndBody) -> f64 {
-    match b {
-        EndBody::Mass(m) => *m,
-        EndBody::Fixed => 0.0,
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum End {
@@ -58,6 +51,17 @@ impl From<&EndBody> for End {
             EndBody::Mass(m) => End::Mass(*m),
         }
     }
+}
+
+/// P = N chi / eta with N = EA (eta - 1) (clamped at 0 with slack), in the operation
+/// order of the general path (so the same bits).
+#[inline(always)]
+pub(crate) fn flux(ea: f64, slack: bool, c: [f64; 3]) -> [f64; 3] {
+    let eta = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+    let nn = ea * (eta - 1.0);
+    let nn = if slack && nn < 0.0 { 0.0 } else { nn };
+    let k = nn / eta;
+    [k * c[0], k * c[1], k * c[2]]
 }
 
 /// Continuum r-v-chi tether (see the module docs).
@@ -77,7 +81,8 @@ pub struct Continuum<F: ForceModel> {
     ends: [End; 2],
     force: F,
     masses: Vec<f64>,
-    end_mass: [f64; 2],
+    /// The tether's SBP boundary share w ds of each end node, m (times rho A: its mass).
+    share: [f64; 2],
     p: Vec<[f64; 3]>,
     m: Vec<[f64; 3]>,
     // Reeling (section 1.2.6): unstretched pay-out rates at end 0 / end 1, m/s.
@@ -120,6 +125,12 @@ impl<F: ForceModel> Continuum<F> {
                 masses[k] += m;
             }
         }
+        // (m_node - m_body) / rho A, as the boundary rows always computed it (w ds up to
+        // round-off; kept in this form so results stay bit for bit)
+        let share = [(0, ends[0]), (n - 1, ends[1])].map(|(i, e)| match e {
+            End::Mass(m) => (masses[i] - m) * (1.0 / p.rho_a),
+            _ => masses[i] * (1.0 / p.rho_a),
+        });
         Self {
             n,
             length: p.length_m,
@@ -135,12 +146,12 @@ impl<F: ForceModel> Continuum<F> {
             ends,
             force,
             masses,
-            end_mass: [end_m(&p.end_0), end_m(&p.end_1)],
+            share,
             p: vec![[0.0; 3]; n],
             m: vec![[0.0; 3]; n],
             reel: p.reel_rates_m_s,
             reeling: p.reel_rates_m_s != [0.0; 2],
-            end_mass0: [end_m(&p.end_0), end_m(&p.end_1)],
+            end_mass0: [p.end_0.inertia_kg(), p.end_1.inertia_kg()],
             tmp_a: vec![[0.0; 3]; n],
             tmp_b: vec![[0.0; 3]; n],
         }
@@ -151,7 +162,8 @@ impl<F: ForceModel> Continuum<F> {
         self.length + (self.reel[0] + self.reel[1]) * t
     }
 
-    /// Mass of end body k at time t (it gains what it reels in): m_k - rho A rate_k t.
+    /// Mass of end body k at time t (it gains what it reels in): m_k - rho A rate_k t
+    /// (infinite for a Fixed end, [`EndBody::inertia_kg`]).
     pub fn end_mass_at(&self, k: usize, t: f64) -> f64 {
         self.end_mass0[k] - self.rho_a * self.reel[k] * t
     }
@@ -310,30 +322,36 @@ impl<F: ForceModel> Continuum<F> {
 
 impl<F: ForceModel> Continuum<F> {
     /// Fast path of [`OdeSystem::rhs`] for the 3-point stencil without damping or bending
-    /// (the RMA / Monte Carlo configuration): the same equations in two fused passes, no
-    /// temporaries. `tests/tether_model.rs` checks it against the general path.
+    /// (the RMA / Monte Carlo configuration): the same equations and the same floating-point
+    /// operations as [`Continuum::rhs_general`] (`tests/tether_model.rs` checks them to the
+    /// bit), in two fused passes. Pass 1 (P = N chi/eta, eqs. 11-12) reads the nodes as one
+    /// 9-strided interleave group, which LLVM vectorises (sqrtpd/divpd); pass 2 writes the
+    /// rows with point gravity inlined (no `ForcePoint` built when the force is exactly
+    /// [`PointGravity`](super::PointGravity)). Measured alternatives (benches/tether.rs,
+    /// issue 9 "Kernel"): a structure-of-arrays scratch with gravity in a vectorised pass of
+    /// its own was 18 % slower on this machine (the deinterleave and six output streams
+    /// cost more than the packed square roots save).
     fn rhs_three(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.n;
+        let y = &y[..9 * n];
+        let dy = &mut dy[..9 * n];
         let (ea, slack) = (self.ea, self.slack);
         for (p, s) in self.p.iter_mut().zip(y.chunks_exact(9)) {
-            let (cx, cy, cz) = (s[6], s[7], s[8]);
-            let eta = (cx * cx + cy * cy + cz * cz).sqrt();
-            let mut nn = ea * (eta - 1.0);
-            if slack && nn < 0.0 {
-                nn = 0.0;
-            }
-            let k = nn / eta;
-            *p = [k * cx, k * cy, k * cz];
+            *p = flux(ea, slack, [s[6], s[7], s[8]]);
         }
         let h = 0.5 * self.inv_ds;
         let hr = h * self.inv_rho_a;
         let zero = self.force.is_zero();
+        let point_mu = self.force.point_mass_mu();
         let rho_a = self.rho_a;
+        let force = &self.force;
         let grav = |s: &[f64]| -> [f64; 3] {
             if zero {
                 [0.0; 3]
+            } else if let Some(mu) = point_mu {
+                point_gravity(mu, [s[0], s[1], s[2]])
             } else {
-                self.force.acceleration(&ForcePoint {
+                force.acceleration(&ForcePoint {
                     t_s: t,
                     r: [s[0], s[1], s[2]],
                     v: [s[3], s[4], s[5]],
@@ -342,7 +360,7 @@ impl<F: ForceModel> Continuum<F> {
                 })
             }
         };
-        let p = &self.p;
+        let p = &self.p[..n];
         for i in 1..n - 1 {
             let w = &y[9 * (i - 1)..9 * (i + 2)];
             let d = &mut dy[9 * i..9 * i + 9];
@@ -358,7 +376,7 @@ impl<F: ForceModel> Continuum<F> {
             d[7] = (w[22] - w[4]) * h;
             d[8] = (w[23] - w[5]) * h;
         }
-        // Boundary rows: D = one-sided (SBP), end bodies as SAT rows (see `rhs`).
+        // Boundary rows: D = one-sided (SBP), end bodies as SAT rows (see `rhs_general`).
         for (e, i, j, sign) in [
             (self.ends[0], 0usize, 1usize, 1.0),
             (self.ends[1], n - 1, n - 2, -1.0),
@@ -366,7 +384,7 @@ impl<F: ForceModel> Continuum<F> {
             let (k, kj) = (9 * i, 9 * j);
             let g = grav(&y[k..k + 9]);
             let mt = self.masses[i];
-            let share = (mt - self.end_mass[usize::from(i != 0)]) * self.inv_rho_a;
+            let share = self.share[usize::from(i != 0)];
             let inv = self.inv_ds * sign;
             for c in 0..3 {
                 dy[k + c] = y[k + 3 + c];
@@ -488,7 +506,7 @@ impl<F: ForceModel> Continuum<F> {
             if let End::Free | End::Mass(_) = e {
                 let k = 9 * i;
                 let mt = self.masses[i];
-                let share = (mt - self.end_mass[usize::from(i != 0)]) * self.inv_rho_a;
+                let share = self.share[usize::from(i != 0)];
                 // dy holds (D P)/(rho A); share * rho A * that = w ds (D P)
                 let p = self.p[i];
                 for c in 0..3 {
@@ -639,11 +657,28 @@ impl<F: ForceModel> TetherSystem for Continuum<F> {
         }
         e
     }
+    /// N = EA (eta - 1 + c d(eta)/dt), d(eta)/dt = chi . (D v) / eta: the tension the
+    /// right-hand side integrates, damping included (`rhs_general`'s P = N chi / eta).
     fn tensions(&self, y: &[f64], out: &mut Vec<f64>) -> TensionLocation {
         out.clear();
+        let mut dv = Vec::new();
+        if self.ea_c != 0.0 {
+            dv = vec![[0.0; 3]; self.n];
+            apply(
+                self.stencil,
+                self.n,
+                self.inv_ds,
+                |i| [y[9 * i + 3], y[9 * i + 4], y[9 * i + 5]],
+                |i, d| dv[i] = d,
+            );
+        }
         for i in 0..self.n {
             let c = &y[9 * i + 6..9 * i + 9];
-            let mut nn = self.ea * ((c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() - 1.0);
+            let eta = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            let mut nn = self.ea * (eta - 1.0);
+            if let Some(d) = dv.get(i) {
+                nn += self.ea_c * (c[0] * d[0] + c[1] * d[1] + c[2] * d[2]) / eta;
+            }
             if self.slack && nn < 0.0 {
                 nn = 0.0;
             }

@@ -10,6 +10,7 @@ use super::bead::BeadSpring;
 use super::continuum::{Continuum, TetherParams};
 use super::init::{initial_state, InitialLayout};
 use super::scenario::{Environment, Stencil, TetherModel, TetherScenario};
+use super::staggered::Staggered;
 pub use super::system::TensionLocation;
 use super::system::TetherSystem;
 use super::{ForceModel, NoForce, PointGravity, RigidRelative, TetherError};
@@ -170,10 +171,10 @@ pub fn cfl_estimate(s: &TetherScenario) -> CflEstimate {
         TetherModel::Continuum | TetherModel::ContinuumRigidRelative => {
             s.model.stencil.max_wavenumber()
         }
-        TetherModel::BeadSpring => 2.0,
+        TetherModel::BeadSpring | TetherModel::ContinuumStaggered => 2.0,
     };
     let mut w = c * k / ds;
-    if t.area_moment_m4 > 0.0 && s.model.formulation != TetherModel::BeadSpring {
+    if t.area_moment_m4 > 0.0 && s.model.formulation == TetherModel::Continuum {
         let cb = (t.youngs_modulus_pa * t.area_moment_m4 / t.mass_per_length_kg_m).sqrt();
         w = w.max(cb * (k / ds) * (k / ds) * 2.0);
     }
@@ -273,6 +274,15 @@ pub fn run(
         (Environment::PointEarth { mu_m3_s2 }, TetherModel::BeadSpring) => run_with_model(
             s,
             BeadSpring::new(&p, PointGravity { mu: *mu_m3_s2 }),
+            monitor,
+            sink,
+        ),
+        (Environment::FreeSpace, TetherModel::ContinuumStaggered) => {
+            run_with_model(s, Staggered::new(&p, NoForce), monitor, sink)
+        }
+        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => run_with_model(
+            s,
+            Staggered::new(&p, PointGravity { mu: *mu_m3_s2 }),
             monitor,
             sink,
         ),
@@ -539,9 +549,10 @@ pub(crate) fn run_from_state<S: TetherSystem>(
             sink(&smp);
             samples += 1;
             last_sampled_t = t;
-            while next_sample <= t + 1e-9 * s.sample_interval_s {
-                next_sample += s.sample_interval_s;
-            }
+            // the next multiple of the interval after t, in one step (a loop of `+=` would
+            // take t / interval iterations after a long adaptive step)
+            let k = ((t + 1e-9 * s.sample_interval_s) / s.sample_interval_s).floor() + 1.0;
+            next_sample = next_sample.max(k * s.sample_interval_s);
             monitor.report((t / dur).clamp(0.0, 1.0), "propagating tether");
         }
         if steps.is_multiple_of(256) && monitor.is_cancelled() {
@@ -576,6 +587,8 @@ pub(crate) fn run_from_state<S: TetherSystem>(
     if last_sampled_t != t_end {
         let d = fin.clone();
         e_drift = e_drift.max((d.energy_j - init.energy_j).abs() / e_scale);
+        let dh = sub(d.angular_momentum_kg_m2_s, init.angular_momentum_kg_m2_s);
+        h_drift = h_drift.max(norm(dh) / h0);
         let smp = sample(&diag_model, y, t_end, d, &mut tbuf);
         sink(&smp);
         samples += 1;

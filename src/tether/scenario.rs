@@ -50,6 +50,81 @@ pub struct TetherScenario {
     /// the ~3.5 % break strain of HMPE fibre).
     #[serde(default = "default_max_strain")]
     pub max_strain: f64,
+    /// Cap on the number of integrator steps a run may need, the guard against runs that
+    /// would never end in practice. Default [`DEFAULT_MAX_STEPS`] = 10,000,000 (about 15 s
+    /// of RK4 at the RMA's n = 100 on one core, and 10x the longest run of the validation
+    /// matrix). Fixed-step methods need `duration_s / dt_s` steps; adaptive methods may
+    /// need up to `duration_s / integrator.dt_min_s`. Raise it explicitly (up to 1e12) to
+    /// run longer. The memory of a run is capped separately ([`MEMORY_LIMIT_BYTES`]).
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+}
+
+/// Default [`TetherScenario::max_steps`].
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+/// Largest [`TetherScenario::max_steps`] accepted.
+pub const MAX_STEPS_LIMIT: u64 = 1_000_000_000_000;
+/// Memory a run may plan for (integrator workspace plus the samples an adapter keeps):
+/// 4 GiB, a sixth of this project's 24 GiB machines, which several people share.
+pub const MEMORY_LIMIT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// A number for a message: plain when moderate, else in e-notation (1e300, 1e-9).
+fn num(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-3..1e7).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Default [`TetherScenario::max_steps`]: [`DEFAULT_MAX_STEPS`].
+pub fn default_max_steps() -> u64 {
+    DEFAULT_MAX_STEPS
+}
+
+impl TetherScenario {
+    /// Steps the run needs (fixed step) or may need at most (adaptive: at `dt_min_s`).
+    pub fn step_bound(&self) -> f64 {
+        let dt = if self.integrator.method.is_adaptive() {
+            self.integrator.dt_min_s
+        } else {
+            self.integrator.dt_s
+        };
+        (self.duration_s / dt).ceil()
+    }
+
+    /// Planned memory of a run, bytes: the integrator's workspace (state vectors, and for
+    /// BDF its history and the banded Jacobian's LU, LAPACK band storage 2 kl + ku + 1 rows)
+    /// plus one kept record per sample (a series row and the diagnostics, ~0.5 kB; a
+    /// validation case keeps node positions too, 48 B per node).
+    pub fn memory_estimate_bytes(&self) -> f64 {
+        let n = self.model.nodes as f64;
+        let dof = match self.model.formulation {
+            TetherModel::BeadSpring => 6.0,
+            _ => 9.0,
+        };
+        let dim = dof * n;
+        // RK78: 13 stages + y, y_new, error, scratch; BDF: 8 + 6 history + 6 corrections + 8
+        let mut vectors = 20.0;
+        if self.integrator.method == crate::integrate::Method::Bdf {
+            let reach = match self.model.formulation {
+                TetherModel::BeadSpring | TetherModel::ContinuumStaggered => 1.0,
+                _ => self.model.stencil.reach() as f64,
+            };
+            let mut hops = 1.0;
+            if self.tether.strain_rate_damping_s != 0.0 {
+                hops += 1.0;
+            }
+            if self.tether.area_moment_m4 > 0.0 {
+                hops += 2.0;
+            }
+            let b = (dof * reach * hops + dof - 1.0).min(dim);
+            vectors = 28.0 + 2.0 * (3.0 * b + 1.0);
+        }
+        let samples = (self.duration_s / self.sample_interval_s).ceil() + 2.0;
+        8.0 * dim * vectors + samples * (512.0 + 48.0 * n)
+    }
 }
 
 /// Default [`TetherScenario::sample_interval_s`]: 1 s.
@@ -101,6 +176,18 @@ pub enum EndBody {
     Fixed,
 }
 
+impl EndBody {
+    /// Inertia of the end body, kg: its mass, or infinity for a `Fixed` end (held in
+    /// inertial space = infinite inertia). The one place this is decided: the closed forms
+    /// (`longitudinal_period`), the cases and the models all read it from here.
+    pub fn inertia_kg(&self) -> f64 {
+        match self {
+            EndBody::Mass(m) => *m,
+            EndBody::Fixed => f64::INFINITY,
+        }
+    }
+}
+
 /// A concentrated mass at an interior node (a "design node", Table 3 / Fig. 3.1-7 idx_dn).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -129,6 +216,11 @@ pub enum TetherModel {
     Continuum,
     /// Lumped masses joined by springs (section 1.3).
     BeadSpring,
+    /// The report's r-v-chi continuum on a staggered grid (issue 8 §2): r, v on nodes,
+    /// chi, strain and tension on segment midpoints; no odd-even null space, exact discrete
+    /// energy with the end bodies (`staggered.rs`). Ignores `stencil`. No bending or
+    /// reeling; interior design nodes allowed.
+    ContinuumStaggered,
     /// The continuum model carried relative to the equivalent rigid tether (section 1.4,
     /// 3n+6 coordinates): same equations, deflections of metres instead of ECI positions,
     /// so less round-off. Not with reeling or Fixed ends.
@@ -224,6 +316,24 @@ pub enum ValidationCase {
     ReelSpinUp,
 }
 
+impl ValidationCase {
+    /// Why the case needs a rotating tether (`None`: it does not).
+    pub fn rotation_requirement(self) -> Option<&'static str> {
+        match self {
+            ValidationCase::Case5b | ValidationCase::Case5c => Some(
+                "is a tether rotating in free space (section 2.3: 0.01 rad/s); its swing is checked against the section 5.0 steady rotation and its beating study needs the spin",
+            ),
+            ValidationCase::Rma | ValidationCase::SteadyRotation => Some(
+                "starts from the section 5.0 steady rotation, which needs a rate",
+            ),
+            ValidationCase::ReelSpinUp => {
+                Some("measures the spin-up ratio w/w_0, which needs w_0 != 0")
+            }
+            _ => None,
+        }
+    }
+}
+
 impl Validate for TetherScenario {
     fn validate(&self, c: &mut Checker) {
         if self.name.trim().is_empty() {
@@ -246,7 +356,7 @@ impl Validate for TetherScenario {
                 TetherModel::Continuum | TetherModel::ContinuumRigidRelative => {
                     self.model.stencil.min_nodes()
                 }
-                TetherModel::BeadSpring => 3,
+                TetherModel::BeadSpring | TetherModel::ContinuumStaggered => 3,
             };
             if n < min || n > 100_000 {
                 c.fail(
@@ -282,11 +392,26 @@ impl Validate for TetherScenario {
                 "the rigid reference assumes a free, fixed-length tether",
             );
         }
-        if !self.design_nodes.is_empty() && self.model.formulation != TetherModel::BeadSpring {
+        if self.model.formulation == TetherModel::ContinuumStaggered
+            && self.tether.area_moment_m4 > 0.0
+        {
+            c.fail(
+                "tether.area_moment_m4",
+                "is set with formulation ContinuumStaggered",
+                "area_moment_m4 = 0, or formulation Continuum",
+                "the staggered scheme has no bending term (curvature lives on the collocated grid)",
+            );
+        }
+        if !self.design_nodes.is_empty()
+            && !matches!(
+                self.model.formulation,
+                TetherModel::BeadSpring | TetherModel::ContinuumStaggered
+            )
+        {
             c.fail(
                 "design_nodes",
-                "are set with formulation Continuum",
-                "no interior design nodes, or formulation BeadSpring",
+                format!("are set with formulation {:?}", self.model.formulation),
+                "no interior design nodes, or formulation BeadSpring or ContinuumStaggered",
                 "a point mass makes chi = r' jump at the node, which the collocated r-v-chi \
                  stencils cannot represent; use BeadSpring, or put the masses at the ends",
             );
@@ -328,13 +453,30 @@ impl Validate for TetherScenario {
                     }
                 }
             }
-            c.finite_in(
+            let rate_ok = c.finite_in(
                 "rotation_rate_rad_s",
                 self.initial.rotation_rate_rad_s,
                 -10.0,
                 10.0,
                 "rad/s",
             );
+            if rate_ok && self.initial.rotation_rate_rad_s == 0.0 {
+                if let Some((case, need)) = self.case.and_then(|k| k.rotation_requirement().map(|r| (k, r))) {
+                    c.fail(
+                        "rotation_rate_rad_s",
+                        format!("is 0 with case {case:?}"),
+                        "a non-zero rotation rate, e.g. 0.01 rad/s (section 2.3)",
+                        format!("{case:?} {need}; set rotation_rate_rad_s, or remove `case` for a plain run"),
+                    );
+                } else if self.initial.shape == InitialShape::SteadyRotation {
+                    c.fail(
+                        "rotation_rate_rad_s",
+                        "is 0 with shape SteadyRotation",
+                        "a non-zero rotation rate",
+                        "a steady rotation needs a rate (section 5.0); for a tether at rest use UniformStrain(strain: 0.0)",
+                    );
+                }
+            }
             match (&self.environment, &self.initial.orbit) {
                 (Environment::PointEarth { .. }, None) => c.fail(
                     "orbit",
@@ -373,7 +515,7 @@ impl Validate for TetherScenario {
                 if self.model.formulation != TetherModel::Continuum {
                     c.fail(
                         "",
-                        "is set with BeadSpring",
+                        format!("is set with {:?}", self.model.formulation),
                         "formulation Continuum",
                         "reeling uses the xi = s/l(t) continuum form",
                     );
@@ -417,10 +559,116 @@ impl Validate for TetherScenario {
                 }
             });
         }
-        c.at("integrator", |c| self.integrator.validate(c));
-        c.positive("duration_s", self.duration_s, "s");
-        c.positive("sample_interval_s", self.sample_interval_s, "s");
+        let integ_ok = c.at("integrator", |c| {
+            let before = c.violations.len();
+            self.integrator.validate(c);
+            c.violations.len() == before
+        });
+        let dur_ok = c.positive("duration_s", self.duration_s, "s");
+        let smp_ok = c.positive("sample_interval_s", self.sample_interval_s, "s");
         c.finite_in("max_strain", self.max_strain, 1e-6, 10.0, "");
+        if !(1..=MAX_STEPS_LIMIT).contains(&self.max_steps) {
+            c.fail(
+                "max_steps",
+                format!("is {}", self.max_steps),
+                format!("an integer in [1, {MAX_STEPS_LIMIT:e}]"),
+                "the step-count cap; default 10000000",
+            );
+        } else if integ_ok && dur_ok && smp_ok {
+            self.validate_run_length(c);
+        }
+    }
+}
+
+impl TetherScenario {
+    /// The guards against runs that would never end in practice (issue 8 §4): step count,
+    /// adaptive minimum step, sample interval against the step, memory.
+    fn validate_run_length(&self, c: &mut Checker) {
+        let before = c.violations.len();
+        let cap = self.max_steps as f64;
+        let steps = self.step_bound();
+        let m = self.integrator.method;
+        if m.is_adaptive() {
+            if steps > cap {
+                c.fail(
+                    "integrator.dt_min_s",
+                    format!(
+                        "is {} s: an adaptive {m:?} run of {} s may take up to {steps:e} steps at that step",
+                        num(self.integrator.dt_min_s),
+                        num(self.duration_s)
+                    ),
+                    format!(
+                        "dt_min_s >= duration_s / max_steps = {:e} s (at most max_steps = {} steps)",
+                        self.duration_s / cap,
+                        self.max_steps
+                    ),
+                    "raise integrator.dt_min_s (the minimum-step guard of adaptive methods), shorten duration_s, or raise max_steps",
+                );
+            }
+        } else if steps > cap {
+            c.fail(
+                "duration_s",
+                format!(
+                    "is {} s: {steps:e} fixed steps of dt_s = {} s",
+                    num(self.duration_s),
+                    num(self.integrator.dt_s)
+                ),
+                format!(
+                    "at most max_steps = {} steps, i.e. duration_s <= {:e} s at this dt_s",
+                    self.max_steps,
+                    cap * self.integrator.dt_s
+                ),
+                "shorten duration_s, raise integrator.dt_s (within the stability bound), or raise max_steps (the override, up to 1e12)",
+            );
+        }
+        let step = if m.is_adaptive() {
+            self.integrator.dt_min_s
+        } else {
+            self.integrator.dt_s
+        };
+        let step_name = if m.is_adaptive() {
+            "integrator.dt_min_s"
+        } else {
+            "integrator.dt_s"
+        };
+        if self.sample_interval_s < step {
+            c.fail(
+                "sample_interval_s",
+                format!(
+                    "is {} s, below the step ({step_name} = {} s)",
+                    num(self.sample_interval_s),
+                    num(step)
+                ),
+                format!("sample_interval_s >= {} s", num(step)),
+                "a sample can be emitted at most once per step; use the step or a multiple of it",
+            );
+        }
+        let mem = self.memory_estimate_bytes();
+        if c.violations.len() == before && mem > MEMORY_LIMIT_BYTES {
+            let samples = (self.duration_s / self.sample_interval_s).ceil();
+            let field = if samples * (512.0 + 48.0 * self.model.nodes as f64) > 0.5 * mem {
+                "sample_interval_s"
+            } else {
+                "model.nodes"
+            };
+            c.fail(
+                field,
+                format!(
+                    "plans {:.1} GiB of memory ({} nodes, {m:?}, {samples} samples)",
+                    mem / 1024f64.powi(3),
+                    self.model.nodes
+                ),
+                format!(
+                    "at most {:.0} GiB (MEMORY_LIMIT_BYTES)",
+                    MEMORY_LIMIT_BYTES / 1024f64.powi(3)
+                ),
+                if field == "model.nodes" {
+                    "use fewer nodes (or an explicit method instead of BDF)"
+                } else {
+                    "raise sample_interval_s (fewer kept samples) or shorten duration_s"
+                },
+            );
+        }
     }
 }
 
