@@ -14,6 +14,7 @@ pub mod check;
 pub mod integrate;
 pub mod jobs;
 pub mod monitor;
+pub mod quadtrap;
 #[cfg(feature = "rerun")]
 pub mod record;
 pub mod report;
