@@ -547,9 +547,9 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         "E = 15e6 psi, I = 17 in⁴, L = 394 in",
         "",
     );
-    l.0.last_mut().map(|x| {
+    if let Some(x) = l.0.last_mut() {
         x.note.push_str("; the text calls Fcr a \"stress\": it is a load (lb)");
-    });
+    }
     l.printed(
         "A 4.1.4",
         "safety factor Fcr/Tbar (> 3000 claimed)",

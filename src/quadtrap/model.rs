@@ -201,6 +201,7 @@ pub struct Params {
     pub law: ContactLaw,
     pub friction: Friction,
     pub stop: ContactLaw,
+    pub interlock: ContactLaw,
 }
 
 impl Params {
@@ -297,6 +298,7 @@ impl Params {
             law: s.contact.payload.clone(),
             friction: s.contact.friction.clone(),
             stop: s.contact.stop.clone(),
+            interlock: s.contact.interlock.clone(),
         }
     }
 
@@ -549,7 +551,7 @@ impl Model {
     }
 
     /// Evaluate the right-hand side, and the probe outputs if asked.
-    pub fn eval(&self, y: &[f64], dy: &mut [f64], mut probe: Option<&mut Probe>) {
+    pub fn eval(&self, y: &[f64], dy: &mut [f64], probe: Option<&mut Probe>) {
         let p = &self.p;
         let mode = self.mode;
         dy.iter_mut().for_each(|x| *x = 0.0);
@@ -732,18 +734,18 @@ impl Model {
             for (coord, half, hd) in [(0usize, a, ad), (1, b, bd)] {
                 let gap = half - p.a_min;
                 if gap < 0.0 {
-                    let f = p.stop.force(-gap, -hd);
+                    let f = p.interlock.force(-gap, -hd);
                     interlock_f += f;
                     qv[6 + coord] += f;
-                    energy += elastic_energy(&p.stop, -gap);
+                    energy += elastic_energy(&p.interlock, -gap);
                 }
                 if mode.latch[coord] {
                     let gap = p.a_min + p.latch_play - half;
                     if gap < 0.0 {
-                        let f = p.stop.force(-gap, hd);
+                        let f = p.interlock.force(-gap, hd);
                         interlock_f += f;
                         qv[6 + coord] -= f;
-                        energy += elastic_energy(&p.stop, -gap);
+                        energy += elastic_energy(&p.interlock, -gap);
                     }
                 }
             }
@@ -879,7 +881,7 @@ impl Model {
             dy[PW + 2] = wd.z;
         }
         // --- Probe.
-        if let Some(pb) = probe.as_deref_mut() {
+        if let Some(pb) = probe {
             let spec = |i: usize| -> Vector3<f64> {
                 if !mode.trap_active {
                     return -g_f;

@@ -292,9 +292,15 @@ pub struct ContactModel {
     pub payload: ContactLaw,
     /// Coulomb friction of payload against trap (aluminium on aluminium, dry: μ ~ 0.3-0.4).
     pub friction: Friction,
-    /// End-fitting and plate-interlock stops (metal on metal). Estimate ADAMS IMPACT e = 1.5,
-    /// k = 1e7 N/m^1.5, c = 200 N s/m at 0.5 mm.
+    /// End-fitting stops of the bars (metal on metal). Estimate ADAMS IMPACT e = 1.5,
+    /// k = 1e7 N/m^1.5, c = 3000 N s/m at 0.5 mm.
     pub stop: ContactLaw,
+    /// The plates' interlock (and its latch), acting on the half-sides: the plates meet, and
+    /// the blocks, bearings and bars behind them give. Estimate: linear (e = 1) k = 2e5 N/m
+    /// (the series compliance of the plate mounts, the roller bearings and the bars'
+    /// overhangs), near-critical damping c = 1500 N s/m at 1 mm: an inelastic closure, as the
+    /// report's ADAMS model had (5.8.3.3.2).
+    pub interlock: ContactLaw,
 }
 
 /// The launch (report A 5.1, 5.4): the payload leaves the launcher platform at the top of its
@@ -583,6 +589,7 @@ impl Validate for QuadTrapScenario {
             c.at("payload", |c| self.contact.payload.validate(c));
             c.at("friction", |c| self.contact.friction.validate(c));
             c.at("stop", |c| self.contact.stop.validate(c));
+            c.at("interlock", |c| self.contact.interlock.validate(c));
         });
         c.at("launch", |c| self.launch.validate(c));
         c.at("sensors", |c| self.sensors.validate(c));

@@ -80,7 +80,7 @@ impl Daq {
             record: Record {
                 rate_hz,
                 present,
-                values: vec![Vec::with_capacity(samples); 9],
+                values: (0..9).map(|_| Vec::with_capacity(samples)).collect(),
             },
         }
     }

@@ -277,9 +277,27 @@ pub struct ShotFailure {
     pub cause: String,
 }
 
-/// Peak readings, g: per channel (the nine of [`super::sensors::CHANNELS`]).
+/// Peak readings over a set of time windows, g: nodes (the node channels present) and
+/// payload (the payload channels present), true (continuous) and as the DAQ sampled them.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct PeakSet {
+    pub node_true_g: f64,
+    pub node_sampled_g: f64,
+    pub payload_true_g: f64,
+    pub payload_sampled_g: f64,
+    /// Time of the true node peak, s (NaN: no window).
+    pub t_node_s: f64,
+}
+
+/// Peak readings, g: per channel (the nine of [`super::sensors::CHANNELS`]), and split by
+/// what caused them: the boom's hits on the open or closing trap (`impacts`, the report's
+/// "impact events ... up to 6-7 g"), the plates' interlock (`closure`), and the knob landing
+/// on the closed plates (`landing`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Peaks {
+    pub impacts: PeakSet,
+    pub closure: PeakSet,
+    pub landing: PeakSet,
     /// Of the continuous specific force (true peaks, nodes after release, payload after
     /// separation).
     pub true_g: [f64; 9],
@@ -469,6 +487,39 @@ pub fn frame_of(p: &Params, t: f64, y: &[f64], pb: &Probe, released: bool) -> Sh
     }
 }
 
+/// Peaks over time windows: true ones from the step history (with the parabola refinement),
+/// sampled ones from the DAQ record.
+fn peak_set(hist: &[(f64, [f64; 9])], rec: &Record, present: &[usize], windows: &[(f64, f64)]) -> PeakSet {
+    let mut out = PeakSet {
+        t_node_s: f64::NAN,
+        ..Default::default()
+    };
+    for &(a, b) in windows {
+        for &c in present {
+            let mut pt = PeakTracker::default();
+            for (t, x) in hist.iter().filter(|(t, _)| *t >= a && *t <= b) {
+                pt.feed(*t, x[c]);
+            }
+            let k0 = ((a * rec.rate_hz).ceil().max(0.0) as usize).min(rec.len());
+            let k1 = ((b * rec.rate_hz).floor().max(0.0) as usize + 1).min(rec.len());
+            let sampled = rec.values[c][k0..k1.max(k0)]
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            if c < 6 {
+                if pt.peak > out.node_true_g {
+                    out.node_true_g = pt.peak;
+                    out.t_node_s = pt.t_peak;
+                }
+                out.node_sampled_g = out.node_sampled_g.max(sampled);
+            } else {
+                out.payload_true_g = out.payload_true_g.max(pt.peak);
+                out.payload_sampled_g = out.payload_sampled_g.max(sampled);
+            }
+        }
+    }
+    out
+}
+
 /// Cubic Hermite interpolation of a scalar on [t0, t1] with values and slopes at the ends.
 fn hermite(t0: f64, x0: f64, d0: f64, t1: f64, x1: f64, d1: f64, t: f64) -> f64 {
     let h = t1 - t0;
@@ -516,16 +567,21 @@ pub fn hermite_root(t0: f64, x0: f64, d0: f64, t1: f64, x1: f64, d1: f64) -> f64
     0.5 * (lo + hi)
 }
 
+/// The previous accepted step: time, state, derivative, probe.
+type PrevStep = (f64, [f64; N_STATE], [f64; N_STATE], Box<Probe>);
+
 /// Tracks a shot's events step by step (the integrator's observer).
 struct Tracker<'a> {
     sc: &'a QuadTrapScenario,
     probe_model: Model,
     daq: Daq,
     peaks_true: [PeakTracker; 9],
+    /// (t, nine channels in g) at every accepted step after separation, for windowed peaks.
+    history: Vec<(f64, [f64; 9])>,
     node_from: f64,
     pay_from: f64,
     // Previous accepted step.
-    prev: Option<(f64, [f64; N_STATE], [f64; N_STATE], Box<Probe>)>,
+    prev: Option<PrevStep>,
     impacts: Vec<Impact>,
     open_event: [Option<usize>; N_PAIRS],
     last_contact_t: [f64; N_PAIRS],
@@ -570,11 +626,14 @@ impl Tracker<'_> {
         let (pb, dy) = self.probe_model.probe(&yy);
         let x = Self::channels(&pb);
         self.daq.feed(t, &x);
-        for c in 0..9 {
+        for (c, (pk, xc)) in self.peaks_true.iter_mut().zip(x).enumerate() {
             let from = if c < 6 { self.node_from } else { self.pay_from };
             if t >= from {
-                self.peaks_true[c].feed(t, x[c] / G0);
+                pk.feed(t, xc / G0);
             }
+        }
+        if t >= self.pay_from {
+            self.history.push((t, x.map(|v| v / G0)));
         }
         let p = &self.probe_model.p;
         // Wire tension record.
@@ -740,6 +799,7 @@ impl Tracker<'_> {
 /// steps no longer than `dt_max`, calling `on_step` after every accepted step. Returns the
 /// time reached. (When the shared event location lands, impacts, releases and the ranger
 /// become events here.)
+#[allow(clippy::too_many_arguments)]
 fn advance(
     model: &mut Model,
     method: Method,
@@ -926,6 +986,7 @@ pub fn run_shot(
         probe_model: model.clone(),
         daq,
         peaks_true: Default::default(),
+        history: Vec::new(),
         node_from: f64::INFINITY,
         pay_from: t_sep,
         prev: None,
@@ -1244,6 +1305,26 @@ pub fn run_shot(
     }
     let stages = detect(&rec, &StageThresholds::default());
     let impacts = std::mem::take(&mut tr.impacts);
+    // Windowed peaks.
+    let t_closed = truth.t_closed_s.unwrap_or(f64::INFINITY);
+    let win = |w: &[(f64, f64)]| peak_set(&tr.history, &rec, &present, w);
+    let before: Vec<(f64, f64)> = impacts
+        .iter()
+        .filter(|i| i.t_s < t_closed)
+        .map(|i| (i.t_s - 0.002, i.t_end_s + 0.01))
+        .collect();
+    let landing: Vec<(f64, f64)> = impacts
+        .iter()
+        .filter(|i| i.t_s >= t_closed && i.payload_part == "knob")
+        .map(|i| (i.t_s - 0.002, i.t_end_s + 0.01))
+        .collect();
+    peaks.impacts = win(&before);
+    peaks.landing = win(&landing);
+    peaks.closure = if t_closed.is_finite() {
+        win(&[(t_closed - 0.002, t_closed + 0.03)])
+    } else {
+        PeakSet::default()
+    };
     ShotResult {
         draw: draw.clone(),
         outcome,
