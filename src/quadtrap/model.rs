@@ -77,6 +77,8 @@ pub enum TrapPart {
     Tube(u8, bool),
     /// Plate edge of node 1..4: the flank along x (false) or along y (true).
     Plate(u8, bool),
+    /// The flat face of node 1..4's plate (the knob resting on it).
+    Face(u8),
 }
 
 impl TrapPart {
@@ -85,6 +87,7 @@ impl TrapPart {
             TrapPart::Bar(k) => format!("bar {k}"),
             TrapPart::Tube(k, y) => format!("node {k} tube {}", if y { "y" } else { "x" }),
             TrapPart::Plate(k, y) => format!("plate {k} {}-flank", if y { "y" } else { "x" }),
+            TrapPart::Face(k) => format!("plate {k} face"),
         }
     }
     /// The bar this part is, or the node whose block carries it.
@@ -92,14 +95,14 @@ impl TrapPart {
         match self {
             TrapPart::Bar(k) => format!("bar {k}"),
             TrapPart::Tube(k, _) => format!("node {k}"),
-            TrapPart::Plate(k, _) => format!("plate {k}"),
+            TrapPart::Plate(k, _) | TrapPart::Face(k) => format!("plate {k}"),
         }
     }
     /// Index of the trap body carrying it (blocks 0..3, bars 4..7).
     fn body(self) -> usize {
         match self {
             TrapPart::Bar(k) => 3 + k as usize,
-            TrapPart::Tube(k, _) | TrapPart::Plate(k, _) => k as usize - 1,
+            TrapPart::Tube(k, _) | TrapPart::Plate(k, _) | TrapPart::Face(k) => k as usize - 1,
         }
     }
 }
@@ -122,8 +125,10 @@ impl PayloadPart {
     }
 }
 
-/// The trap's parts in a fixed order (pair index = payload part x 20 + this index).
-pub const TRAP_PARTS: [TrapPart; 20] = [
+/// Trap parts per payload part.
+pub const N_TRAP_PARTS: usize = 24;
+/// The trap's parts in a fixed order (pair index = payload part x 24 + this index).
+pub const TRAP_PARTS: [TrapPart; N_TRAP_PARTS] = [
     TrapPart::Bar(1),
     TrapPart::Bar(2),
     TrapPart::Bar(3),
@@ -144,9 +149,13 @@ pub const TRAP_PARTS: [TrapPart; 20] = [
     TrapPart::Plate(3, true),
     TrapPart::Plate(4, false),
     TrapPart::Plate(4, true),
+    TrapPart::Face(1),
+    TrapPart::Face(2),
+    TrapPart::Face(3),
+    TrapPart::Face(4),
 ];
 pub const PAYLOAD_PARTS: [PayloadPart; 3] = [PayloadPart::Body, PayloadPart::Boom, PayloadPart::Knob];
-pub const N_PAIRS: usize = 60;
+pub const N_PAIRS: usize = 3 * N_TRAP_PARTS;
 
 /// Everything the equations need, in SI, derived once from a scenario.
 #[derive(Clone, Debug)]
@@ -513,7 +522,58 @@ pub fn trap_capsule_frame(p: &Params, part: TrapPart, s: &[f64]) -> Capsule {
                 radius: p.plate_r,
             }
         }
+        TrapPart::Face(k) => {
+            // A zero-length capsule at the face's centroid whose radius covers the face (only
+            // its bounding sphere is used: the contact itself is `face_proximity`).
+            let v = plate_face(p, k, s);
+            let c = (v[0] + v[1] + v[2] + v[3]) / 4.0;
+            let r = v.iter().map(|x| (x - c).norm()).fold(0.0, f64::max);
+            Capsule {
+                p0: c,
+                p1: c,
+                radius: r + p.plate_r,
+            }
+        }
     }
+}
+
+/// The corner plate of node k (frame coordinates): the polygon corner - x-flank - notch -
+/// y-flank, a dart whose reflex angle is at the notch.
+pub fn plate_face(p: &Params, k: u8, s: &[f64]) -> [Vector3<f64>; 4] {
+    let i = k as usize - 1;
+    let c = p.body_offset(i, s);
+    let z = p.z_plate[i];
+    let n = p.notch / std::f64::consts::SQRT_2;
+    [
+        Vector3::new(c.x, c.y, z),
+        Vector3::new(c.x - SX[i] * p.flank, c.y, z),
+        Vector3::new(c.x - SX[i] * n, c.y - SY[i] * n, z),
+        Vector3::new(c.x, c.y - SY[i] * p.flank, z),
+    ]
+}
+
+/// A sphere (centre `q`, radius `rq`, frame coordinates) against plate k's face: the gap
+/// along the face normal when the centre projects inside the polygon (the edges, as capsules,
+/// handle the rest). Normal points from the plate to the sphere.
+pub fn face_proximity(p: &Params, k: u8, s: &[f64], q: &Vector3<f64>, rq: f64) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
+    let v = plate_face(p, k, s);
+    // Even-odd point-in-polygon test in the plate plane (frame x, y).
+    let mut inside = false;
+    let mut j = 3;
+    for i in 0..4 {
+        let (xi, yi, xj, yj) = (v[i].x, v[i].y, v[j].x, v[j].y);
+        if (yi > q.y) != (yj > q.y) && q.x < (xj - xi) * (q.y - yi) / (yj - yi) + xi {
+            inside = !inside;
+        }
+        j = i;
+    }
+    if !inside {
+        return None;
+    }
+    let h = q.z - v[0].z;
+    let normal = Vector3::new(0.0, 0.0, if h >= 0.0 { 1.0 } else { -1.0 });
+    let on = Vector3::new(q.x, q.y, v[0].z);
+    Some((on, normal, h.abs() - rq - p.plate_r))
 }
 
 /// A payload part in the lab frame.
@@ -788,14 +848,34 @@ impl Model {
                     {
                         continue;
                     }
-                    let px = proximity(pc, &tc);
-                    let pair = pi * 20 + ti;
+                    let pair = pi * N_TRAP_PARTS + ti;
+                    let px = if let TrapPart::Face(k) = part {
+                        // Faces only against the knob (the boom meets a plate at its edges).
+                        if PAYLOAD_PARTS[pi] != PayloadPart::Knob {
+                            continue;
+                        }
+                        let qf = rt * (pc.p0 - o);
+                        match face_proximity(p, *k, s, &qf, pc.radius) {
+                            Some((on, n, gap)) => super::geometry::Proximity {
+                                on_a: o + r * (qf - n * pc.radius),
+                                on_b: o + r * on,
+                                s: 0.0,
+                                t: 0.0,
+                                gap,
+                                normal: r * n,
+                            },
+                            None => continue,
+                        }
+                    } else {
+                        proximity(pc, &tc)
+                    };
                     if px.gap >= 0.0 && !want_gaps {
                         continue;
                     }
                     let bi = part.body();
                     // Contact point: middle of the overlap (or of the gap).
-                    let point = px.on_b + px.normal * (tc.radius + 0.5 * px.gap);
+                    let rb = if matches!(part, TrapPart::Face(_)) { p.plate_r } else { tc.radius };
+                    let point = px.on_b + px.normal * (rb + 0.5 * px.gap);
                     let rho_c = rt * (point - o);
                     let vt_lab = r * point_vel(bi, &rho_c);
                     let vp_lab = pv + pq * pw.cross(&(pqt * (point - pr)));

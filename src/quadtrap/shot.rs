@@ -30,7 +30,7 @@ use serde::Serialize;
 
 use super::model::{
     initial_state, payload_capsule, rot, trap_capsule, Mode, Model, Params, PayloadPart, Probe,
-    TrapPart, N_PAIRS, N_STATE, PAYLOAD_PARTS, PQ, PR, PV, PW, S, SD, TRAP_PARTS, W,
+    TrapPart, N_PAIRS, N_STATE, N_TRAP_PARTS, PAYLOAD_PARTS, PQ, PR, PV, PW, S, SD, TRAP_PARTS, W,
 };
 use super::ranger::{range_of, voltage, FiringRule};
 use super::scenario::{QuadTrapScenario, SensorLayout, ShotErrors, Trigger};
@@ -661,8 +661,8 @@ impl Tracker<'_> {
                         let merge = self.open_event[pair]
                             .filter(|_| tc - self.last_contact_t[pair] < 0.02);
                         if merge.is_none() {
-                            let part = TRAP_PARTS[pair % 20];
-                            let ppart = PAYLOAD_PARTS[pair / 20];
+                            let part = TRAP_PARTS[pair % N_TRAP_PARTS];
+                            let ppart = PAYLOAD_PARTS[pair / N_TRAP_PARTS];
                             if ppart == PayloadPart::Body {
                                 self.truth.body_strike = true;
                             }
@@ -848,6 +848,9 @@ fn clearance(p: &Params, y: &[f64]) -> (f64, f64) {
     let pq = rot(&y[PQ..PQ + 4]);
     let mut best = f64::INFINITY;
     for part in TRAP_PARTS {
+        if matches!(part, TrapPart::Face(_)) {
+            continue;
+        }
         let tc = trap_capsule(p, part, &o, &r, s);
         for pp in PAYLOAD_PARTS {
             let pc = payload_capsule(p, pp, &pr, &pq);
@@ -1308,10 +1311,11 @@ pub fn run_shot(
     // Windowed peaks.
     let t_closed = truth.t_closed_s.unwrap_or(f64::INFINITY);
     let win = |w: &[(f64, f64)]| peak_set(&tr.history, &rec, &present, w);
+    // Boom hits before closure, their windows clipped short of the interlock's.
     let before: Vec<(f64, f64)> = impacts
         .iter()
-        .filter(|i| i.t_s < t_closed)
-        .map(|i| (i.t_s - 0.002, i.t_end_s + 0.01))
+        .filter(|i| i.t_s < t_closed - 0.004)
+        .map(|i| (i.t_s - 0.002, (i.t_end_s + 0.01).min(t_closed - 0.002)))
         .collect();
     let landing: Vec<(f64, f64)> = impacts
         .iter()
