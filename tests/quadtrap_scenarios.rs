@@ -1,0 +1,59 @@
+//! Every quad-trap scenario file parses (RON, `QuadTrap(...)`), validates and round-trips; the
+//! dialled-in delays and presets in the files agree with the model they were derived from.
+
+mod quadtrap_common;
+
+use mxer::quadtrap::shot::{ideal_release, launch};
+use mxer::quadtrap::{Study, Trigger};
+
+const FILES: [&str; 9] = [
+    "quadtrap_case1.ron",
+    "quadtrap_case2.ron",
+    "quadtrap_design_checks.ron",
+    "quadtrap_fullscale_capture.ron",
+    "quadtrap_qt1.ron",
+    "quadtrap_qt2.ron",
+    "quadtrap_qt3.ron",
+    "quadtrap_qt4.ron",
+    "quadtrap_sensitivity.ron",
+];
+
+#[test]
+fn every_quadtrap_file_parses_validates_and_round_trips() {
+    let dir = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|f| f.starts_with("quadtrap_") && f.ends_with(".ron"))
+        .collect();
+    on_disk.sort();
+    assert_eq!(on_disk, FILES.to_vec(), "scenarios/ and this test's list differ");
+    for f in FILES {
+        let s = quadtrap_common::load(f);
+        assert!(!s.name.is_empty() && !s.description.contains('\n'), "{f}");
+        // Round trip through RON keeps every value.
+        let text = ron::ser::to_string(&s).unwrap();
+        let back: mxer::quadtrap::QuadTrapScenario = ron::from_str(&text).unwrap();
+        assert_eq!(back, s, "{f}");
+    }
+}
+
+#[test]
+fn dialled_in_delays_match_the_model() {
+    // QT2/QT3 carry the model's ideal fixed delay (trigger = ideal release - solenoid delay).
+    for f in ["quadtrap_qt2.ron", "quadtrap_qt3.ron"] {
+        let s = quadtrap_common::load(f);
+        let (rel, _) = ideal_release(&s);
+        let Trigger::FixedDelay { delay_s } = &s.trigger else {
+            panic!("{f}: fixed delay expected");
+        };
+        let ideal = rel - s.trap.solenoid_delay_s;
+        assert!((delay_s.mean() - ideal).abs() < 0.005, "{f}: {} vs {ideal}", delay_s.mean());
+    }
+    // The series files' apex leaves the knob above the closed plates for at least 0.2 s.
+    let s = quadtrap_common::load("quadtrap_qt1.ron");
+    let l = launch(&s);
+    assert!(l.time_above_plates_s > 0.2, "{l:?}");
+    assert!(matches!(s.study, Study::Series { shots: 50, .. }));
+}
