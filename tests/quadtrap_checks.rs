@@ -27,11 +27,11 @@ fn line<'a>(r: &'a design::DesignReport, item: &str) -> &'a design::DesignLine {
 fn printed_numbers_recomputed_from_stated_inputs() {
     let r = report();
     let pi = std::f64::consts::PI;
-    // τ = 2π sqrt(100/19.8) = 14.1197 s; τ/4 = 3.5299 s (A 4.1.4 prints 14.12 and 3.53).
+    // τ = 2π sqrt(100/19.8) = 14.1204 s; τ/4 = 3.5301 s (A 4.1.4 prints 14.12 and 3.53).
     let tau = 2.0 * pi * (100.0f64 / 19.8).sqrt();
     let l = line(&r, "pendulum period");
     assert!((l.recomputed - tau).abs() < 1e-12 && l.flag == Flag::Follows);
-    assert!((tau - 14.1197).abs() < 1e-4);
+    assert!((tau - 14.1204).abs() < 1e-4);
     // Euler: π² E I / L² = π² 15e6 17 / 394² = 16,213 lb ("approximately 16 kips").
     let fcr = pi * pi * 15e6 * 17.0 / (394.0f64 * 394.0);
     let l = line(&r, "Euler buckling");
@@ -40,7 +40,7 @@ fn printed_numbers_recomputed_from_stated_inputs() {
     // Safety factor with the printed 4.8 lb: 3378 (> 3000 holds).
     assert!((line(&r, "safety factor Fcr/Tbar").recomputed - fcr / 4.8).abs() < 1e-6);
     // Fundamental of a pinned 0.67 slug bar: (π/L)² sqrt(EI/m'), m' = 0.67/12/394 lb s²/in².
-    let m067 = 0.67 / 12.0 / 394.0;
+    let m067: f64 = 0.67 / 12.0 / 394.0;
     let f067 = (pi / 394.0).powi(2) * (15e6 * 17.0 / m067).sqrt() / (2.0 * pi);
     let l = line(&r, "0.67 slug bar");
     assert!((l.recomputed * 1000.0 - f067).abs() < 0.01 * f067, "{} vs {f067}", l.recomputed);
@@ -89,7 +89,7 @@ fn closure_rows_and_their_gating_checks() {
     // Quarter period with the elliptic correction at the full-scale release angle.
     let k = (fs.release_angle_deg.to_radians() / 2.0).sin();
     assert!(k < 0.04);
-    assert!((fs.quarter_period_s - 3.5299 * 2.0 * mxer::quadtrap::closure::ellip_k(k) / std::f64::consts::PI).abs() < 1e-3);
+    assert!((fs.quarter_period_s - 3.530_102 * 2.0 * mxer::quadtrap::closure::ellip_k(k) / std::f64::consts::PI).abs() < 1e-3);
     // The mechanism closes faster than the report's pendulum: the bars' inertia factor
     // sqrt((m_c + m_b)/(m_c + m_b/2)) = sqrt(140/100) for 60 lb blocks and 80 lb bars.
     let sim = fs.simulated_s.unwrap();

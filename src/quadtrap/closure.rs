@@ -75,9 +75,9 @@ pub fn pendulum_time_to(l: f64, g: f64, theta0: f64, theta1: f64) -> f64 {
 }
 
 /// The symmetric closing mode of the mechanism (taut wires): θ(t) from release at θ0 (from
-/// rest) to the interlock angle θ1, by RK4 with `steps` steps per 0.1 s of the small-angle
-/// period scale. Returns (closure time, wire tension at release: negative = the spring pulls
-/// the wires slack, the taut-wire model no longer holds).
+/// rest) to the interlock angle θ1, by RK4 at 1e-4 sqrt(l/g). Returns (closure time, wire
+/// tension at release: negative = the spring pulls the wires slack and the taut-wire model no
+/// longer holds).
 pub fn symmetric_mode_closure(
     m_block: f64,
     m_bar: f64,
@@ -87,8 +87,28 @@ pub fn symmetric_mode_closure(
     theta0: f64,
     theta1: f64,
 ) -> (f64, f64) {
+    symmetric_mode_closure_with_bearings(m_block, m_bar, l, g, spring, 0.0, 0.0, 0.01, theta0, theta1)
+}
+
+/// [`symmetric_mode_closure`] with the bearings' viscous damping `c` (N s/m per block-on-bar
+/// bearing) and rolling friction `f` (N, regularised over `v0`): per corner the generalised
+/// forces `−c l² cos²θ θ̇` and `−√2 f sgn(ȧ) l cosθ` (virtual work of the model's Q_s).
+#[allow(clippy::too_many_arguments)]
+pub fn symmetric_mode_closure_with_bearings(
+    m_block: f64,
+    m_bar: f64,
+    l: f64,
+    g: f64,
+    spring: &dyn Fn(f64) -> f64,
+    c: f64,
+    f: f64,
+    v0: f64,
+    theta0: f64,
+    theta1: f64,
+) -> (f64, f64) {
     let mc = m_block;
     let mb = m_bar;
+    let c_b = c;
     let acc = |th: f64, om: f64| -> f64 {
         let (s, c) = th.sin_cos();
         let m = mc + mb * (1.0 - c * c / 2.0);
@@ -96,7 +116,11 @@ pub fn symmetric_mode_closure(
         // a = l sinθ / √2: spring tension as a function of the side 2a.
         let side = std::f64::consts::SQRT_2 * l * s;
         let ts = spring(side);
-        (-(mc + mb) * g * l * s - std::f64::consts::SQRT_2 * ts * l * c - 0.5 * dm * l * l * om * om)
+        let adot = l * c * om / std::f64::consts::SQRT_2;
+        let bearings = -c_b * l * l * c * c * om
+            - std::f64::consts::SQRT_2 * f * super::contact::step(adot, -v0, -1.0, v0, 1.0) * l * c;
+        (-(mc + mb) * g * l * s - std::f64::consts::SQRT_2 * ts * l * c - 0.5 * dm * l * l * om * om
+            + bearings)
             / (m * l * l)
     };
     // Wire tension at release (rest): from the per-corner force balance along the wire with

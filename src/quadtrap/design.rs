@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::closure::{
     large_angle_factor, pendulum_period, pendulum_time_to, simulate_params,
-    symmetric_mode_closure,
+    symmetric_mode_closure_with_bearings,
 };
 use super::contact::nonneg;
 use super::model::Params;
@@ -868,7 +868,9 @@ fn closure_row(case: &str, p: &Params, rtol: f64, atol: f64, simulate: bool) -> 
     let slack = p.spring_slack;
     let spring = move |side: f64| (kspring * (side - slack)).max(0.0);
     // Per corner: one block and one bar (4 bars over 4 corners).
-    let (sym, t_rel) = symmetric_mode_closure(p.m_block, p.m_bar, p.wire_len, p.g, &spring, th0, th1);
+    let (sym, t_rel) = symmetric_mode_closure_with_bearings(
+        p.m_block, p.m_bar, p.wire_len, p.g, &spring, p.c_slide, p.f_slide, p.v_slide, th0, th1,
+    );
     let sim = if simulate {
         simulate_params(p, rtol, atol).t_closed_s
     } else {
