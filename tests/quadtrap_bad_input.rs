@@ -38,8 +38,16 @@ fn each_bad_value_is_named_with_its_range() {
 
 #[test]
 fn unknown_fields_and_wrong_types_are_parse_errors() {
-    let e = bad("quadtrap_qt1.ron", "bar_length_m: 1.0,", "bar_lenght_m: 1.0,");
+    let e = bad(
+        "quadtrap_qt1.ron",
+        "bar_length_m: 1.0,",
+        "bar_lenght_m: 1.0,",
+    );
     assert!(e.contains("bar_lenght_m"), "{e}");
-    let e = bad("quadtrap_qt1.ron", "bar_length_m: 1.0,", "bar_length_m: \"1 m\",");
+    let e = bad(
+        "quadtrap_qt1.ron",
+        "bar_length_m: 1.0,",
+        "bar_length_m: \"1 m\",",
+    );
     assert!(e.to_lowercase().contains("expected"), "{e}");
 }

@@ -31,7 +31,10 @@ fn series_bits_do_not_depend_on_the_thread_count() {
     assert_eq!(a.capture, b.capture);
     // Bits, not just equality of rounded values.
     let bits = |r: &series::SeriesResults| -> Vec<u64> {
-        r.campaign.ok().flat_map(|(_, x)| x.peaks.map(f64::to_bits)).collect()
+        r.campaign
+            .ok()
+            .flat_map(|(_, x)| x.peaks.map(f64::to_bits))
+            .collect()
     };
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(a.campaign.samples.len(), 6);
@@ -54,7 +57,11 @@ fn a_shot_that_cannot_finish_is_reported_and_the_series_goes_on() {
     let r = run_shot(&s, &d, &ShotOptions::default(), &NoMonitor, &mut |_| {});
     let f = r.failure.expect("the shot must fail");
     assert!(f.cause.contains("step size collapsed"), "{}", f.cause);
-    assert!(f.t_s > 0.8 && f.t_s < 1.2, "failed at {} s, the first impact is near 0.97 s", f.t_s);
+    assert!(
+        f.t_s > 0.8 && f.t_s < 1.2,
+        "failed at {} s, the first impact is near 0.97 s",
+        f.t_s
+    );
     assert_eq!(r.outcome, mxer::quadtrap::shot::Outcome::Unfinished);
     assert!(t0.elapsed().as_secs() < 60, "never hangs");
     // Chatter: a work cap on accepted steps stops the shot with its time and cause.

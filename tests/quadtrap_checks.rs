@@ -43,7 +43,11 @@ fn printed_numbers_recomputed_from_stated_inputs() {
     let m067: f64 = 0.67 / 12.0 / 394.0;
     let f067 = (pi / 394.0).powi(2) * (15e6 * 17.0 / m067).sqrt() / (2.0 * pi);
     let l = line(&r, "0.67 slug bar");
-    assert!((l.recomputed * 1000.0 - f067).abs() < 0.01 * f067, "{} vs {f067}", l.recomputed);
+    assert!(
+        (l.recomputed * 1000.0 - f067).abs() < 0.01 * f067,
+        "{} vs {f067}",
+        l.recomputed
+    );
     assert!((f067 - 13.6).abs() < 0.1, "{f067}");
     assert_eq!(l.flag, Flag::Differs, "662 kHz does not follow");
     // ... and the printed form without 1/L² gives ~671 kHz: the likely slip.
@@ -70,7 +74,10 @@ fn printed_numbers_recomputed_from_stated_inputs() {
     assert_eq!(line(&r, "lanyard inertia").flag, Flag::Differs);
     // Plate load: 2500 kg at 19.8 m/s² = 11,128 lb ("approximately 10,000 lb").
     let l = line(&r, "2500 kg payload");
-    assert!((l.recomputed - 2500.0 * 19.8 / 4.448_221_615_260_5).abs() < 1e-6 && l.flag == Flag::Follows);
+    assert!(
+        (l.recomputed - 2500.0 * 19.8 / 4.448_221_615_260_5).abs() < 1e-6
+            && l.flag == Flag::Follows
+    );
     // Contradictions are flagged as such.
     assert_eq!(line(&r, "titanium yield").flag, Flag::Contradiction);
     assert_eq!(line(&r, "spreader bar mass").flag, Flag::Contradiction);
@@ -83,17 +90,34 @@ fn closure_rows_and_their_gating_checks() {
     // (gravity-only prototype, passive full-scale trap): the engine's own gating checks.
     assert!(!r.checks.checks.is_empty());
     for c in &r.checks.checks {
-        assert!(c.passed, "{} : {} vs {:?} ({})", c.name, c.measured, c.rule, c.basis);
+        assert!(
+            c.passed,
+            "{} : {} vs {:?} ({})",
+            c.name, c.measured, c.rule, c.basis
+        );
     }
-    let fs = r.closure.iter().find(|c| c.case == "full scale, 80 lb bars").unwrap();
+    let fs = r
+        .closure
+        .iter()
+        .find(|c| c.case == "full scale, 80 lb bars")
+        .unwrap();
     // Quarter period with the elliptic correction at the full-scale release angle.
     let k = (fs.release_angle_deg.to_radians() / 2.0).sin();
     assert!(k < 0.04);
-    assert!((fs.quarter_period_s - 3.530_102 * 2.0 * mxer::quadtrap::closure::ellip_k(k) / std::f64::consts::PI).abs() < 1e-3);
+    assert!(
+        (fs.quarter_period_s
+            - 3.530_102 * 2.0 * mxer::quadtrap::closure::ellip_k(k) / std::f64::consts::PI)
+            .abs()
+            < 1e-3
+    );
     // The mechanism closes faster than the report's pendulum: the bars' inertia factor
     // sqrt((m_c + m_b)/(m_c + m_b/2)) = sqrt(140/100) for 60 lb blocks and 80 lb bars.
     let sim = fs.simulated_s.unwrap();
-    assert!(sim < fs.pendulum_to_interlock_s / 1.15, "{sim} vs {}", fs.pendulum_to_interlock_s);
+    assert!(
+        sim < fs.pendulum_to_interlock_s / 1.15,
+        "{sim} vs {}",
+        fs.pendulum_to_interlock_s
+    );
 }
 
 #[test]
@@ -114,7 +138,10 @@ fn intervals_match_known_values() {
     }
     // A tabulated case: 5 of 20 at 95 %, Clopper-Pearson [0.0866, 0.4910].
     let (lo, hi) = clopper_pearson(5, 20, conf);
-    assert!((lo - 0.0866).abs() < 1e-4 && (hi - 0.4910).abs() < 1e-4, "{lo} {hi}");
+    assert!(
+        (lo - 0.0866).abs() < 1e-4 && (hi - 0.4910).abs() < 1e-4,
+        "{lo} {hi}"
+    );
     // Wilson 5/20: centre (5 + z²/2)/(20 + z²), half-width z sqrt(5·15/20 + z²/4)/(20 + z²).
     let c = (5.0 + z * z / 2.0) / (20.0 + z * z);
     let h = z * (5.0 * 15.0 / 20.0 + z * z / 4.0).sqrt() / (20.0 + z * z);
@@ -132,7 +159,16 @@ fn intervals_match_known_values() {
 #[test]
 fn design_inputs_default_to_the_report() {
     let d = DesignInputs::default();
-    assert_eq!((d.pendulum_length_m, d.tip_acceleration_m_s2), (100.0, 19.8));
-    assert_eq!((d.printed_tbar_lb, d.bar_weight_lb, d.block_weight_lb), (4.8, 80.0, 60.0));
-    assert_eq!((d.modulus_psi, d.area_moment_in4, d.bar_length_in), (15e6, 17.0, 394.0));
+    assert_eq!(
+        (d.pendulum_length_m, d.tip_acceleration_m_s2),
+        (100.0, 19.8)
+    );
+    assert_eq!(
+        (d.printed_tbar_lb, d.bar_weight_lb, d.block_weight_lb),
+        (4.8, 80.0, 60.0)
+    );
+    assert_eq!(
+        (d.modulus_psi, d.area_moment_in4, d.bar_length_in),
+        (15e6, 17.0, 394.0)
+    );
 }

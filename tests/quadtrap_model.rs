@@ -24,7 +24,11 @@ fn conservative(mut s: QuadTrapScenario) -> QuadTrapScenario {
     s.trap.wire_damping_n_s_m = 0.0;
     s.trap.slide_damping_n_s_m = 0.0;
     s.trap.slide_friction_n = 0.0;
-    for law in [&mut s.contact.stop, &mut s.contact.interlock, &mut s.contact.payload] {
+    for law in [
+        &mut s.contact.stop,
+        &mut s.contact.interlock,
+        &mut s.contact.payload,
+    ] {
         if let ContactLaw::AdamsImpact {
             max_damping_n_s_m, ..
         } = law
@@ -81,8 +85,14 @@ fn energy_is_conserved_without_contact_or_damping() {
     let (d1, scale) = energy_drift(&s, 1e-8, 0.6);
     let (d2, _) = energy_drift(&s, 1e-10, 0.6);
     // The kinetic energy exchanged is ~10 J (springs, 0.22 m drop of 5.4 kg).
-    assert!(d2 < 1e-5 * scale.max(10.0), "drift {d2} J at tol 1e-10 (energy scale {scale} J)");
-    assert!(d2 < d1 || d1 < 1e-9 * scale.max(10.0), "no convergence: {d1} -> {d2}");
+    assert!(
+        d2 < 1e-5 * scale.max(10.0),
+        "drift {d2} J at tol 1e-10 (energy scale {scale} J)"
+    );
+    assert!(
+        d2 < d1 || d1 < 1e-9 * scale.max(10.0),
+        "no convergence: {d1} -> {d2}"
+    );
 }
 
 /// A trap that is a simple pendulum to good accuracy: light bars, no springs, no bearings,
@@ -103,7 +113,9 @@ fn closure_against_pendulum(l: f64) -> (f64, f64, f64, f64) {
     let p = pendulum_trap(l);
     let th0 = (p.a_open * std::f64::consts::SQRT_2 / p.wire_len).asin();
     let th1 = (p.a_min * std::f64::consts::SQRT_2 / p.wire_len).asin();
-    let sim = simulate_params(&p, 1e-10, 1e-10).t_closed_s.expect("closes");
+    let sim = simulate_params(&p, 1e-10, 1e-10)
+        .t_closed_s
+        .expect("closes");
     let (sym, _) = symmetric_mode_closure(p.m_block, p.m_bar, p.wire_len, p.g, &|_| 0.0, th0, th1);
     let exact = pendulum_time_to(p.wire_len, p.g, th0, th1);
     (sim, sym, exact, th0.to_degrees())
@@ -116,12 +128,18 @@ fn closure_time_matches_the_pendulum_at_small_and_large_release_angles() {
         assert!((th0 - expect_angle).abs() < 0.1, "release angle {th0}");
         // Full 3-D model against the symmetric mode of the same mechanism: they differ only by
         // the wires' static stretch (m g / k / l ~ 1e-6) and the root finding: 2e-5.
-        assert!((sim - sym).abs() < 2e-5 * sym, "l = {l}: model {sim} vs symmetric mode {sym}");
+        assert!(
+            (sim - sym).abs() < 2e-5 * sym,
+            "l = {l}: model {sim} vs symmetric mode {sym}"
+        );
         // The symmetric mode against the exact simple pendulum (elliptic integrals): the bars'
         // inertia (5 g on 0.9 kg blocks, at most half of it missing horizontally) changes the
         // period by at most m_b / (4 m_c) ~ 1.4e-3.
         let bound = 0.005 / (4.0 * 0.9);
-        assert!((sym - exact).abs() < bound * exact, "l = {l}: {sym} vs {exact}");
+        assert!(
+            (sym - exact).abs() < bound * exact,
+            "l = {l}: {sym} vs {exact}"
+        );
     }
     // The large-angle correction is real: at 65° the exact closure to the interlock is well
     // above the small-angle estimate acos(θ1/θ0)/ω.
@@ -183,7 +201,10 @@ fn peak_g_and_impact_times_hold_when_the_tolerance_halves() {
         offset_y_m: Some(-0.16),
         ..Default::default()
     };
-    let r: Vec<_> = [1.0, 0.5, 0.25].iter().map(|&k| shot_at(&s, &e, k)).collect();
+    let r: Vec<_> = [1.0, 0.5, 0.25]
+        .iter()
+        .map(|&k| shot_at(&s, &e, k))
+        .collect();
     for x in &r {
         assert!(x.failure.is_none(), "{:?}", x.failure);
         assert_eq!(x.outcome, r[0].outcome);
@@ -193,21 +214,33 @@ fn peak_g_and_impact_times_hold_when_the_tolerance_halves() {
     let tc: Vec<f64> = r.iter().map(|x| x.truth.t_closed_s.unwrap()).collect();
     let pk: Vec<f64> = r.iter().map(|x| x.peaks.impacts.node_true_g).collect();
     let pc: Vec<f64> = r.iter().map(|x| x.peaks.closure.node_true_g).collect();
-    println!("first {t1:?}\nsecond {t2:?}\nclosure {tc:?}\nimpact peak {pk:?}\nclosure peak {pc:?}");
+    println!(
+        "first {t1:?}\nsecond {t2:?}\nclosure {tc:?}\nimpact peak {pk:?}\nclosure peak {pc:?}"
+    );
     // Event times: the state error is O(tol) (1e-7 relative on ~1 m, ~1 m/s), so the times
     // must agree to far better than a DAQ sample (2 ms): 1e-5 s. Below ~1e-6 s the differences
     // no longer shrink with the tolerance (they are set by the sensitivity of the wires'
     // slack-and-snap after release, amplified through the closing), so the convergence
     // requirement is: the difference shrinks, or it is already below 1e-6 s.
-    for (name, v) in [("first impact", &t1), ("second impact", &t2), ("closure", &tc)] {
+    for (name, v) in [
+        ("first impact", &t1),
+        ("second impact", &t2),
+        ("closure", &tc),
+    ] {
         let (d1, d2) = ((v[0] - v[1]).abs(), (v[1] - v[2]).abs());
         assert!(d1 < 1e-5 && d2 < 1e-5, "{name}: {v:?}");
-        assert!(d2 <= d1 || d1.max(d2) < 1e-6, "{name} does not converge: {v:?}");
+        assert!(
+            d2 <= d1 || d1.max(d2) < 1e-6,
+            "{name} does not converge: {v:?}"
+        );
     }
     // Peaks: to 1 % (the parabola refinement is O(h³) at steps the tolerance sets).
     for (name, v) in [("impact peak", &pk), ("closure peak", &pc)] {
         let (d1, d2) = ((v[0] - v[1]).abs(), (v[1] - v[2]).abs());
         assert!(d1 < 0.01 * v[2] && d2 < 0.01 * v[2], "{name}: {v:?}");
     }
-    assert_eq!(r[0].impacts[0].trap_part, "bar 3", "case 1 hits bar 3 first");
+    assert_eq!(
+        r[0].impacts[0].trap_part, "bar 3",
+        "case 1 hits bar 3 first"
+    );
 }

@@ -28,7 +28,11 @@ fn every_quadtrap_file_parses_validates_and_round_trips() {
         .filter(|f| f.starts_with("quadtrap_") && f.ends_with(".ron"))
         .collect();
     on_disk.sort();
-    assert_eq!(on_disk, FILES.to_vec(), "scenarios/ and this test's list differ");
+    assert_eq!(
+        on_disk,
+        FILES.to_vec(),
+        "scenarios/ and this test's list differ"
+    );
     for f in FILES {
         let s = quadtrap_common::load(f);
         assert!(!s.name.is_empty() && !s.description.contains('\n'), "{f}");
@@ -49,7 +53,11 @@ fn dialled_in_delays_match_the_model() {
             panic!("{f}: fixed delay expected");
         };
         let ideal = rel - s.trap.solenoid_delay_s;
-        assert!((delay_s.mean() - ideal).abs() < 0.005, "{f}: {} vs {ideal}", delay_s.mean());
+        assert!(
+            (delay_s.mean() - ideal).abs() < 0.005,
+            "{f}: {} vs {ideal}",
+            delay_s.mean()
+        );
     }
     // The series files' apex leaves the knob above the closed plates for at least 0.2 s.
     let s = quadtrap_common::load("quadtrap_qt1.ron");

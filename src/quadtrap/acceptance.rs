@@ -64,7 +64,11 @@ pub struct Lookup {
 
 /// The shot setup of a map point: launch errors at nominal except the mapped ones, and the
 /// release time relative to the ideal one for that arrival speed.
-pub fn shot_for(s: &QuadTrapScenario, axes: &[AxisRange], x: &[f64]) -> (QuadTrapScenario, ShotErrors, f64) {
+pub fn shot_for(
+    s: &QuadTrapScenario,
+    axes: &[AxisRange],
+    x: &[f64],
+) -> (QuadTrapScenario, ShotErrors, f64) {
     let mut sc = s.clone();
     let mut e = ShotErrors {
         offset_x_m: Some(0.0),
@@ -99,7 +103,11 @@ fn value(a: &AxisRange, k: u32, lattice: u32) -> f64 {
 }
 
 /// Build the map.
-pub fn build(s: &QuadTrapScenario, study: &AcceptanceStudy, monitor: &dyn Monitor) -> AcceptanceMap {
+pub fn build(
+    s: &QuadTrapScenario,
+    study: &AcceptanceStudy,
+    monitor: &dyn Monitor,
+) -> AcceptanceMap {
     let d = study.axes.len();
     let levels = study.refine_levels;
     let step0 = 1u32 << levels;
@@ -242,7 +250,12 @@ pub fn build(s: &QuadTrapScenario, study: &AcceptanceStudy, monitor: &dyn Monito
 
 /// Some(true) if all 2^d corners of the cell are evaluated and equal, Some(false) if they are
 /// evaluated and differ, None if some corner is missing.
-fn corners_agree(ev: &BTreeMap<Vec<u32>, (bool, String)>, origin: &[u32], size: u32, d: usize) -> Option<bool> {
+fn corners_agree(
+    ev: &BTreeMap<Vec<u32>, (bool, String)>,
+    origin: &[u32],
+    size: u32,
+    d: usize,
+) -> Option<bool> {
     let mut first: Option<bool> = None;
     let mut agree = true;
     let mut missing = false;
@@ -290,7 +303,10 @@ pub fn for_each_index(counts: &[u32], f: &mut dyn FnMut(&[u32])) {
 
 impl AcceptanceMap {
     fn index(&self) -> BTreeMap<Vec<u32>, bool> {
-        self.points.iter().map(|p| (p.key.clone(), p.captured)).collect()
+        self.points
+            .iter()
+            .map(|p| (p.key.clone(), p.captured))
+            .collect()
     }
 
     /// Capture probability at `x` (axis values in the map's axis order).
@@ -319,7 +335,9 @@ impl AcceptanceMap {
             let origin: Vec<u32> = u
                 .iter()
                 .zip(&self.lattice)
-                .map(|(f, l)| ((f / size as f64).floor() as u32 * size).min(l - 1 - size.min(l - 1)))
+                .map(|(f, l)| {
+                    ((f / size as f64).floor() as u32 * size).min(l - 1 - size.min(l - 1))
+                })
                 .collect();
             let mut vals = Vec::with_capacity(1 << d);
             let mut all = true;

@@ -183,7 +183,9 @@ pub fn run(s: &QuadTrapScenario, k: &CaptureStudy, monitor: &dyn Monitor) -> Cap
     let (label, samples) = window_samples(&k.window, k.draws, k.seed);
     let g = s.gravity_m_s2;
     let apex = s.launch.apex_above_plates_m;
-    let est = |scale: f64, lambda: f64, sig: f64| estimate(&map, g, apex, &samples, scale, lambda, sig, k.seed);
+    let est = |scale: f64, lambda: f64, sig: f64| {
+        estimate(&map, g, apex, &samples, scale, lambda, sig, k.seed)
+    };
     let nominal = est(1.0, 1.0, k.trigger_sigma_s);
     let by_size: Vec<SweepRow> = k
         .size_factors
@@ -235,12 +237,16 @@ pub fn run(s: &QuadTrapScenario, k: &CaptureStudy, monitor: &dyn Monitor) -> Cap
         None
     };
     let size_for_997 = bracket(&by_size, true, &|l| est(1.0, l, k.trigger_sigma_s).p);
-    let window_scale_for_997 = bracket(&by_window_scale, false, &|w| est(w, 1.0, k.trigger_sigma_s).p);
+    let window_scale_for_997 = bracket(&by_window_scale, false, &|w| {
+        est(w, 1.0, k.trigger_sigma_s).p
+    });
     let n = samples.len().max(1) as f64;
     let mean_a = samples.iter().map(|p| p.0).sum::<f64>() / n;
     let mean_t = samples.iter().map(|p| p.1).sum::<f64>() / n;
-    let sa = (samples.iter().map(|p| (p.0 - mean_a).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
-    let st = (samples.iter().map(|p| (p.1 - mean_t).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+    let sa =
+        (samples.iter().map(|p| (p.0 - mean_a).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+    let st =
+        (samples.iter().map(|p| (p.1 - mean_t).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
     let (_, e) = s.contact.payload.stiffness_and_exponent();
     let mut notes = vec![format!(
         "arrival speed = sqrt(2 g (apex + e_ax)), g = {g} m/s², apex = {apex} m above the closed plates; \

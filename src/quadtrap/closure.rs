@@ -87,7 +87,9 @@ pub fn symmetric_mode_closure(
     theta0: f64,
     theta1: f64,
 ) -> (f64, f64) {
-    symmetric_mode_closure_with_bearings(m_block, m_bar, l, g, spring, 0.0, 0.0, 0.01, theta0, theta1)
+    symmetric_mode_closure_with_bearings(
+        m_block, m_bar, l, g, spring, 0.0, 0.0, 0.01, theta0, theta1,
+    )
 }
 
 /// [`symmetric_mode_closure`] with the bearings' viscous damping `c` (N s/m per block-on-bar
@@ -119,7 +121,9 @@ pub fn symmetric_mode_closure_with_bearings(
         let adot = l * c * om / std::f64::consts::SQRT_2;
         let bearings = -c_b * l * l * c * c * om
             - std::f64::consts::SQRT_2 * f * super::contact::step(adot, -v0, -1.0, v0, 1.0) * l * c;
-        (-(mc + mb) * g * l * s - std::f64::consts::SQRT_2 * ts * l * c - 0.5 * dm * l * l * om * om
+        (-(mc + mb) * g * l * s
+            - std::f64::consts::SQRT_2 * ts * l * c
+            - 0.5 * dm * l * l * om * om
             + bearings)
             / (m * l * l)
     };
@@ -129,7 +133,8 @@ pub fn symmetric_mode_closure_with_bearings(
     let mr = mc + mb / 2.0;
     let mz = mc + mb;
     let ts0 = spring(std::f64::consts::SQRT_2 * l * s0);
-    let t_release = (g * c0 - std::f64::consts::SQRT_2 * ts0 * s0 / mr) / (s0 * s0 / mr + c0 * c0 / mz);
+    let t_release =
+        (g * c0 - std::f64::consts::SQRT_2 * ts0 * s0 / mr) / (s0 * s0 / mr + c0 * c0 / mz);
     let tscale = (l / g).sqrt();
     let h = tscale * 1e-4;
     let (mut th, mut om, mut t) = (theta0, 0.0f64, 0.0f64);
@@ -170,7 +175,11 @@ pub struct ClosureRun {
 
 /// Release the empty trap from rest at t = 0 and integrate until it is closed (or 20 s).
 pub fn simulate(s: &QuadTrapScenario) -> ClosureRun {
-    simulate_params(&Params::from_scenario(s), s.integrator.rtol, s.integrator.atol)
+    simulate_params(
+        &Params::from_scenario(s),
+        s.integrator.rtol,
+        s.integrator.atol,
+    )
 }
 
 /// [`simulate`] on explicit parameters and tolerances.
@@ -298,6 +307,10 @@ mod tests {
         let th0 = 1e-3;
         let (tb, _) = symmetric_mode_closure(1.0, 1.0, l, g, &|_| 0.0, th0, 0.5 * th0);
         let (tp, _) = symmetric_mode_closure(1.0, 0.0, l, g, &|_| 0.0, th0, 0.5 * th0);
-        assert!((tp / tb - (2.0f64 / 1.5).sqrt()).abs() < 1e-5, "{}", tp / tb);
+        assert!(
+            (tp / tb - (2.0f64 / 1.5).sqrt()).abs() < 1e-5,
+            "{}",
+            tp / tb
+        );
     }
 }

@@ -182,7 +182,11 @@ impl Validate for DesignInputs {
         ] {
             nonneg(c, f, v, "");
         }
-        if self.payload_masses_kg.iter().any(|m| !(*m > 0.0 && m.is_finite())) {
+        if self
+            .payload_masses_kg
+            .iter()
+            .any(|m| !(*m > 0.0 && m.is_finite()))
+        {
             c.fail(
                 "payload_masses_kg",
                 format!("is {:?}", self.payload_masses_kg),
@@ -329,7 +333,15 @@ impl Lines {
             note: note.into(),
         });
     }
-    fn derived(&mut self, section: &str, item: &str, value: f64, unit: &str, inputs: &str, note: &str) {
+    fn derived(
+        &mut self,
+        section: &str,
+        item: &str,
+        value: f64,
+        unit: &str,
+        inputs: &str,
+        note: &str,
+    ) {
         self.1.fig(&format!("{section} {item}"), value, unit);
         self.0.push(DesignLine {
             section: section.into(),
@@ -399,9 +411,36 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
     let (lp, gp) = (d.pendulum_length_m, d.tip_acceleration_m_s2);
     let tau = 2.0 * pi * (lp / gp).sqrt();
     let inp = format!("L = {lp} m, g = {gp} m/s²");
-    l.printed("A 4.1.4", "pendulum period τ = 2π sqrt(L/g)", d.printed_period_s, tau, 0.005, "s", &inp, "");
-    l.printed("A 4.1.4", "closure τ/4", d.printed_closure_s, tau / 4.0, 0.005, "s", &inp, "");
-    l.printed("A 4.1.3", "closure \"around three and a half seconds\"", 3.5, tau / 4.0, 0.25, "s", &inp, "");
+    l.printed(
+        "A 4.1.4",
+        "pendulum period τ = 2π sqrt(L/g)",
+        d.printed_period_s,
+        tau,
+        0.005,
+        "s",
+        &inp,
+        "",
+    );
+    l.printed(
+        "A 4.1.4",
+        "closure τ/4",
+        d.printed_closure_s,
+        tau / 4.0,
+        0.005,
+        "s",
+        &inp,
+        "",
+    );
+    l.printed(
+        "A 4.1.3",
+        "closure \"around three and a half seconds\"",
+        3.5,
+        tau / 4.0,
+        0.25,
+        "s",
+        &inp,
+        "",
+    );
     let fb = large_angle_factor(d.factor_bound_angle_deg.to_radians());
     l.printed(
         "A 4.1.4",
@@ -441,7 +480,10 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         t_win,
         0.6,
         "s",
-        &format!("a = {} m (C Table 3 case 1), g = {gp} m/s²", d.window_semi_major_m),
+        &format!(
+            "a = {} m (C Table 3 case 1), g = {gp} m/s²",
+            d.window_semi_major_m
+        ),
         "",
     );
     l.printed(
@@ -498,7 +540,10 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         d.block_weight_lb * tan_geo,
         0.05,
         "lb",
-        &format!("θ0 = {:.2}° (10 m square on 100 m wires)", th0_full.to_degrees()),
+        &format!(
+            "θ0 = {:.2}° (10 m square on 100 m wires)",
+            th0_full.to_degrees()
+        ),
         &format!(
             "4.8 lb needs tanθ = 0.08, θ = {:.2}° with the 60 lb block alone (a corner radius of \
              {:.1} m on 100 m wires: an {:.1} m square, not the 394 in = 10.0 m bars)",
@@ -548,7 +593,8 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         "",
     );
     if let Some(x) = l.0.last_mut() {
-        x.note.push_str("; the text calls Fcr a \"stress\": it is a load (lb)");
+        x.note
+            .push_str("; the text calls Fcr a \"stress\": it is a load (lb)");
     }
     l.printed(
         "A 4.1.4",
@@ -602,8 +648,20 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
     });
     // ---- Frequencies (pinned ends) for both bar masses.
     let m_in = |w_lb: f64| w_lb / G_IN / d.bar_length_in; // lb s²/in per in
-    let f80 = beam_frequency_hz(1.0, d.modulus_psi, d.area_moment_in4, d.bar_length_in, m_in(d.bar_weight_lb));
-    let f067 = beam_frequency_hz(1.0, d.modulus_psi, d.area_moment_in4, d.bar_length_in, m_in(bar_slug_lb));
+    let f80 = beam_frequency_hz(
+        1.0,
+        d.modulus_psi,
+        d.area_moment_in4,
+        d.bar_length_in,
+        m_in(d.bar_weight_lb),
+    );
+    let f067 = beam_frequency_hz(
+        1.0,
+        d.modulus_psi,
+        d.area_moment_in4,
+        d.bar_length_in,
+        m_in(bar_slug_lb),
+    );
     // The printed formula without the 1/L² factor: ω = nπ sqrt(EI/ρA).
     let printed_form = |w_lb: f64| {
         pi * (d.modulus_psi * d.area_moment_in4 / m_in(w_lb)).sqrt() / (2.0 * pi) / 1000.0
@@ -648,7 +706,10 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
             &format!("section area of a {label} titanium bar"),
             area,
             "in²",
-            &format!("ρ = {} lb/in³ (Ti-6Al-4V, not in the report)", d.titanium_density_lb_in3),
+            &format!(
+                "ρ = {} lb/in³ (Ti-6Al-4V, not in the report)",
+                d.titanium_density_lb_in3
+            ),
             &format!(
                 "I = 17 in⁴ needs a depth of at least {:.1} in (all area in the flanges)",
                 2.0 * (d.area_moment_in4 / area).sqrt()
@@ -671,8 +732,16 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
             flag: Flag::Derived,
             note: format!(
                 "{} the 130-140 ksi yield of 4.1.4, {} the 25 ksi of 4.6",
-                if sig < d.yield_low_ksi { "below" } else { "above" },
-                if sig < d.yield_4_6_ksi { "below" } else { "above" }
+                if sig < d.yield_low_ksi {
+                    "below"
+                } else {
+                    "above"
+                },
+                if sig < d.yield_4_6_ksi {
+                    "below"
+                } else {
+                    "above"
+                }
             ),
         });
     }
@@ -760,7 +829,10 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
     let l_implied = (3.0 * d.printed_lanyard_inertia_kg_m2 / d.lanyard_kg_m).cbrt();
     l.printed(
         "A 4.1.4",
-        &format!("lanyard inertia ML³/3 for the ~{} m lanyard", d.lanyard_length_m),
+        &format!(
+            "lanyard inertia ML³/3 for the ~{} m lanyard",
+            d.lanyard_length_m
+        ),
         d.printed_lanyard_inertia_kg_m2,
         d.lanyard_kg_m * d.lanyard_length_m.powi(3) / 3.0,
         0.0001,
@@ -802,7 +874,13 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
     // ---- Closure: formula vs symmetric mode vs full model.
     let mut closure = Vec::new();
     let proto = Params::from_scenario(s);
-    closure.push(closure_row("prototype (this scenario)", &proto, s.integrator.rtol, s.integrator.atol, true));
+    closure.push(closure_row(
+        "prototype (this scenario)",
+        &proto,
+        s.integrator.rtol,
+        s.integrator.atol,
+        true,
+    ));
     let mut gravity_only = s.clone();
     gravity_only.trap.spring_rate_n_m = 0.0;
     closure.push(closure_row(
@@ -817,7 +895,13 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         ("full scale, 0.67 slug bars", d.bar_mass_slug * SLUG_KG),
     ] {
         let fp = full_scale_params(s, d, mb);
-        closure.push(closure_row(label, &fp, s.integrator.rtol, s.integrator.atol, true));
+        closure.push(closure_row(
+            label,
+            &fp,
+            s.integrator.rtol,
+            s.integrator.atol,
+            true,
+        ));
     }
     // Gating checks: the model against the exact pendulum where it is exact (gravity only,
     // simple-pendulum limit): the symmetric mode with the bars' inertia must match the full

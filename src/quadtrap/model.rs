@@ -154,7 +154,8 @@ pub const TRAP_PARTS: [TrapPart; N_TRAP_PARTS] = [
     TrapPart::Face(3),
     TrapPart::Face(4),
 ];
-pub const PAYLOAD_PARTS: [PayloadPart; 3] = [PayloadPart::Body, PayloadPart::Boom, PayloadPart::Knob];
+pub const PAYLOAD_PARTS: [PayloadPart; 3] =
+    [PayloadPart::Body, PayloadPart::Boom, PayloadPart::Knob];
 pub const N_PAIRS: usize = 3 * N_TRAP_PARTS;
 
 /// Everything the equations need, in SI, derived once from a scenario.
@@ -555,7 +556,13 @@ pub fn plate_face(p: &Params, k: u8, s: &[f64]) -> [Vector3<f64>; 4] {
 /// A sphere (centre `q`, radius `rq`, frame coordinates) against plate k's face: the gap
 /// along the face normal when the centre projects inside the polygon (the edges, as capsules,
 /// handle the rest). Normal points from the plate to the sphere.
-pub fn face_proximity(p: &Params, k: u8, s: &[f64], q: &Vector3<f64>, rq: f64) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
+pub fn face_proximity(
+    p: &Params,
+    k: u8,
+    s: &[f64],
+    q: &Vector3<f64>,
+    rq: f64,
+) -> Option<(Vector3<f64>, Vector3<f64>, f64)> {
     let v = plate_face(p, k, s);
     // Even-odd point-in-polygon test in the plate plane (frame x, y).
     let mut inside = false;
@@ -642,19 +649,20 @@ impl Model {
             f_pay -= pv * (p.drag_k * pv.norm());
         }
         let mut tau_pay = Vector3::zeros(); // body axes
-        // Point force (frame axes) on trap body i at frame point rho.
-        let add_point = |qv: &mut SVector<f64, 12>, i: usize, rho: &Vector3<f64>, f: &Vector3<f64>| {
-            qv[0] += f.x;
-            qv[1] += f.y;
-            qv[2] += f.z;
-            let t = rho.cross(f);
-            qv[3] += t.x;
-            qv[4] += t.y;
-            qv[5] += t.z;
-            for (j, ax, sg) in shape_entries(i) {
-                qv[6 + j] += sg * f[ax];
-            }
-        };
+                                            // Point force (frame axes) on trap body i at frame point rho.
+        let add_point =
+            |qv: &mut SVector<f64, 12>, i: usize, rho: &Vector3<f64>, f: &Vector3<f64>| {
+                qv[0] += f.x;
+                qv[1] += f.y;
+                qv[2] += f.z;
+                let t = rho.cross(f);
+                qv[3] += t.x;
+                qv[4] += t.y;
+                qv[5] += t.z;
+                for (j, ax, sg) in shape_entries(i) {
+                    qv[6 + j] += sg * f[ax];
+                }
+            };
         // Velocity (frame axes) of the point at frame position rho on trap body i.
         let point_vel = |i: usize, rho: &Vector3<f64>| -> Vector3<f64> {
             let mut u = v + w.cross(rho);
@@ -874,7 +882,11 @@ impl Model {
                     }
                     let bi = part.body();
                     // Contact point: middle of the overlap (or of the gap).
-                    let rb = if matches!(part, TrapPart::Face(_)) { p.plate_r } else { tc.radius };
+                    let rb = if matches!(part, TrapPart::Face(_)) {
+                        p.plate_r
+                    } else {
+                        tc.radius
+                    };
                     let point = px.on_b + px.normal * (rb + 0.5 * px.gap);
                     let rho_c = rt * (point - o);
                     let vt_lab = r * point_vel(bi, &rho_c);
@@ -991,8 +1003,8 @@ impl Model {
             pb.fitting_force = fitting_f;
             // Payload energy.
             let iw = p.i_pay.component_mul(&pw);
-            energy += 0.5 * p.m_pay * pv.norm_squared() + 0.5 * pw.dot(&iw)
-                - p.m_pay * pr.dot(&g_lab);
+            energy +=
+                0.5 * p.m_pay * pv.norm_squared() + 0.5 * pw.dot(&iw) - p.m_pay * pr.dot(&g_lab);
             pb.energy = energy;
             // Knob and boom relative to the plates, in the frame.
             let knob = pr + pq * p.pay_knob.p0;
@@ -1066,7 +1078,8 @@ pub fn hanging_equilibrium_at(p: &Params, a: f64) -> (f64, f64) {
         let d = (r * r + h * h).sqrt();
         let f = 4.0 * p.k_wire * (d - p.wire_len) * h / d - mg;
         // df/dh = 4k [ (h/d)² + (d−l) (1/d − h²/d³) ]
-        let df = 4.0 * p.k_wire * ((h / d).powi(2) + (d - p.wire_len) * (1.0 / d - h * h / d.powi(3)));
+        let df =
+            4.0 * p.k_wire * ((h / d).powi(2) + (d - p.wire_len) * (1.0 / d - h * h / d.powi(3)));
         let step = f / df;
         h -= step;
         if step.abs() < 1e-15 {

@@ -67,9 +67,7 @@ impl Validate for Ranger {
             c.fail(
                 "threshold_m",
                 format!("is {} m", self.threshold_m),
-                format!(
-                    "a range within the GP2Y0A02YK's rated {RANGE_MIN_M}-{RANGE_MAX_M} m"
-                ),
+                format!("a range within the GP2Y0A02YK's rated {RANGE_MIN_M}-{RANGE_MAX_M} m"),
                 "outside 20-150 cm the sensor's reading is not defined (below 20 cm it folds \
                  back and reads as far)",
             );

@@ -661,8 +661,7 @@ impl Validate for QuadTrapScenario {
             Study::Capture(k) => k.validate(c),
             Study::Sensitivity(s) => {
                 s.shot.validate(c);
-                if s.factors.is_empty() || s.factors.iter().any(|f| !(*f > 0.0 && f.is_finite()))
-                {
+                if s.factors.is_empty() || s.factors.iter().any(|f| !(*f > 0.0 && f.is_finite())) {
                     c.fail(
                         "factors",
                         format!("is {:?}", s.factors),
@@ -759,7 +758,10 @@ impl Validate for Trap {
                     "is {} m: the blocks would sit beyond the end fittings ({} m from the centre)",
                     self.open_side_m, reach
                 ),
-                format!("open_side_m <= bar_length_m - 2 fitting_length_m = {}", 2.0 * reach),
+                format!(
+                    "open_side_m <= bar_length_m - 2 fitting_length_m = {}",
+                    2.0 * reach
+                ),
                 "shorten the open side or the fittings",
             );
         }
@@ -875,16 +877,20 @@ impl Validate for Launch {
         );
         c.positive("stroke_m", self.stroke_m, "m");
         nonneg(c, "valve_delay_s", self.valve_delay_s, "s");
-        self.offset_x_m.validate_in(c, "offset_x_m", -10.0, 10.0, "m");
-        self.offset_y_m.validate_in(c, "offset_y_m", -10.0, 10.0, "m");
+        self.offset_x_m
+            .validate_in(c, "offset_x_m", -10.0, 10.0, "m");
+        self.offset_y_m
+            .validate_in(c, "offset_y_m", -10.0, 10.0, "m");
         self.velocity_x_m_s
             .validate_in(c, "velocity_x_m_s", -20.0, 20.0, "m/s");
         self.velocity_y_m_s
             .validate_in(c, "velocity_y_m_s", -20.0, 20.0, "m/s");
         self.speed_error_m_s
             .validate_in(c, "speed_error_m_s", -20.0, 20.0, "m/s");
-        self.tilt_x_deg.validate_in(c, "tilt_x_deg", -60.0, 60.0, "deg");
-        self.tilt_y_deg.validate_in(c, "tilt_y_deg", -60.0, 60.0, "deg");
+        self.tilt_x_deg
+            .validate_in(c, "tilt_x_deg", -60.0, 60.0, "deg");
+        self.tilt_y_deg
+            .validate_in(c, "tilt_y_deg", -60.0, 60.0, "deg");
         self.tilt_rate_x_deg_s
             .validate_in(c, "tilt_rate_x_deg_s", -1e3, 1e3, "deg/s");
         self.tilt_rate_y_deg_s
@@ -921,10 +927,15 @@ impl Validate for AcceptanceStudy {
         }
         for (i, a) in self.axes.iter().enumerate() {
             c.at(&format!("axes[{i}]"), |c| {
-                let ok = c.finite_in("lo", a.lo, -1e3, 1e3, "")
-                    & c.finite_in("hi", a.hi, -1e3, 1e3, "");
+                let ok =
+                    c.finite_in("lo", a.lo, -1e3, 1e3, "") & c.finite_in("hi", a.hi, -1e3, 1e3, "");
                 if ok && a.hi <= a.lo {
-                    c.fail("hi", format!("is {}, not above lo = {}", a.hi, a.lo), "hi > lo", "");
+                    c.fail(
+                        "hi",
+                        format!("is {}, not above lo = {}", a.hi, a.lo),
+                        "hi > lo",
+                        "",
+                    );
                 }
                 if a.points < 2 || a.points > 200 {
                     c.fail(

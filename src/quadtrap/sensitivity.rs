@@ -107,79 +107,96 @@ pub fn inputs() -> Vec<(&'static str, &'static str, Vary)> {
 }
 
 /// Run the study.
-pub fn run(s: &QuadTrapScenario, k: &SensitivityStudy, monitor: &dyn Monitor) -> SensitivityResults {
+pub fn run(
+    s: &QuadTrapScenario,
+    k: &SensitivityStudy,
+    monitor: &dyn Monitor,
+) -> SensitivityResults {
     let ins = inputs();
-    let mut cases: Vec<(String, String, f64, Option<Vary>)> = vec![("reference".into(), String::new(), 1.0, None)];
+    let mut cases: Vec<(String, String, f64, Option<Vary>)> =
+        vec![("reference".into(), String::new(), 1.0, None)];
     for (name, unit, f) in &ins {
         for fac in &k.factors {
             cases.push((name.to_string(), unit.to_string(), *fac, Some(*f)));
         }
     }
     let hash = hash_of(&(s, k));
-    let c = campaign::run(hash, k.seed, cases.len(), 0..cases.len(), monitor, &|_| {}, |i, _| {
-        let (name, unit, fac, vary) = &cases[i];
-        let mut sc = s.clone();
-        let value = match vary {
-            Some(v) => v(&mut sc, *fac),
-            None => 1.0,
-        };
-        let mut chk = crate::validate::Checker::new();
-        crate::validate::Validate::validate(&sc, &mut chk);
-        if !chk.is_ok() {
-            return Err(format!(
-                "{name} x {fac}: the varied scenario is invalid: {}",
-                chk.violations.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("; ")
-            ));
-        }
-        let (ideal, closure) = ideal_release(&sc);
-        let opts = ShotOptions {
-            keep_record: false,
-            noiseless: true,
-            ideal_release_s: Some(ideal),
-            ..Default::default()
-        };
-        let draw = ShotDraw::from_errors(&sc, &k.shot);
-        let r = run_shot(&sc, &draw, &opts, &crate::monitor::NoMonitor, &mut |_| {});
-        let capture = if k.shots > 0 {
-            let mut n_ok = 0;
-            let mut n = 0;
-            for j in 0..k.shots {
-                let mut rng = crate::rng::Rng::for_sample(k.seed, j as u64);
-                let d = ShotDraw::draw(&sc, &mut rng);
-                let rr = run_shot(&sc, &d, &opts, &crate::monitor::NoMonitor, &mut |_| {});
-                if rr.failure.is_none() {
-                    n += 1;
-                    if rr.captured() {
-                        n_ok += 1;
+    let c = campaign::run(
+        hash,
+        k.seed,
+        cases.len(),
+        0..cases.len(),
+        monitor,
+        &|_| {},
+        |i, _| {
+            let (name, unit, fac, vary) = &cases[i];
+            let mut sc = s.clone();
+            let value = match vary {
+                Some(v) => v(&mut sc, *fac),
+                None => 1.0,
+            };
+            let mut chk = crate::validate::Checker::new();
+            crate::validate::Validate::validate(&sc, &mut chk);
+            if !chk.is_ok() {
+                return Err(format!(
+                    "{name} x {fac}: the varied scenario is invalid: {}",
+                    chk.violations
+                        .iter()
+                        .map(|v| v.to_string())
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                ));
+            }
+            let (ideal, closure) = ideal_release(&sc);
+            let opts = ShotOptions {
+                keep_record: false,
+                noiseless: true,
+                ideal_release_s: Some(ideal),
+                ..Default::default()
+            };
+            let draw = ShotDraw::from_errors(&sc, &k.shot);
+            let r = run_shot(&sc, &draw, &opts, &crate::monitor::NoMonitor, &mut |_| {});
+            let capture = if k.shots > 0 {
+                let mut n_ok = 0;
+                let mut n = 0;
+                for j in 0..k.shots {
+                    let mut rng = crate::rng::Rng::for_sample(k.seed, j as u64);
+                    let d = ShotDraw::draw(&sc, &mut rng);
+                    let rr = run_shot(&sc, &d, &opts, &crate::monitor::NoMonitor, &mut |_| {});
+                    if rr.failure.is_none() {
+                        n += 1;
+                        if rr.captured() {
+                            n_ok += 1;
+                        }
                     }
                 }
-            }
-            Some(Proportion::new(n_ok, n, 0.95))
-        } else {
-            None
-        };
-        let p = super::model::Params::from_scenario(&sc);
-        Ok(SensitivityRow {
-            input: name.clone(),
-            factor: *fac,
-            value,
-            unit: unit.clone(),
-            closure_s: (closure > 0.0).then_some(closure),
-            release_angle_deg: (p.a_open * std::f64::consts::SQRT_2 / p.wire_len)
-                .min(1.0)
-                .asin()
-                .to_degrees(),
-            outcome: r.outcome.label().into(),
-            first_impact_s: r.first_impact().map(|x| x.t_s),
-            first_part: r.first_impact().map(|x| x.trap_part.clone()),
-            node_impacts_true_g: r.peaks.impacts.node_true_g,
-            node_impacts_sampled_g: r.peaks.impacts.node_sampled_g,
-            node_closure_true_g: r.peaks.closure.node_true_g,
-            node_closure_sampled_g: r.peaks.closure.node_sampled_g,
-            payload_landing_true_g: r.peaks.landing.payload_true_g,
-            capture,
-        })
-    });
+                Some(Proportion::new(n_ok, n, 0.95))
+            } else {
+                None
+            };
+            let p = super::model::Params::from_scenario(&sc);
+            Ok(SensitivityRow {
+                input: name.clone(),
+                factor: *fac,
+                value,
+                unit: unit.clone(),
+                closure_s: (closure > 0.0).then_some(closure),
+                release_angle_deg: (p.a_open * std::f64::consts::SQRT_2 / p.wire_len)
+                    .min(1.0)
+                    .asin()
+                    .to_degrees(),
+                outcome: r.outcome.label().into(),
+                first_impact_s: r.first_impact().map(|x| x.t_s),
+                first_part: r.first_impact().map(|x| x.trap_part.clone()),
+                node_impacts_true_g: r.peaks.impacts.node_true_g,
+                node_impacts_sampled_g: r.peaks.impacts.node_sampled_g,
+                node_closure_true_g: r.peaks.closure.node_true_g,
+                node_closure_sampled_g: r.peaks.closure.node_sampled_g,
+                payload_landing_true_g: r.peaks.landing.payload_true_g,
+                capture,
+            })
+        },
+    );
     let complete = c.complete;
     let rows = c
         .samples

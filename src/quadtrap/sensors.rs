@@ -13,8 +13,15 @@ use serde::Serialize;
 
 /// Channel names, in order: x, y, z at node 1, at node 3, and in the payload.
 pub const CHANNELS: [&str; 9] = [
-    "node 1 x", "node 1 y", "node 1 z", "node 3 x", "node 3 y", "node 3 z", "payload x",
-    "payload y", "payload z",
+    "node 1 x",
+    "node 1 y",
+    "node 1 z",
+    "node 3 x",
+    "node 3 y",
+    "node 3 z",
+    "payload x",
+    "payload y",
+    "payload z",
 ];
 
 /// A sampled record: `values[ch][k]` at `t = k / rate` s, in g.
@@ -60,7 +67,14 @@ const G0: f64 = 9.80665;
 
 impl Daq {
     /// `bandwidth_hz` 0 = no filter; `noise_g` rms; `seed` for the noise.
-    pub fn new(rate_hz: f64, samples: usize, bandwidth_hz: f64, noise_g: f64, present: Vec<usize>, seed: u64) -> Self {
+    pub fn new(
+        rate_hz: f64,
+        samples: usize,
+        bandwidth_hz: f64,
+        noise_g: f64,
+        present: Vec<usize>,
+        seed: u64,
+    ) -> Self {
         let tau = if bandwidth_hz > 0.0 {
             1.0 / (2.0 * std::f64::consts::PI * bandwidth_hz)
         } else {

@@ -79,7 +79,10 @@ impl ShotSummary {
                 r.stages.second_impact,
                 r.stages.settled,
             ],
-            failure: r.failure.as_ref().map(|f: &ShotFailure| format!("t = {:.4} s: {}", f.t_s, f.cause)),
+            failure: r
+                .failure
+                .as_ref()
+                .map(|f: &ShotFailure| format!("t = {:.4} s: {}", f.t_s, f.cause)),
             steps: r.work.steps,
             rhs_evals: r.work.rhs_evals,
         }
@@ -174,19 +177,11 @@ pub fn run(
         lo: 0.0,
         span: 0.9,
     };
-    let c = campaign::run(
-        hash,
-        seed,
-        shots,
-        0..shots,
-        &scaled,
-        &|_| {},
-        |_, rng| {
-            let draw = ShotDraw::draw(s, rng);
-            let r = run_shot(s, &draw, &opts, &crate::monitor::NoMonitor, &mut |_| {});
-            Ok(ShotSummary::of(&r))
-        },
-    );
+    let c = campaign::run(hash, seed, shots, 0..shots, &scaled, &|_| {}, |_, rng| {
+        let draw = ShotDraw::draw(s, rng);
+        let r = run_shot(s, &draw, &opts, &crate::monitor::NoMonitor, &mut |_| {});
+        Ok(ShotSummary::of(&r))
+    });
     // Convergence: the first shots again at half and a quarter of the tolerances.
     let mut convergence = Vec::new();
     for i in 0..convergence_shots.min(shots) {
@@ -215,13 +210,17 @@ pub fn run(
             row.tolerance_scale.push(scale);
             row.outcome.push(r.outcome.label().into());
             row.peak_node_true_g.push(r.peaks.node_true(&r.present));
-            row.peak_node_sampled_g.push(r.peaks.node_sampled(&r.present));
+            row.peak_node_sampled_g
+                .push(r.peaks.node_sampled(&r.present));
             row.t_first_impact_s.push(r.first_impact().map(|x| x.t_s));
             row.t_second_impact_s.push(r.second_impact().map(|x| x.t_s));
             row.t_closed_s.push(r.truth.t_closed_s);
         }
         convergence.push(row);
-        monitor.report(0.9 + 0.05 * (i + 1) as f64 / convergence_shots.max(1) as f64, "convergence check");
+        monitor.report(
+            0.9 + 0.05 * (i + 1) as f64 / convergence_shots.max(1) as f64,
+            "convergence check",
+        );
     }
     let example = if monitor.is_cancelled() {
         None
@@ -255,7 +254,8 @@ fn summarise(
         .collect();
     let n = finished.len();
     let k = finished.iter().filter(|x| x.captured).count();
-    let mut unfinished: Vec<(usize, String)> = c.failed().map(|(i, e)| (i, e.to_string())).collect();
+    let mut unfinished: Vec<(usize, String)> =
+        c.failed().map(|(i, e)| (i, e.to_string())).collect();
     for (i, x) in &ok {
         if let Some(f) = &x.failure {
             unfinished.push((*i, f.clone()));
@@ -283,7 +283,13 @@ fn summarise(
         }
     }
     first_hit.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    let col = |i: usize| -> Vec<f64> { finished.iter().map(|x| x.peaks[i]).filter(|v| *v > 0.0).collect() };
+    let col = |i: usize| -> Vec<f64> {
+        finished
+            .iter()
+            .map(|x| x.peaks[i])
+            .filter(|v| *v > 0.0)
+            .collect()
+    };
     let after = |f: fn(&ShotSummary) -> Option<f64>| -> Vec<f64> {
         finished
             .iter()
@@ -332,7 +338,10 @@ fn summarise(
         &format!(
             "{k} of {n}; 95 % Wilson [{:.2}, {:.2}], Clopper-Pearson [{:.2}, {:.2}]: the rate's \
              interval, not its point value, says whether the series can tell",
-            capture.wilson.0, capture.wilson.1, capture.clopper_pearson.0, capture.clopper_pearson.1
+            capture.wilson.0,
+            capture.wilson.1,
+            capture.clopper_pearson.0,
+            capture.clopper_pearson.1
         ),
     ));
     let pk = Summary::of(&col(1));
@@ -346,7 +355,11 @@ fn summarise(
     let pp = Summary::of(&col(3));
     claims.claims.push(CheckLine::at_most(
         "impacts felt \"to a much lesser degree on the payload\": payload/trap peak ratio",
-        if pk.median > 0.0 { pp.median / pk.median } else { f64::NAN },
+        if pk.median > 0.0 {
+            pp.median / pk.median
+        } else {
+            f64::NAN
+        },
         0.5,
         "",
         "medians of the sampled peaks in the same impact windows; 'much lesser' read as < 1/2",

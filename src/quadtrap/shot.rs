@@ -310,16 +310,32 @@ pub struct Peaks {
 impl Peaks {
     /// Largest true |reading| over the node channels present.
     pub fn node_true(&self, present: &[usize]) -> f64 {
-        present.iter().filter(|&&c| c < 6).map(|&c| self.true_g[c]).fold(0.0, f64::max)
+        present
+            .iter()
+            .filter(|&&c| c < 6)
+            .map(|&c| self.true_g[c])
+            .fold(0.0, f64::max)
     }
     pub fn node_sampled(&self, present: &[usize]) -> f64 {
-        present.iter().filter(|&&c| c < 6).map(|&c| self.sampled_g[c]).fold(0.0, f64::max)
+        present
+            .iter()
+            .filter(|&&c| c < 6)
+            .map(|&c| self.sampled_g[c])
+            .fold(0.0, f64::max)
     }
     pub fn payload_true(&self, present: &[usize]) -> f64 {
-        present.iter().filter(|&&c| c >= 6).map(|&c| self.true_g[c]).fold(0.0, f64::max)
+        present
+            .iter()
+            .filter(|&&c| c >= 6)
+            .map(|&c| self.true_g[c])
+            .fold(0.0, f64::max)
     }
     pub fn payload_sampled(&self, present: &[usize]) -> f64 {
-        present.iter().filter(|&&c| c >= 6).map(|&c| self.sampled_g[c]).fold(0.0, f64::max)
+        present
+            .iter()
+            .filter(|&&c| c >= 6)
+            .map(|&c| self.sampled_g[c])
+            .fold(0.0, f64::max)
     }
 }
 
@@ -489,7 +505,12 @@ pub fn frame_of(p: &Params, t: f64, y: &[f64], pb: &Probe, released: bool) -> Sh
 
 /// Peaks over time windows: true ones from the step history (with the parabola refinement),
 /// sampled ones from the DAQ record.
-fn peak_set(hist: &[(f64, [f64; 9])], rec: &Record, present: &[usize], windows: &[(f64, f64)]) -> PeakSet {
+fn peak_set(
+    hist: &[(f64, [f64; 9])],
+    rec: &Record,
+    present: &[usize],
+    windows: &[(f64, f64)],
+) -> PeakSet {
     let mut out = PeakSet {
         t_node_s: f64::NAN,
         ..Default::default()
@@ -651,15 +672,22 @@ impl Tracker<'_> {
                 let in_contact = g1 <= 0.0;
                 if in_contact {
                     let onset = if g0.is_finite() && g0 > 0.0 {
-                        Some(hermite_root(t0, g0, pb0.gap_rate[pair], t, g1, pb.gap_rate[pair]))
+                        Some(hermite_root(
+                            t0,
+                            g0,
+                            pb0.gap_rate[pair],
+                            t,
+                            g1,
+                            pb.gap_rate[pair],
+                        ))
                     } else if !g0.is_finite() {
                         Some(t)
                     } else {
                         None
                     };
                     if let Some(tc) = onset {
-                        let merge = self.open_event[pair]
-                            .filter(|_| tc - self.last_contact_t[pair] < 0.02);
+                        let merge =
+                            self.open_event[pair].filter(|_| tc - self.last_contact_t[pair] < 0.02);
                         if merge.is_none() {
                             let part = TRAP_PARTS[pair % N_TRAP_PARTS];
                             let ppart = PAYLOAD_PARTS[pair / N_TRAP_PARTS];
@@ -694,14 +722,7 @@ impl Tracker<'_> {
                     let x0 = y0[S + coord] - p.a_min;
                     let x1 = y[S + coord] - p.a_min;
                     if x1 <= 0.0 && x0 > 0.0 {
-                        *hit = Some(hermite_root(
-                            t0,
-                            x0,
-                            dy0[S + coord],
-                            t,
-                            x1,
-                            dy[S + coord],
-                        ));
+                        *hit = Some(hermite_root(t0, x0, dy0[S + coord], t, x1, dy[S + coord]));
                         self.latch_request[coord] = true;
                     }
                 }
@@ -744,8 +765,10 @@ impl Tracker<'_> {
             }
         }
         self.knob_above = pb.knob_above_plates > 0.0;
-        self.truth.knob_apex_above_plates_m =
-            self.truth.knob_apex_above_plates_m.max(pb.knob_above_plates);
+        self.truth.knob_apex_above_plates_m = self
+            .truth
+            .knob_apex_above_plates_m
+            .max(pb.knob_above_plates);
         // Fully closed: both half-sides at the interlock.
         if self.truth.t_closed_s.is_none() {
             if let (Some(ta), Some(tb)) = (self.a_hit, self.b_hit) {
@@ -881,7 +904,10 @@ fn thinnest(p: &Params) -> f64 {
 pub fn ideal_release(s: &QuadTrapScenario) -> (f64, f64) {
     let l = launch(s);
     let c = super::closure::simulate(s);
-    (l.t_apex_s - c.t_closed_s.unwrap_or(0.0), c.t_closed_s.unwrap_or(0.0))
+    (
+        l.t_apex_s - c.t_closed_s.unwrap_or(0.0),
+        c.t_closed_s.unwrap_or(0.0),
+    )
 }
 
 /// Run one shot.
@@ -950,7 +976,11 @@ pub fn run_shot(
         SensorLayout::Triplets => vec![0, 1, 2, 3, 4, 5, 8],
         SensorLayout::PlanarPairs => vec![0, 1, 3, 4, 8],
     };
-    let noise = if opts.noiseless { 0.0 } else { sc.sensors.noise_g };
+    let noise = if opts.noiseless {
+        0.0
+    } else {
+        sc.sensors.noise_g
+    };
     let mut daq = Daq::new(
         sc.sensors.sample_rate_hz,
         sc.sensors.samples,
@@ -1030,7 +1060,11 @@ pub fn run_shot(
             if tm >= t_sep {
                 break;
             }
-            let noise = if opts.noiseless { 0.0 } else { rg.noise_v * rng.normal() };
+            let noise = if opts.noiseless {
+                0.0
+            } else {
+                rg.noise_v * rng.normal()
+            };
             let v = rg.quantise(voltage(0.0) + noise);
             let read = range_of(v);
             if let Some(log) = ranger_log.as_mut() {
@@ -1157,11 +1191,14 @@ pub fn run_shot(
         }
         let dt0 = tr.last_h.min(dt_max);
         let rhs_before = model.rhs_count;
+        // Quiet phase: tolerances x100. No impact is to be resolved there, and the error this
+        // allows (1e-5 in m, m/s) is far below what the DAQ can see (its noise is 0.01 g).
+        let relax = if quiet { 100.0 } else { 1.0 };
         let r = advance(
             &mut model,
             method,
-            rtol,
-            atol,
+            rtol * relax,
+            atol * relax,
             dt_min,
             dt0,
             dt_max,
@@ -1216,7 +1253,11 @@ pub fn run_shot(
             if (t - tm).abs() < 1e-12 && t_trigger.is_none() {
                 let base_z = y[PR + 2] - p.cm_pay.z;
                 let d = if t < t_sep { 0.0 } else { base_z - lc.z_pad_m };
-                let noise = if opts.noiseless { 0.0 } else { rg.noise_v * rng.normal() };
+                let noise = if opts.noiseless {
+                    0.0
+                } else {
+                    rg.noise_v * rng.normal()
+                };
                 let v = rg.quantise(voltage(d) + noise);
                 let read = range_of(v);
                 let t_read = t + 0.5 * rg.period_s;

@@ -22,7 +22,9 @@ fn options() -> ron::Options {
 
 /// Parse RON text; Err holds the parse error or the violations' paths and messages.
 pub fn parse(text: &str) -> Result<QuadTrapScenario, String> {
-    let File::QuadTrap(s) = options().from_str::<File>(text).map_err(|e| e.to_string())?;
+    let File::QuadTrap(s) = options()
+        .from_str::<File>(text)
+        .map_err(|e| e.to_string())?;
     let mut c = Checker::new();
     s.validate(&mut c);
     if c.violations.is_empty() {
