@@ -5,18 +5,26 @@
 use std::path::PathBuf;
 
 use mxer::monitor::NoMonitor;
-use mxer::run::Results;
+use mxer::registry::{self, Results};
+use mxer::workbench::RecordOutcome;
+
+/// Run `s` recorded to `out`: the results and the entities written.
+fn record(s: &mxer::scenario::Scenario, out: &std::path::Path) -> (Results, usize) {
+    match registry::run_recorded(s, &NoMonitor, out).unwrap() {
+        (r, Some(RecordOutcome::Written { entities, .. })) => (r, entities),
+        (_, other) => panic!("not recorded: {other:?}"),
+    }
+}
 
 #[test]
 fn ahp_recording_decodes_to_the_expected_entities() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let s = mxer::scenario::load(&root.join("scenarios/ahp_capture_trade_study.ron")).unwrap();
-    let r = mxer::run::run(&s, &NoMonitor);
     let dir = std::env::temp_dir().join(format!("mxer-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("study.rrd");
-    let Results::Ahp(a) = &r else { panic!() };
-    let sum = mxer::record::record_ahp(a, s.name(), &out).unwrap();
+    let (r, entities) = record(&s, &out);
+    assert!(matches!(r, Results::Ahp(_)));
     assert!(out.is_file());
     assert!(
         !dir.join("study.rrd.partial").exists(),
@@ -24,30 +32,25 @@ fn ahp_recording_decodes_to_the_expected_entities() {
     );
     let c = mxer::record::read_rrd(&out).unwrap();
     assert!(c.has_blueprint, "a default layout is sent");
-    assert_eq!(
-        c.entities,
-        sum.entities
-            .iter()
-            .map(|e| format!("/{e}"))
-            .collect::<Vec<_>>()
-    );
+    // Every entity logged, plus rerun's `/__properties` (the recording's name).
+    assert!(c.entities.iter().any(|e| e == "/__properties"));
+    assert_eq!(c.entities.len(), entities + 1);
     for e in [
-        "/ahp/weights/eigenvector",
-        "/ahp/totals/recomputed",
-        "/ahp/totals/printed",
+        "/ahp/weights",
+        "/ahp/totals",
         "/ahp/genealogy",
         "/ahp/report",
-        "/ahp/monte_carlo/p_first",
+        "/ahp/monte_carlo",
     ] {
         assert!(c.entities.iter().any(|x| x == e), "missing {e}");
     }
-    // 7 criteria × (22 concepts + the weight line) series.
+    // 7 criteria × 22 concepts series.
     let series = c
         .entities
         .iter()
         .filter(|e| e.starts_with("/ahp/sensitivity/"))
         .count();
-    assert_eq!(series, 7 * 23);
+    assert_eq!(series, 7 * 22);
     // The sweep timeline has exactly `sweep_points` time points; no wall-clock timeline.
     assert_eq!(c.timelines.get("weight_step").map(Vec::len), Some(41));
     assert!(!c.timelines.contains_key("log_time"));
@@ -58,13 +61,18 @@ fn ahp_recording_decodes_to_the_expected_entities() {
 fn bad_output_paths_are_refused_cleanly() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let s = mxer::scenario::load(&root.join("scenarios/ahp_leader_example.ron")).unwrap();
-    let r = mxer::run::run(&s, &NoMonitor);
-    let Results::Ahp(a) = &r else { panic!() };
-    let e = mxer::record::record_ahp(a, s.name(), std::path::Path::new("/no/such/folder/x.rrd"))
-        .unwrap_err();
-    assert!(e.problem.contains("does not exist"), "{e}");
-    let e = mxer::record::record_ahp(a, s.name(), &std::env::temp_dir()).unwrap_err();
-    assert!(e.problem.contains("directory"), "{e}");
+    // Refused before anything runs, as bad input (exit 2).
+    let refused = |out: &std::path::Path| match registry::run_recorded(&s, &NoMonitor, out) {
+        Err(RecordOutcome::Failed { message, bad_input }) => {
+            assert!(bad_input, "{message}");
+            message
+        }
+        _ => panic!("{} was accepted", out.display()),
+    };
+    let e = refused(std::path::Path::new("/no/such/folder/x.rrd"));
+    assert!(e.contains("does not exist"), "{e}");
+    let e = refused(&std::env::temp_dir());
+    assert!(e.contains("directory"), "{e}");
 }
 
 /// A short tether run streams into the file: the tether in both frames, the end bodies, the
@@ -83,7 +91,7 @@ fn tether_recording_decodes_to_entities_and_time_points() {
     let dir = std::env::temp_dir().join(format!("mxer-rec-t-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("tether.rrd");
-    let (res, _) = mxer::record::record_scenario(&scen, &NoMonitor, &out).unwrap();
+    let (res, _) = record(&scen, &out);
     let Results::Tether(t) = res else { panic!() };
     assert!(t.error.is_none(), "{:?}", t.error);
     let c = mxer::record::read_rrd(&out).unwrap();
@@ -96,9 +104,9 @@ fn tether_recording_decodes_to_entities_and_time_points() {
         "/tether/eci/end_bodies",
         "/tether/cm/line",
         "/tether/cm/nodes",
-        "/diagnostics/stretched_length_m",
-        "/diagnostics/energy_change_j",
-        "/diagnostics/max_tension_n",
+        "/diagnostics/length/stretched_length_m",
+        "/diagnostics/energy/energy_change_j",
+        "/diagnostics/tension/max_tension_n",
     ] {
         assert!(
             c.entities.iter().any(|x| x == e),
@@ -110,5 +118,38 @@ fn tether_recording_decodes_to_entities_and_time_points() {
     assert_eq!(t.series.len(), 41);
     assert_eq!(c.timelines.get("sim_time").map(Vec::len), Some(41));
     assert!(!c.timelines.contains_key("log_time"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Two recordings of the same scenario hold the same chunks in the same order (what `rerun
+/// rrd compare` checks): the layout's ids come from the scenario, and chunks are cut by
+/// explicit flushes, not by the wall clock. One scenario per workbench, each recorded twice.
+#[test]
+fn a_scenario_recorded_twice_gives_the_same_recording() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("mxer-rec-twice-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for name in ["ahp_capture_trade_study.ron", "steady_rotation.ron"] {
+        let s = mxer::scenario::load(&root.join("scenarios").join(name)).unwrap();
+        let a = dir.join("a.rrd");
+        let b = dir.join("b.rrd");
+        record(&s, &a);
+        record(&s, &b);
+        let (ca, cb) = (
+            mxer::record::read_rrd(&a).unwrap(),
+            mxer::record::read_rrd(&b).unwrap(),
+        );
+        assert!(!ca.chunks.is_empty() && !ca.blueprint_chunks.is_empty());
+        assert_eq!(ca.chunks.len(), cb.chunks.len(), "{name}: chunk count");
+        for (k, (x, y)) in ca.chunks.iter().zip(&cb.chunks).enumerate() {
+            assert!(x == y, "{name}: chunk {k} differs:\n{:.300}\n{:.300}", x, y);
+        }
+        let mut bx = ca.blueprint_chunks.clone();
+        let mut by = cb.blueprint_chunks.clone();
+        // The layout's chunks are all static one-row rows; rerun may send them in any order.
+        bx.sort();
+        by.sort();
+        assert_eq!(bx, by, "{name}: layout");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -3,14 +3,22 @@
 //! Integrators know nothing about tethers: any system behind [`OdeSystem`] can be stepped.
 //! Issue 3, section "Integrators"; the interface is fixed by `CONTRACT.md`.
 //!
-//! | [`Method`] | scheme                                             | file        |
-//! |------------|----------------------------------------------------|-------------|
-//! | `Rk4`      | classic 4-stage Runge-Kutta, fixed step            | `rk.rs`     |
-//! | `Rk6`      | Butcher's 7-stage 6th-order Runge-Kutta, fixed step | `rk.rs`     |
-//! | `Rkf45`    | Fehlberg 4(5), adaptive                            | `rk.rs`     |
-//! | `Rk78`     | Fehlberg 7(8), 13 stages, adaptive                 | `rk.rs`     |
-//! | `Abm4`     | Adams-Bashforth-Moulton 4 (PECE), RK4 start-up     | `abm.rs`    |
-//! | `Bdf`      | variable-order (1..=5) variable-step BDF, Newton   | `bdf.rs`    |
+//! | [`Method`] | scheme                                              | dense output (interpolant, order p*)              | file     |
+//! |------------|-----------------------------------------------------|---------------------------------------------------|----------|
+//! | `Rk4`      | classic 4-stage Runge-Kutta, fixed step             | cubic Hermite `y0, f0, y1, f1`, 3                 | `rk.rs`  |
+//! | `Rk6`      | Butcher's 7-stage 6th-order Runge-Kutta, fixed step | continuous extension + 1 bootstrapped stage, 5    | `rk.rs`  |
+//! | `Rkf45`    | Fehlberg 4(5), adaptive                             | free continuous extension (6 stages + FSAL), 4    | `rk.rs`  |
+//! | `Rk78`     | Fehlberg 7(8), 13 stages, adaptive                  | continuous extension + 5 bootstrapped stages, 7   | `rk.rs`  |
+//! | `Abm4`     | Adams-Bashforth-Moulton 4 (PECE), RK4 start-up      | cubic Hermite `y0, f0, y1, f1`, 3                 | `abm.rs` |
+//! | `Bdf`      | variable-order (1..=5) variable-step BDF, Newton    | its backward-difference polynomial, q (1..=5)     | `bdf.rs` |
+//!
+//! Order p* of an interpolant: local error `O(h^{p*+1})` anywhere in the step; every method's
+//! p* is at least its global order minus one, so the dense output is as accurate as the step
+//! ends. Sources, derivations and costs: [`dense`] (tables in `dense_tables.rs`, generated
+//! by `dense_coefficients.py`). Entry points: [`integrate`] (step ends only),
+//! [`integrate_dense`] (a [`Step`] with `interpolate` per accepted step), [`integrate_events`]
+//! (zero crossings of user functions located on the dense output, with direction and
+//! terminal stop; see [`events`]).
 //!
 //! The implicit BDF method solves its Newton systems with the banded LU of `banded.rs` when
 //! [`OdeSystem::bandwidth`] is `Some`, and with a dense nalgebra LU only when it is `None`;
@@ -32,11 +40,19 @@ use serde::{Deserialize, Serialize};
 
 use crate::validate::{Checker, Validate, Violation};
 
+use dense::{Dense, Plain, Sink, RK4_DENSE, RK6_DENSE, RKF45_DENSE, RKF78_DENSE};
+
 pub mod abm;
 pub mod banded;
 pub mod bdf;
+pub mod dense;
+mod dense_tables;
+pub mod events;
 mod jacobian;
 pub mod rk;
+
+pub use dense::Step;
+pub use events::{integrate_events, Direction, Event, EventFn, EventHit, EventRun, EventSet};
 
 /// A first-order ODE system y' = f(t, y). Integrators know nothing else about it.
 pub trait OdeSystem {
@@ -291,6 +307,58 @@ pub fn integrate(
     t_end: f64,
     observer: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
 ) -> Result<(Stats, f64), IntegrateError> {
+    check_inputs(sys, cfg, t0, y, t_end)?;
+    let mut stats = Stats::default();
+    if observer(t0, y).is_break() || t_end == t0 {
+        return Ok((stats, t0));
+    }
+    let t = drive(sys, cfg, t0, y, t_end, &mut Plain(observer), &mut stats)?;
+    Ok((stats, t))
+}
+
+/// [`integrate`] with dense output: `observer(step)` is called after every accepted step with
+/// a [`Step`] whose [`Step::interpolate`] evaluates the method's continuous extension on
+/// `[step.t_prev, step.t]` (see [`dense`] for each method's interpolant and its order).
+/// Not called at `t0` (a step has two ends). Returning `Break` stops the run at the step end.
+///
+/// Same steps and, bit for bit, the same states at the step ends as [`integrate`]. Cost: the
+/// same rhs calls as `integrate` give or take one (the explicit Runge-Kutta methods evaluate
+/// `f(t1, y1)` for the interpolant and reuse it as the next step's first stage, also across
+/// a rejected attempt; ABM4 evaluates its final E before the observer instead of after),
+/// plus the extra stages of RK6 (1) and RK78 (5), evaluated only in steps that are
+/// interpolated.
+/// Returns the work counters and the time reached; `y` holds the state there.
+pub fn integrate_dense(
+    sys: &mut dyn OdeSystem,
+    cfg: &IntegratorConfig,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    observer: &mut dyn FnMut(&Step) -> ControlFlow<()>,
+) -> Result<(Stats, f64), IntegrateError> {
+    check_inputs(sys, cfg, t0, y, t_end)?;
+    let mut stats = Stats::default();
+    if t_end == t0 {
+        return Ok((stats, t0));
+    }
+    let extra = match cfg.method {
+        Method::Rk6 => RK6_DENSE.extra_stages(),
+        Method::Rk78 => RKF78_DENSE.extra_stages(),
+        _ => 0,
+    };
+    let mut sink = Dense::new(observer, y, extra);
+    let t = drive(sys, cfg, t0, y, t_end, &mut sink, &mut stats)?;
+    Ok((stats, t))
+}
+
+/// The checks every entry point makes before stepping.
+pub(crate) fn check_inputs(
+    sys: &dyn OdeSystem,
+    cfg: &IntegratorConfig,
+    t0: f64,
+    y: &[f64],
+    t_end: f64,
+) -> Result<(), IntegrateError> {
     let mut c = Checker::new();
     cfg.validate(&mut c);
     if !c.is_ok() {
@@ -309,28 +377,27 @@ pub fn integrate(
     if !all_finite(y) {
         return Err(IntegrateError::NonFinite { t: t0 });
     }
-    let mut stats = Stats::default();
-    if observer(t0, y).is_break() || t_end == t0 {
-        return Ok((stats, t0));
+    Ok(())
+}
+
+/// Dispatch to the method's driver.
+fn drive<S: Sink>(
+    sys: &mut dyn OdeSystem,
+    cfg: &IntegratorConfig,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    sink: &mut S,
+    stats: &mut Stats,
+) -> DriverResult {
+    match cfg.method {
+        Method::Rk4 => rk::fixed(sys, &RK4_DENSE, cfg.dt_s, t0, y, t_end, sink, stats),
+        Method::Rk6 => rk::fixed(sys, &RK6_DENSE, cfg.dt_s, t0, y, t_end, sink, stats),
+        Method::Rkf45 => rk::adaptive(sys, &RKF45_DENSE, cfg, t0, y, t_end, sink, stats),
+        Method::Rk78 => rk::adaptive(sys, &RKF78_DENSE, cfg, t0, y, t_end, sink, stats),
+        Method::Abm4 => abm::integrate(sys, cfg.dt_s, t0, y, t_end, sink, stats),
+        Method::Bdf => bdf::integrate(sys, cfg, t0, y, t_end, sink, stats),
     }
-    let t = match cfg.method {
-        Method::Rk4 => rk::fixed(sys, &rk::RK4, cfg.dt_s, t0, y, t_end, observer, &mut stats)?,
-        Method::Rk6 => rk::fixed(
-            sys,
-            &rk::RK6_BUTCHER,
-            cfg.dt_s,
-            t0,
-            y,
-            t_end,
-            observer,
-            &mut stats,
-        )?,
-        Method::Rkf45 => rk::adaptive(sys, &rk::RKF45, cfg, t0, y, t_end, observer, &mut stats)?,
-        Method::Rk78 => rk::adaptive(sys, &rk::RKF78, cfg, t0, y, t_end, observer, &mut stats)?,
-        Method::Abm4 => abm::integrate(sys, cfg.dt_s, t0, y, t_end, observer, &mut stats)?,
-        Method::Bdf => bdf::integrate(sys, cfg, t0, y, t_end, observer, &mut stats)?,
-    };
-    Ok((stats, t))
 }
 
 /// Outcome of a driver: `Ok(t_reached)`; on `Err` the driver has already written the last
