@@ -35,7 +35,7 @@
 //!   have rank 6 in 7 weights at every θ), so any published free order-4 RKF45 interpolant
 //!   on these stages is a member of it; order 5 is impossible without extra stages. Free
 //!   parameters are fixed by least squares on the next order's error coefficients. The
-//!   tables are derived by `dense_coefficients.py` (exact rational arithmetic) into
+//!   tables are derived by `tools/dense_coefficients.py` (exact rational arithmetic) into
 //!   `dense_tables.rs`; the test suite re-checks every order condition. The extra stages are
 //!   evaluated **lazily**, on the first [`Step::interpolate`] of a step, so steps nobody
 //!   interpolates cost nothing (counted in [`Stats::rhs_evals`] when they happen).

@@ -15,7 +15,7 @@
 //! Order p* of an interpolant: local error `O(h^{p*+1})` anywhere in the step; every method's
 //! p* is at least its global order minus one, so the dense output is as accurate as the step
 //! ends. Sources, derivations and costs: [`dense`] (tables in `dense_tables.rs`, generated
-//! by `dense_coefficients.py`). Entry points: [`integrate`] (step ends only),
+//! by `tools/dense_coefficients.py`). Entry points: [`integrate`] (step ends only),
 //! [`integrate_dense`] (a [`Step`] with `interpolate` per accepted step), [`integrate_events`]
 //! (zero crossings of user functions located on the dense output, with direction and
 //! terminal stop; see [`events`]).

@@ -45,6 +45,8 @@ pub struct Overrides {
     pub nodes: Option<usize>,
     pub dt_s: Option<f64>,
     pub duration_s: Option<f64>,
+    /// Set with an adaptive method when the file's `dt_min_s` would break the step cap.
+    pub dt_min_s: Option<f64>,
 }
 
 impl Overrides {
@@ -61,6 +63,9 @@ impl Overrides {
         }
         if let Some(d) = self.duration_s {
             t.duration_s = d;
+        }
+        if let Some(d) = self.dt_min_s {
+            t.integrator.dt_min_s = d;
         }
         t
     }
@@ -417,11 +422,23 @@ impl Tab for TetherTab {
                     .iter()
                     .position(|m| *m == cur.integrator.method)
                     .unwrap_or(0);
-                self.overrides.method = Some(ORDER[(k + 1) % ORDER.len()]);
-                Cmd::Status(format!(
-                    "integrator: {:?} (r runs)",
-                    ORDER[(k + 1) % ORDER.len()]
-                ))
+                let next = ORDER[(k + 1) % ORDER.len()];
+                self.overrides.method = Some(next);
+                let mut status = format!("integrator: {next:?} (r runs)");
+                // An adaptive method's smallest step must keep duration/dt_min within the
+                // scenario's step cap (the endless-run guard): raise it if the file's is
+                // below that, and say so.
+                let floor = cur.duration_s / cur.max_steps as f64;
+                if next.is_adaptive() && cur.integrator.dt_min_s < floor {
+                    self.overrides.dt_min_s = Some(floor);
+                    status.push_str(&format!(
+                        "; dt_min_s raised to {} s (duration / max_steps)",
+                        sig(floor)
+                    ));
+                } else {
+                    self.overrides.dt_min_s = None;
+                }
+                Cmd::Status(status)
             }
             key::MORE_NODES | key::FEWER_NODES => {
                 let seg = cur.model.nodes.saturating_sub(1).max(1);
@@ -798,6 +815,36 @@ fn setup(f: &mut Frame, area: Rect, app: &Screen) {
             .into_iter()
             .flatten(),
     );
+    // In orbit: the Table 3 set-up and the rendezvous it implies (last: it is context).
+    match tether::orbit_setup(&s) {
+        Some(Ok(o)) => {
+            let k = &o.mu_printed.orbit;
+            lines.push(kv(
+                "orbit (Table 3)",
+                format!(
+                    "P {} s, e {}, v_p {} m/s, v_a {} m/s (μ {} as printed; the tables' digits need μ 3.9860044e14)",
+                    sig(k.period_s),
+                    sig(k.eccentricity),
+                    sig(k.perigee_speed_m_s),
+                    sig(k.apogee_speed_m_s),
+                    sig(k.mu_m3_s2)
+                ),
+            ));
+            let r = &o.mu_printed;
+            lines.push(kv(
+                "rendezvous",
+                format!(
+                    "payload orbit r {} m; rigid tip {} m above it, {} m/s faster; elastic tip {} m above it",
+                    sig(o.payload_radius_m),
+                    sig(r.tip_radius_m - o.payload_radius_m),
+                    sig(r.speed_mismatch_m_s),
+                    sig(o.elastic_tip_radius_m - o.payload_radius_m)
+                ),
+            ));
+        }
+        Some(Err(e)) => lines.push(kv("orbit set-up", format!("cannot compute: {e}"))),
+        None => {}
+    }
     lines.extend(rest);
     f.render_widget(
         Paragraph::new(lines)
@@ -1229,15 +1276,26 @@ fn validation(f: &mut Frame, area: Rect, app: &Screen) {
             }
             if let Some(b) = &tr.beating {
                 beating_shown = true;
-                let head = format!(
-                    "beating: {}",
-                    if b.physical {
-                        "physical"
-                    } else {
-                        "not physical"
-                    }
-                );
-                let mut v = vec![Line::from(head).bold(), Line::from(b.verdict.clone())];
+                let mut v = vec![
+                    Line::from(format!("beating: {}", b.header)).bold(),
+                    Line::from(b.verdict.clone()),
+                    Line::from(format!("dip: {}", b.dip_criterion)).dim(),
+                ];
+                // The refinement table, one line per run of the study.
+                for r in &b.runs {
+                    let first = r
+                        .dips
+                        .first()
+                        .map_or("-".to_string(), |d| format!("{:.0} s", d.t_s));
+                    v.push(Line::from(format!(
+                        "  {:<28} median swing {:>7} m · {:>2} dips, first {first:>7} · deepest {:>6} m · whole run {:>7} m",
+                        r.label,
+                        num4(r.median_swing_m),
+                        r.dips.len(),
+                        num4(r.min_swing_m),
+                        num4(r.whole_run_swing_m),
+                    )));
+                }
                 v.extend(b.evidence.iter().map(|e| Line::from(format!("· {e}"))));
                 v.extend(std::mem::take(&mut lines));
                 lines = v;
