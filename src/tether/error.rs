@@ -1,26 +1,38 @@
 //! Typed errors of the tether engine.
 
-use std::fmt;
-
 use crate::integrate::IntegrateError;
 use crate::validate::Violation;
 
+fn join_violations(v: &[Violation]) -> String {
+    v.iter().map(|x| format!(" {x};")).collect()
+}
+
 /// Why a tether run or set-up failed. Every message says what happened, when/where, and a
 /// likely fix.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TetherError {
     /// The scenario failed validation; the violations name the fields.
+    #[error("invalid tether scenario:{}", join_violations(.0))]
     Invalid(Vec<Violation>),
     /// A combination the engine does not support (e.g. interior design nodes in the
     /// continuum formulation).
+    #[error("unsupported: {what} ({hint})")]
     Unsupported { what: String, hint: String },
     /// A state or derivative became NaN/inf.
+    #[error(
+        "the tether state became NaN/infinite near t = {t_s} s at node {node}; likely \
+         cause: {cause}"
+    )]
     NonFinite {
         t_s: f64,
         node: usize,
         cause: String,
     },
     /// The strain somewhere exceeded the runaway limit (`max_strain` of the scenario).
+    #[error(
+        "runaway strain {strain:e} (limit {limit:e}) at t = {t_s} s, node {node}; likely \
+         cause: {cause}"
+    )]
     RunawayStrain {
         t_s: f64,
         node: usize,
@@ -28,46 +40,20 @@ pub enum TetherError {
         limit: f64,
         cause: String,
     },
-    /// The integrator gave up for another reason.
-    Integrator(IntegrateError),
+    /// The integrator gave up for another reason (kept as the error's source).
+    #[error("integrator: {0}")]
+    Integrator(#[from] IntegrateError),
 }
 
-impl fmt::Display for TetherError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            TetherError::Invalid(v) => {
-                write!(f, "invalid tether scenario:")?;
-                for x in v {
-                    write!(f, " {x};")?;
-                }
-                Ok(())
-            }
-            TetherError::Unsupported { what, hint } => write!(f, "unsupported: {what} ({hint})"),
-            TetherError::NonFinite { t_s, node, cause } => write!(
-                f,
-                "the tether state became NaN/infinite near t = {t_s} s at node {node}; \
-                 likely cause: {cause}"
-            ),
-            TetherError::RunawayStrain {
-                t_s,
-                node,
-                strain,
-                limit,
-                cause,
-            } => write!(
-                f,
-                "runaway strain {strain:e} (limit {limit:e}) at t = {t_s} s, node {node}; \
-                 likely cause: {cause}"
-            ),
-            TetherError::Integrator(e) => write!(f, "integrator: {e}"),
-        }
-    }
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl std::error::Error for TetherError {}
-
-impl From<IntegrateError> for TetherError {
-    fn from(e: IntegrateError) -> Self {
-        TetherError::Integrator(e)
+    #[test]
+    fn the_integrator_error_is_the_source() {
+        let e = TetherError::from(IntegrateError::NonFinite { t: 12.5 });
+        let src = std::error::Error::source(&e).expect("a source");
+        assert!(src.to_string().contains("t = 12.5 s"), "{src}");
+        assert!(e.to_string().starts_with("integrator: state or derivative"));
     }
 }

@@ -28,8 +28,6 @@ pub struct SeriesRow {
 }
 
 impl SeriesRow {
-    pub const CSV_HEADER: &'static str = "t_s,stretched_length_m,mean_strain,max_strain,transverse_mid_m,transverse_quarter_m,energy_change_j,angular_momentum_drift_rel,cm_radius_m,cm_x_m,cm_y_m";
-
     pub fn from_sample(s: &Sample, first: &Sample) -> SeriesRow {
         let d = &s.diagnostics;
         let h0 = first.diagnostics.angular_momentum_kg_m2_s;
@@ -50,23 +48,6 @@ impl SeriesRow {
             cm_x_m: c[0],
             cm_y_m: c[1],
         }
-    }
-
-    pub fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            self.t_s,
-            self.stretched_length_m,
-            self.mean_strain,
-            self.max_strain,
-            self.transverse_mid_m,
-            self.transverse_quarter_m,
-            self.energy_change_j,
-            self.angular_momentum_drift_rel,
-            self.cm_radius_m,
-            self.cm_x_m,
-            self.cm_y_m
-        )
     }
 }
 
