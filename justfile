@@ -42,3 +42,7 @@ lint:
 # Validate every shipped scenario
 check:
     cargo run --release -- list
+
+# Fuzz the scenario loader for SECONDS (needs cargo-fuzz and the nightly toolchain)
+fuzz SECONDS="600":
+    cd fuzz && cargo +nightly fuzz run scenario corpus/scenario -- -max_total_time={{SECONDS}} -max_len=65536 -timeout=10 -rss_limit_mb=4096
