@@ -5,9 +5,10 @@
 //! The seam: [`workbench`] (what every workbench provides) and [`registry`] (the one list
 //! of workbenches: scenario and results enums, dispatch).
 //! Shared: [`scenario`] (RON files, load, located errors), [`validate`] (value checks with
-//! field paths), [`check`] (check lines), [`signal`] (periods, envelopes, orders, roots),
-//! [`integrate`] (ODE methods), [`campaign`] (Monte Carlo runner), [`monitor`] (progress
-//! and cancel), [`rng`] (seeded generator), [`jobs`] (worker threads).
+//! field paths), [`check`] (check lines), [`closed_form`] (closed forms), [`signal`]
+//! (periods, envelopes, orders, roots), [`integrate`] (ODE methods), [`campaign`] (Monte
+//! Carlo runner), [`monitor`] (progress and cancel), [`rng`] (seeded generator), [`jobs`]
+//! (worker threads).
 //! Adapters: [`report`] (table / JSON text), [`record`] (rerun), [`tui`] (terminal UI); the
 //! binary `mxer` is the CLI.
 #![forbid(unsafe_code)]
@@ -15,6 +16,7 @@
 pub mod ahp;
 pub mod campaign;
 pub mod check;
+pub mod closed_form;
 pub mod integrate;
 pub mod jobs;
 pub mod monitor;

@@ -79,11 +79,12 @@ mod stencil;
 mod system;
 
 pub use crate::check::{CheckLine, Figure, Rule};
+pub use crate::closed_form::longitudinal_period;
 pub use bead::BeadSpring;
 pub use bench::TetherBench;
 pub use cases::{
-    beating_study, longitudinal_period, validate_case, BeatingClass, BeatingRun, BeatingVerdict,
-    CaseReport, Cycle, SwingDip,
+    beating_study, validate_case, BeatingClass, BeatingRun, BeatingVerdict, CaseReport, Cycle,
+    SwingDip,
 };
 pub use continuum::{Continuum, TetherParams};
 pub use error::TetherError;
