@@ -17,6 +17,29 @@ use super::system::{TensionLocation, TetherSystem};
 use super::{ForceModel, ForcePoint};
 use crate::integrate::OdeSystem;
 
+/// Lumped node masses of a tether of `p.nodes` nodes: half a segment at each end, a whole
+/// one inside, plus the end bodies and the design nodes' masses; also 1/m, and which ends
+/// are fixed. Shared by the bead-spring and the staggered models.
+pub(crate) fn lumped_masses(p: &TetherParams) -> (Vec<f64>, Vec<f64>, [bool; 2]) {
+    let n = p.nodes;
+    let ds = p.length_m / (n - 1) as f64;
+    let mut masses = vec![p.rho_a * ds; n];
+    masses[0] = 0.5 * p.rho_a * ds;
+    masses[n - 1] = 0.5 * p.rho_a * ds;
+    let mut fixed = [false; 2];
+    for (k, (i, e)) in [(0, &p.end_0), (n - 1, &p.end_1)].into_iter().enumerate() {
+        match e {
+            EndBody::Mass(m) => masses[i] += m,
+            EndBody::Fixed => fixed[k] = true,
+        }
+    }
+    for &(i, m) in &p.design_nodes {
+        masses[i] += m;
+    }
+    let inv_m = masses.iter().map(|m| 1.0 / m).collect();
+    (masses, inv_m, fixed)
+}
+
 /// Bead-and-spring tether (see the module docs).
 #[derive(Clone, Debug)]
 pub struct BeadSpring<F: ForceModel> {
@@ -39,20 +62,7 @@ impl<F: ForceModel> BeadSpring<F> {
     pub fn new(p: &TetherParams, force: F) -> Self {
         let n = p.nodes;
         let ds = p.length_m / (n - 1) as f64;
-        let mut masses = vec![p.rho_a * ds; n];
-        masses[0] = 0.5 * p.rho_a * ds;
-        masses[n - 1] = 0.5 * p.rho_a * ds;
-        let mut fixed = [false; 2];
-        for (k, (i, e)) in [(0, &p.end_0), (n - 1, &p.end_1)].into_iter().enumerate() {
-            match e {
-                EndBody::Mass(m) => masses[i] += m,
-                EndBody::Fixed => fixed[k] = true,
-            }
-        }
-        for &(i, m) in &p.design_nodes {
-            masses[i] += m;
-        }
-        let inv_m = masses.iter().map(|m| 1.0 / m).collect();
+        let (masses, inv_m, fixed) = lumped_masses(p);
         Self {
             n,
             length: p.length_m,

@@ -37,9 +37,9 @@
 //!
 //! Not here (validated): bending (needs curvature at nodes: use `Continuum`), reeling.
 
+use super::bead::lumped_masses;
 use super::continuum::TetherParams;
 use super::init::InitialLayout;
-use super::scenario::EndBody;
 use super::system::{TensionLocation, TetherSystem};
 use super::{point_gravity, ForceModel, ForcePoint};
 use crate::integrate::OdeSystem;
@@ -68,20 +68,7 @@ impl<F: ForceModel> Staggered<F> {
     pub fn new(p: &TetherParams, force: F) -> Self {
         let n = p.nodes;
         let ds = p.length_m / (n - 1) as f64;
-        let mut masses = vec![p.rho_a * ds; n];
-        masses[0] = 0.5 * p.rho_a * ds;
-        masses[n - 1] = 0.5 * p.rho_a * ds;
-        let mut fixed = [false; 2];
-        for (k, (i, e)) in [(0, &p.end_0), (n - 1, &p.end_1)].into_iter().enumerate() {
-            match e {
-                EndBody::Mass(m) => masses[i] += m,
-                EndBody::Fixed => fixed[k] = true,
-            }
-        }
-        for &(i, m) in &p.design_nodes {
-            masses[i] += m;
-        }
-        let inv_m = masses.iter().map(|m| 1.0 / m).collect();
+        let (masses, inv_m, fixed) = lumped_masses(p);
         Self {
             n,
             length: p.length_m,
