@@ -2,6 +2,8 @@
 # Start a single-node Slurm cluster on this machine (Debian 12: slurm-wlm 22.05, munge 0.5),
 # for running Monte Carlo campaigns as array jobs (`tools/slurm/campaign.sh`). Idempotent: if
 # `sinfo` already answers, it does nothing. Needs root for the install and the daemons.
+# With MXER_SLURM_PIDFILE=FILE it appends the process ids of the daemons it started to FILE
+# (stop them with `kill $(cat FILE)`; tools/slurm/local-down.sh FILE does that).
 # Recipe and its pitfalls: see README "Campaigns on Slurm" (CR_Core, not CR_Core_Memory, or
 # array tasks run one at a time; no accounting, so no sacct).
 set -euo pipefail
@@ -48,9 +50,13 @@ mkdir -p /run/munge /var/lib/slurm/slurmctld /var/lib/slurm/slurmd /var/log/slur
 chown munge:munge /run/munge
 chown -R slurm:slurm /var/lib/slurm/slurmctld /var/log/slurm /run/slurm
 [ -f /etc/munge/munge.key ] || { dd if=/dev/urandom of=/etc/munge/munge.key bs=128 count=1 2>/dev/null; chown munge:munge /etc/munge/munge.key; chmod 400 /etc/munge/munge.key; }
-pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged
-pgrep -x slurmctld >/dev/null || slurmctld
-pgrep -x slurmd >/dev/null || slurmd
+started=()
+if ! pgrep -x munged >/dev/null; then runuser -u munge -- /usr/sbin/munged; started+=(munged); fi
+if ! pgrep -x slurmctld >/dev/null; then slurmctld; started+=(slurmctld); fi
+if ! pgrep -x slurmd >/dev/null; then slurmd; started+=(slurmd); fi
+if [ -n "${MXER_SLURM_PIDFILE:-}" ]; then
+    for d in "${started[@]}"; do pgrep -x "$d" >> "$MXER_SLURM_PIDFILE"; done
+fi
 for _ in $(seq 1 30); do
     if sinfo -h -o '%T' 2>/dev/null | grep -q idle; then echo "slurm: up"; sinfo; exit 0; fi
     sleep 1
