@@ -14,6 +14,7 @@
 
 pub mod ahp;
 pub mod campaign;
+pub mod capture;
 pub mod check;
 pub mod integrate;
 pub mod jobs;

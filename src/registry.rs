@@ -188,6 +188,8 @@ registry! {
     Ahp => crate::ahp::AhpBench,
     /// Tether propagation and its validation matrix (report section B).
     Tether => crate::tether::TetherBench,
+    /// Monte Carlo capture windows (report section C, A 1.2).
+    Capture => crate::capture::CaptureBench,
 }
 
 /// Every extra `mxer run` flag of every workbench, each once (by id), with the workbenches

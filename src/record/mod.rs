@@ -19,6 +19,7 @@
 //! interrupted run never leaves a half file under the final name.
 
 mod ahp;
+mod capture;
 pub mod layout;
 mod tether;
 
@@ -28,6 +29,7 @@ use rerun::log::ChunkBatcherConfig;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::ahp::{AhpBench, AhpResults};
+use crate::capture::{CaptureBench, CaptureLive, CaptureResults, CaptureScenario};
 use crate::tether::{TetherBench, TetherResults};
 use crate::workbench::Recording;
 
@@ -291,6 +293,36 @@ impl Recording<AhpBench> for AhpRecording {
     fn finish(self: Box<Self>, r: &AhpResults) -> Result<RecordSummary, RecordError> {
         let mut f = RecordingFile::create(&self.out, &self.name, ahp::layout(r))?;
         match ahp::log(&mut f.recorder, r) {
+            Ok(()) => f.finish(),
+            Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
+        }
+    }
+}
+
+/// A capture-campaign recording: the path is checked at the start, the file written at
+/// the end in sample-index order (samples finish in any order; see `record/capture.rs`).
+pub struct CaptureRecording {
+    out: PathBuf,
+    name: String,
+    scalings: Vec<f64>,
+}
+
+impl CaptureRecording {
+    pub fn create(out: &Path, s: &CaptureScenario) -> Result<Self, RecordError> {
+        RecordingFile::check_path(out)?;
+        Ok(CaptureRecording {
+            out: out.to_path_buf(),
+            name: s.name.clone(),
+            scalings: s.campaign.variance_scalings_pct.clone(),
+        })
+    }
+}
+
+impl Recording<CaptureBench> for CaptureRecording {
+    fn live(&mut self, _msg: &CaptureLive) {}
+    fn finish(self: Box<Self>, r: &CaptureResults) -> Result<RecordSummary, RecordError> {
+        let mut f = RecordingFile::create(&self.out, &self.name, capture::layout())?;
+        match capture::log(&mut f.recorder, r, &self.scalings) {
             Ok(()) => f.finish(),
             Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
         }

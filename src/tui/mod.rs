@@ -9,6 +9,7 @@
 
 pub mod ahp_tab;
 pub mod app;
+pub mod capture_tab;
 pub mod draw;
 pub mod keys;
 pub mod tab;

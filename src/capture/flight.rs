@@ -1,0 +1,672 @@
+//! One sample's flight: the tether engine run from one orbit before capture to the end of
+//! the closest-approach search, with the three capture definitions located on the
+//! integrator's dense output.
+//!
+//! - The tether is built by the tether engine (`tether::Staggered` / `Continuum` /
+//!   `BeadSpring` from a `TetherScenario`); its initial state is the engine's uniform-strain
+//!   layout (CM at perigee, rigid spin), turned about the CM by the start spin phase.
+//! - EOP: the tip at the fixed time `t_c` (interpolated inside the step holding it).
+//! - CAP, ORB: local minima of the tip-payload distance d(t) inside `[t_c - w, t_c + w]`,
+//!   as roots of g(t) = (r_tip - r_p) . (v_tip - v_p) rising through zero, located by the
+//!   Illinois (modified regula falsi) method on the step's interpolant, to `t_tol_s`. Of
+//!   all local minima in the window the smallest distance wins; when d has no interior
+//!   minimum the smaller window end is taken and flagged `at_edge`.
+
+use std::ops::ControlFlow;
+
+use serde::{Deserialize, Serialize};
+
+use crate::integrate::{integrate_dense, IntegrateError, IntegratorConfig, Step};
+use crate::monitor::Monitor;
+use crate::tether::{
+    initial_state, BeadSpring, Continuum, EndBody, Environment, InitialShape, InitialState,
+    ModelConfig, OrbitSpec, PointGravity, Staggered, Stencil, TetherModel, TetherParams,
+    TetherProperties, TetherScenario, TetherSystem, DEFAULT_MAX_STEPS,
+};
+
+/// Physical parameters of one sample (after the dispersions).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SampleParams {
+    pub ballast_mass_kg: f64,
+    pub capture_mass_kg: f64,
+    pub length_m: f64,
+    pub area_m2: f64,
+    pub youngs_modulus_pa: f64,
+    pub mass_per_length_kg_m: f64,
+}
+
+/// A payload for the closest-approach search.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Payload {
+    /// A point fixed in inertial space (CAP).
+    Fixed { r: [f64; 3] },
+    /// A point mass on a circular orbit in the plane z = 0, prograde: radius, angle at
+    /// `t_ref`, mean motion (ORB).
+    Circular {
+        radius_m: f64,
+        angle_at_ref_rad: f64,
+        t_ref_s: f64,
+        mean_motion_rad_s: f64,
+    },
+}
+
+impl Payload {
+    /// Position and velocity at `t`.
+    pub fn state(&self, t: f64) -> ([f64; 3], [f64; 3]) {
+        match *self {
+            Payload::Fixed { r } => (r, [0.0; 3]),
+            Payload::Circular {
+                radius_m,
+                angle_at_ref_rad,
+                t_ref_s,
+                mean_motion_rad_s,
+            } => {
+                let a = angle_at_ref_rad + mean_motion_rad_s * (t - t_ref_s);
+                let (s, c) = a.sin_cos();
+                let v = radius_m * mean_motion_rad_s;
+                ([radius_m * c, radius_m * s, 0.0], [-v * s, v * c, 0.0])
+            }
+        }
+    }
+}
+
+/// What one flight needs besides the sample's parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlightPlan {
+    pub formulation: TetherModel,
+    pub nodes: usize,
+    pub integrator: IntegratorConfig,
+    pub mu_m3_s2: f64,
+    pub perigee_radius_m: f64,
+    pub apogee_radius_m: f64,
+    pub spin_rate_rad_s: f64,
+    pub initial_strain: f64,
+    /// Start spin phase: the layout is turned by this angle about +z about the CM, rad.
+    pub phase_rad: f64,
+    /// Nominal capture time (EOP), s.
+    pub t_capture_s: f64,
+    /// Closest-approach search half-width, s (0: EOP only, the run stops at `t_capture_s`).
+    pub half_window_s: f64,
+    pub t_tol_s: f64,
+    /// Payloads searched for (CAP, ORB); empty for a calibration run.
+    pub payloads: Vec<Payload>,
+    /// Record a coarse series (every `series_every_s`) for phase portraits; 0 = none.
+    pub series_every_s: f64,
+}
+
+/// The tether at one instant: tip and ballast (end 0) position and velocity, and the CM.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub t_s: f64,
+    pub tip_r_m: [f64; 3],
+    pub tip_v_m_s: [f64; 3],
+    pub ballast_r_m: [f64; 3],
+    pub cm_r_m: [f64; 3],
+}
+
+/// A closest approach to a payload.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Approach {
+    pub at: Snapshot,
+    pub payload_r_m: [f64; 3],
+    pub payload_v_m_s: [f64; 3],
+    pub distance_m: f64,
+    /// Local minima of the distance found inside the window.
+    pub minima: usize,
+    /// No interior minimum: the window end nearer the payload was taken.
+    pub at_edge: bool,
+}
+
+/// One series point (phase portraits): mean axial strain, its rate, chord angle and its
+/// rate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SeriesPoint {
+    pub t_s: f64,
+    pub mean_strain: f64,
+    pub mean_strain_rate_per_s: f64,
+    pub chord_angle_rad: f64,
+    pub chord_rate_rad_s: f64,
+}
+
+/// What a flight produces.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Flight {
+    /// EOP: the tether at `t_capture_s`.
+    pub eop: Snapshot,
+    /// One closest approach per payload of the plan.
+    pub approaches: Vec<Approach>,
+    pub steps: u64,
+    pub series: Vec<SeriesPoint>,
+}
+
+/// The tether-engine scenario of one sample (the engine validates it).
+pub fn tether_scenario(plan: &FlightPlan, p: &SampleParams) -> TetherScenario {
+    TetherScenario {
+        name: "capture sample".into(),
+        description: "one Monte Carlo sample of a capture-window campaign".into(),
+        case: None,
+        tether: TetherProperties {
+            length_m: p.length_m,
+            mass_per_length_kg_m: p.mass_per_length_kg_m,
+            youngs_modulus_pa: p.youngs_modulus_pa,
+            area_m2: p.area_m2,
+            modulus_source: "capture scenario".into(),
+            strain_rate_damping_s: 0.0,
+            slack: false,
+            area_moment_m4: 0.0,
+        },
+        end_0: EndBody::Mass(p.ballast_mass_kg),
+        end_1: EndBody::Mass(p.capture_mass_kg),
+        design_nodes: Vec::new(),
+        model: ModelConfig {
+            formulation: plan.formulation,
+            nodes: plan.nodes,
+            stencil: Stencil::Three,
+        },
+        reeling: None,
+        environment: Environment::PointEarth {
+            mu_m3_s2: plan.mu_m3_s2,
+        },
+        initial: InitialState {
+            shape: InitialShape::UniformStrain {
+                strain: plan.initial_strain,
+            },
+            rotation_rate_rad_s: plan.spin_rate_rad_s,
+            orbit: Some(OrbitSpec {
+                perigee_radius_m: plan.perigee_radius_m,
+                apogee_radius_m: plan.apogee_radius_m,
+            }),
+        },
+        integrator: plan.integrator.clone(),
+        duration_s: plan.t_capture_s + plan.half_window_s,
+        sample_interval_s: plan.t_capture_s + plan.half_window_s,
+        max_strain: 0.05,
+        max_steps: DEFAULT_MAX_STEPS,
+    }
+}
+
+/// The reason a flight stopped because the monitor asked it to.
+pub const CANCELLED: &str = "cancelled";
+
+/// Fly one sample; `monitor` is polled for cancel (the flight then fails with
+/// [`CANCELLED`]).
+pub fn fly(plan: &FlightPlan, p: &SampleParams, monitor: &dyn Monitor) -> Result<Flight, String> {
+    let ts = tether_scenario(plan, p);
+    let tp = TetherParams::from_scenario(&ts);
+    let g = PointGravity { mu: plan.mu_m3_s2 };
+    match plan.formulation {
+        TetherModel::ContinuumStaggered => fly_model(plan, &ts, Staggered::new(&tp, g), monitor),
+        TetherModel::BeadSpring => fly_model(plan, &ts, BeadSpring::new(&tp, g), monitor),
+        _ => fly_model(plan, &ts, Continuum::new(&tp, Stencil::Three, g), monitor),
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn rot(a: [f64; 3], c: f64, s: f64) -> [f64; 3] {
+    [c * a[0] - s * a[1], s * a[0] + c * a[1], a[2]]
+}
+
+/// State indices and masses the observer needs (the model itself is borrowed by the
+/// integrator).
+struct Layout {
+    dof: usize,
+    n: usize,
+    masses: Vec<f64>,
+    mass: f64,
+    length: f64,
+}
+
+impl Layout {
+    fn r(&self, y: &[f64], i: usize) -> [f64; 3] {
+        let k = i * self.dof;
+        [y[k], y[k + 1], y[k + 2]]
+    }
+    fn v(&self, y: &[f64], i: usize) -> [f64; 3] {
+        let k = i * self.dof + 3;
+        [y[k], y[k + 1], y[k + 2]]
+    }
+    fn snapshot(&self, t: f64, y: &[f64]) -> Snapshot {
+        let mut cm = [0.0; 3];
+        for (i, m) in self.masses.iter().enumerate() {
+            let r = self.r(y, i);
+            for k in 0..3 {
+                cm[k] += m * r[k];
+            }
+        }
+        for c in &mut cm {
+            *c /= self.mass;
+        }
+        Snapshot {
+            t_s: t,
+            tip_r_m: self.r(y, self.n - 1),
+            tip_v_m_s: self.v(y, self.n - 1),
+            ballast_r_m: self.r(y, 0),
+            cm_r_m: cm,
+        }
+    }
+    /// Mean strain (chord-sum length / L - 1) and its rate; chord angle and its rate.
+    fn series(&self, t: f64, y: &[f64]) -> SeriesPoint {
+        let mut len = 0.0;
+        let mut dlen = 0.0;
+        for i in 0..self.n - 1 {
+            let d = sub(self.r(y, i + 1), self.r(y, i));
+            let dv = sub(self.v(y, i + 1), self.v(y, i));
+            let l = dot(d, d).sqrt();
+            len += l;
+            dlen += dot(d, dv) / l;
+        }
+        let c = sub(self.r(y, self.n - 1), self.r(y, 0));
+        let cv = sub(self.v(y, self.n - 1), self.v(y, 0));
+        let c2 = c[0] * c[0] + c[1] * c[1];
+        SeriesPoint {
+            t_s: t,
+            mean_strain: len / self.length - 1.0,
+            mean_strain_rate_per_s: dlen / self.length,
+            chord_angle_rad: c[1].atan2(c[0]),
+            chord_rate_rad_s: (c[0] * cv[1] - c[1] * cv[0]) / c2,
+        }
+    }
+}
+
+/// Per-payload search state.
+struct Search {
+    payload: Payload,
+    g_prev: Option<(f64, f64)>,
+    best: Option<Approach>,
+    minima: usize,
+    edge: Option<Approach>,
+}
+
+fn approach(lay: &Layout, payload: &Payload, t: f64, y: &[f64], at_edge: bool) -> Approach {
+    let at = lay.snapshot(t, y);
+    let (pr, pv) = payload.state(t);
+    let d = sub(at.tip_r_m, pr);
+    Approach {
+        distance_m: dot(d, d).sqrt(),
+        at,
+        payload_r_m: pr,
+        payload_v_m_s: pv,
+        minima: 0,
+        at_edge,
+    }
+}
+
+fn g_of(lay: &Layout, payload: &Payload, t: f64, y: &[f64]) -> f64 {
+    let (pr, pv) = payload.state(t);
+    let dr = sub(lay.r(y, lay.n - 1), pr);
+    let dv = sub(lay.v(y, lay.n - 1), pv);
+    dot(dr, dv)
+}
+
+/// The start state of `model`: the engine's uniform-strain layout (CM at perigee, rigid
+/// spin), turned by the plan's phase about the CM.
+fn start_state<S: TetherSystem>(
+    plan: &FlightPlan,
+    ts: &TetherScenario,
+    model: &S,
+) -> Result<Vec<f64>, String> {
+    let mut lay0 = initial_state(ts, model.node_masses()).map_err(|e| e.to_string())?;
+    let (s, c) = plan.phase_rad.sin_cos();
+    let (cm, vcm) = (lay0.cm, lay0.v_cm);
+    for i in 0..lay0.r.len() {
+        let dr = rot(sub(lay0.r[i], cm), c, s);
+        let dv = rot(sub(lay0.v[i], vcm), c, s);
+        lay0.r[i] = [cm[0] + dr[0], cm[1] + dr[1], cm[2] + dr[2]];
+        lay0.v[i] = [vcm[0] + dv[0], vcm[1] + dv[1], vcm[2] + dv[2]];
+        lay0.chi[i] = rot(lay0.chi[i], c, s);
+    }
+    Ok(model.state_from(&lay0))
+}
+
+fn layout_of<S: TetherSystem>(model: &S) -> Layout {
+    let masses = model.node_masses().to_vec();
+    Layout {
+        dof: model.dof_per_node(),
+        n: model.nodes(),
+        mass: masses.iter().sum(),
+        masses,
+        length: model.length(),
+    }
+}
+
+fn fly_model<S: TetherSystem>(
+    plan: &FlightPlan,
+    ts: &TetherScenario,
+    mut model: S,
+    monitor: &dyn Monitor,
+) -> Result<Flight, String> {
+    let mut y = start_state(plan, ts, &model)?;
+    let lay = layout_of(&model);
+    let tc = plan.t_capture_s;
+    let w = plan.half_window_s;
+    let (lo, hi) = (tc - w, tc + w);
+    let t_end = tc + w;
+    let mut eop: Option<Snapshot> = None;
+    let mut searches: Vec<Search> = plan
+        .payloads
+        .iter()
+        .map(|p| Search {
+            payload: *p,
+            g_prev: None,
+            best: None,
+            minima: 0,
+            edge: None,
+        })
+        .collect();
+    let mut buf = vec![0.0; y.len()];
+    let mut steps = 0u64;
+    let mut series = Vec::new();
+    let mut next_series = 0.0;
+    let max_strain = ts.max_strain;
+    let mut failure: Option<String> = None;
+    let mut obs = |st: &Step| -> ControlFlow<()> {
+        steps += 1;
+        if steps.is_multiple_of(512) && monitor.is_cancelled() {
+            failure = Some(CANCELLED.into());
+            return ControlFlow::Break(());
+        }
+        if steps.is_multiple_of(64) || st.t >= lo {
+            let p = lay.series(st.t, st.y);
+            if !p.mean_strain.is_finite() || p.mean_strain.abs() > max_strain {
+                failure = Some(format!(
+                    "mean strain {:e} at t = {:.1} s (limit {max_strain}): the run diverged; \
+                     reduce dt_s or check the stability estimate",
+                    p.mean_strain, st.t
+                ));
+                return ControlFlow::Break(());
+            }
+        }
+        if plan.series_every_s > 0.0 {
+            while next_series <= st.t {
+                st.interpolate(next_series.max(st.t_prev), &mut buf);
+                series.push(lay.series(next_series, &buf));
+                next_series += plan.series_every_s;
+            }
+        }
+        if st.t_prev < tc && st.t >= tc {
+            st.interpolate(tc, &mut buf);
+            eop = Some(lay.snapshot(tc, &buf));
+        }
+        if st.t < lo || st.t_prev > hi {
+            return ControlFlow::Continue(());
+        }
+        for sr in searches.iter_mut() {
+            // g and d at the step ends that lie in the window.
+            let (t0, g0) = match sr.g_prev {
+                Some(v) => v,
+                None => {
+                    // First step reaching the window: start at the window's start.
+                    let t0 = lo.max(st.t_prev);
+                    st.interpolate(t0, &mut buf);
+                    let e = approach(&lay, &sr.payload, t0, &buf, true);
+                    sr.edge = Some(e);
+                    (t0, g_of(&lay, &sr.payload, t0, &buf))
+                }
+            };
+            let t1 = hi.min(st.t);
+            let g1 = if t1 == st.t {
+                g_of(&lay, &sr.payload, t1, st.y)
+            } else {
+                st.interpolate(t1, &mut buf);
+                g_of(&lay, &sr.payload, t1, &buf)
+            };
+            if g0 < 0.0 && g1 >= 0.0 {
+                let tr = illinois(t0, g0, t1, g1, plan.t_tol_s, |t| {
+                    st.interpolate(t, &mut buf);
+                    g_of(&lay, &sr.payload, t, &buf)
+                });
+                st.interpolate(tr, &mut buf);
+                let a = approach(&lay, &sr.payload, tr, &buf, false);
+                sr.minima += 1;
+                if sr.best.as_ref().is_none_or(|b| a.distance_m < b.distance_m) {
+                    sr.best = Some(a);
+                }
+            }
+            if t1 == hi {
+                let e = if t1 == st.t {
+                    approach(&lay, &sr.payload, t1, st.y, true)
+                } else {
+                    st.interpolate(t1, &mut buf);
+                    approach(&lay, &sr.payload, t1, &buf, true)
+                };
+                if sr.edge.as_ref().is_none_or(|b| e.distance_m < b.distance_m) {
+                    sr.edge = Some(e);
+                }
+            }
+            sr.g_prev = Some((t1, g1));
+        }
+        ControlFlow::Continue(())
+    };
+    let res = integrate_dense(&mut model, &plan.integrator, 0.0, &mut y, t_end, &mut obs);
+    if let Some(f) = failure {
+        return Err(f);
+    }
+    match res {
+        Ok(_) => {}
+        Err(IntegrateError::NonFinite { t }) => {
+            return Err(format!(
+                "the state became non-finite at t = {t:.1} s (numerical instability: reduce dt_s)"
+            ))
+        }
+        Err(e) => return Err(e.to_string()),
+    }
+    let eop = eop.ok_or("the run ended before the capture time")?;
+    let mut approaches = Vec::new();
+    for sr in searches {
+        let a = match (sr.best, sr.edge) {
+            (Some(mut b), Some(e)) => {
+                b.minima = sr.minima;
+                if e.distance_m < b.distance_m {
+                    Approach {
+                        minima: sr.minima,
+                        ..e
+                    }
+                } else {
+                    b
+                }
+            }
+            (Some(mut b), None) => {
+                b.minima = sr.minima;
+                b
+            }
+            (None, Some(e)) => e,
+            (None, None) => return Err("the closest-approach window was never reached".into()),
+        };
+        approaches.push(a);
+    }
+    Ok(Flight {
+        eop,
+        approaches,
+        steps,
+        series,
+    })
+}
+
+/// Phase portraits around a capture (Figs. 4-6): the flight to `t_capture_s`, where the
+/// payload (`payload_mass_kg`, velocity `payload_v_m_s`) is attached to the tip with
+/// momentum conserved (the tip node's mass grows by the payload's), then `after_s` more.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Portrait {
+    pub t_capture_s: f64,
+    pub payload_mass_kg: f64,
+    /// Tip velocity change at the attachment, m/s.
+    pub tip_dv_m_s: f64,
+    /// Series from `t_capture_s - before_s` to the capture, and after it.
+    pub before: Vec<SeriesPoint>,
+    pub after: Vec<SeriesPoint>,
+}
+
+/// Fly a sample to `t_capture_s`, attach the payload, fly on (see [`Portrait`]).
+#[allow(clippy::too_many_arguments)]
+pub fn portrait(
+    plan: &FlightPlan,
+    p: &SampleParams,
+    t_capture_s: f64,
+    payload_v_m_s: [f64; 3],
+    payload_mass_kg: f64,
+    before_s: f64,
+    after_s: f64,
+    every_s: f64,
+) -> Result<Portrait, String> {
+    let ts = tether_scenario(plan, p);
+    let mut heavy = ts.clone();
+    heavy.end_1 = EndBody::Mass(p.capture_mass_kg + payload_mass_kg);
+    let (tp, tq) = (
+        TetherParams::from_scenario(&ts),
+        TetherParams::from_scenario(&heavy),
+    );
+    let g = PointGravity { mu: plan.mu_m3_s2 };
+    let args = (t_capture_s, payload_v_m_s, payload_mass_kg, before_s, after_s, every_s);
+    match plan.formulation {
+        TetherModel::ContinuumStaggered => portrait_model(
+            plan,
+            &ts,
+            Staggered::new(&tp, g),
+            Staggered::new(&tq, g),
+            args,
+        ),
+        TetherModel::BeadSpring => portrait_model(
+            plan,
+            &ts,
+            BeadSpring::new(&tp, g),
+            BeadSpring::new(&tq, g),
+            args,
+        ),
+        _ => portrait_model(
+            plan,
+            &ts,
+            Continuum::new(&tp, Stencil::Three, g),
+            Continuum::new(&tq, Stencil::Three, g),
+            args,
+        ),
+    }
+}
+
+fn portrait_model<S: TetherSystem>(
+    plan: &FlightPlan,
+    ts: &TetherScenario,
+    mut light: S,
+    mut heavy: S,
+    (tc, pv, mp, before_s, after_s, every_s): (f64, [f64; 3], f64, f64, f64, f64),
+) -> Result<Portrait, String> {
+    let mut y = start_state(plan, ts, &light)?;
+    let lay = layout_of(&light);
+    let mut buf = vec![0.0; y.len()];
+    let record = |from: f64, to: f64, out: &mut Vec<SeriesPoint>, next: &mut f64, st: &Step, buf: &mut [f64], lay: &Layout| {
+        while *next <= st.t && *next <= to {
+            if *next >= from {
+                st.interpolate(next.max(st.t_prev), buf);
+                out.push(lay.series(*next, buf));
+            }
+            *next += every_s;
+        }
+    };
+    let mut before = Vec::new();
+    let start = (tc - before_s).max(0.0);
+    let mut next = start;
+    let fail = |e: IntegrateError| format!("portrait run: {e}");
+    integrate_dense(&mut light, &plan.integrator, 0.0, &mut y, tc, &mut |st: &Step| {
+        record(start, tc, &mut before, &mut next, st, &mut buf, &lay);
+        ControlFlow::Continue(())
+    })
+    .map_err(fail)?;
+    // Attach: m_tip v_tip + m_p v_p = (m_tip + m_p) v'.
+    let heavy_lay = layout_of(&heavy);
+    let k = (lay.n - 1) * lay.dof + 3;
+    let (m0, m1) = (lay.masses[lay.n - 1], heavy_lay.masses[lay.n - 1]);
+    let mut dv2 = 0.0;
+    for j in 0..3 {
+        let v = (m0 * y[k + j] + (m1 - m0) * pv[j]) / m1;
+        dv2 += (v - y[k + j]) * (v - y[k + j]);
+        y[k + j] = v;
+    }
+    let mut after = Vec::new();
+    let mut next = tc;
+    integrate_dense(&mut heavy, &plan.integrator, tc, &mut y, tc + after_s, &mut |st: &Step| {
+        record(tc, tc + after_s, &mut after, &mut next, st, &mut buf, &heavy_lay);
+        ControlFlow::Continue(())
+    })
+    .map_err(fail)?;
+    let _ = mp;
+    Ok(Portrait {
+        t_capture_s: tc,
+        payload_mass_kg: m1 - m0,
+        tip_dv_m_s: dv2.sqrt(),
+        before,
+        after,
+    })
+}
+
+/// Illinois (modified regula falsi, Dowell & Jarratt 1971) root of `f` on `[a, b]` with
+/// `f(a) < 0 <= f(b)`, to width `tol`; returns the bracket end where f >= 0.
+pub fn illinois(
+    mut a: f64,
+    mut fa: f64,
+    mut b: f64,
+    mut fb: f64,
+    tol: f64,
+    mut f: impl FnMut(f64) -> f64,
+) -> f64 {
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if (b - a).abs() <= tol || fb == 0.0 {
+            break;
+        }
+        let mut c = (a * fb - b * fa) / (fb - fa);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let fc = f(c);
+        if fc >= 0.0 {
+            b = c;
+            fb = fc;
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        } else {
+            a = c;
+            fa = fc;
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn illinois_finds_a_cubic_root() {
+        let r = illinois(0.0, -2.0, 2.0, 6.0, 1e-12, |x| x * x * x - 2.0);
+        assert!((r - 2f64.cbrt()).abs() < 1e-11, "{r}");
+    }
+
+    #[test]
+    fn circular_payload_moves_at_circular_speed() {
+        let mu: f64 = 3.986e14;
+        let r: f64 = 6_694_275.739;
+        let n = (mu / (r * r * r)).sqrt();
+        let p = Payload::Circular {
+            radius_m: r,
+            angle_at_ref_rad: 0.3,
+            t_ref_s: 100.0,
+            mean_motion_rad_s: n,
+        };
+        let (x, v) = p.state(100.0);
+        assert!((x[0] - r * 0.3f64.cos()).abs() < 1e-6);
+        // Table 2's Vp = 7716.44186 m/s needs mu = 3.9860044e14; with 3.986e14 it is
+        // 7716.4393 (the relative difference sqrt(1.1e-6) = 5.5e-7 of the tether's kepler docs).
+        let speed = dot(v, v).sqrt();
+        assert!((speed - (mu / r).sqrt()).abs() < 1e-9, "{speed}");
+    }
+}

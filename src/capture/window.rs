@@ -1,0 +1,838 @@
+//! The capture-window campaign: the nominal run (start spin phase, zero-error points,
+//! tip frame), the samples through the shared campaign runner, and the windows (both
+//! ellipses per capture definition and variance scaling).
+
+use serde::{Deserialize, Serialize};
+
+use super::ellipse::{CovarianceEllipse, ReportEllipse};
+use super::flight::{
+    fly, portrait, CANCELLED, Approach, FlightPlan, Payload, Portrait, SampleParams, SeriesPoint, Snapshot,
+};
+use super::scenario::{AreaMassCoupling, CaptureScenario, PARAMETERS};
+use crate::campaign::{self, Campaign, Sample};
+use crate::monitor::Monitor;
+use crate::rng::Rng;
+use crate::tether::{
+    rendezvous, KeplerOrbit, Rendezvous, RigidTetherSpec, MU_EARTH_REPORT, MU_EARTH_TABLES,
+};
+
+/// The three capture definitions of section C.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Definition {
+    /// End of period: the tip at the fixed nominal capture time.
+    Eop,
+    /// Closest approach to a fixed point (the nominal tip at the capture time).
+    Cap,
+    /// Closest approach to a payload on a circular Kepler orbit through that point.
+    Orb,
+}
+
+impl Definition {
+    pub const ALL: [Definition; 3] = [Definition::Eop, Definition::Cap, Definition::Orb];
+    pub fn label(self) -> &'static str {
+        match self {
+            Definition::Eop => "EOP",
+            Definition::Cap => "CAP",
+            Definition::Orb => "ORB",
+        }
+    }
+}
+
+/// A capture error in the tip frame: x along the sample's own tether chord (ballast to
+/// tip) at its capture instant, y = z x x in the orbit plane; the vector from the payload
+/// to the tip.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaptureError {
+    /// Capture instant, s.
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub distance_m: f64,
+    /// Tip velocity relative to the payload, in the same frame, m/s.
+    pub vx_m_s: f64,
+    pub vy_m_s: f64,
+    /// Closest approach at the search window's end (no interior minimum).
+    pub at_edge: bool,
+}
+
+/// One sample's outcome.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SampleOutcome {
+    /// Variance scaling, % of the Table 1 variance.
+    pub scaling_pct: f64,
+    /// Relative deviation of each Table 1 parameter (PARAMETERS order), dimensionless.
+    pub deviations: [f64; 7],
+    /// EOP, CAP, ORB.
+    pub errors: [CaptureError; 3],
+    /// Integrator steps.
+    pub steps: u64,
+}
+
+/// The nominal run and what it fixes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Nominal {
+    /// Capture time = one facility orbit, s.
+    pub t_capture_s: f64,
+    /// Closest-approach search half-width, s.
+    pub half_window_s: f64,
+    /// Start spin phase (rotation of the engine's radial layout about +z), rad.
+    pub phase_rad: f64,
+    /// Angle of the nominal tip from the CM's local down at the capture time after the
+    /// phase iterations, rad (0 = lowest point).
+    pub phase_residual_rad: f64,
+    /// The nominal tether at capture (zero-error point = its tip).
+    pub at_capture: Snapshot,
+    /// ORB payload orbit: radius, speed (circular), m and m/s.
+    pub payload_radius_m: f64,
+    pub payload_speed_m_s: f64,
+    /// Tip speed relative to the payload at capture, m/s (the rendezvous mismatch).
+    pub relative_speed_m_s: f64,
+    /// Tip velocity relative to the ORB payload at capture in the tip frame (x along the
+    /// tether, y normal), m/s: the direction the payload crosses the window in.
+    pub relative_velocity_tip_frame_m_s: [f64; 2],
+    /// Nominal errors (must be zero by construction), m: EOP, CAP, ORB.
+    pub errors_m: [f64; 3],
+}
+
+/// One definition's window at one variance scaling.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Window {
+    pub definition: Definition,
+    pub scaling_pct: f64,
+    pub samples: usize,
+    /// Samples whose closest approach lies at the search window's end.
+    pub at_edge: usize,
+    pub report: Option<ReportEllipse>,
+    /// 99.73 % covariance ellipse.
+    pub covariance: Option<CovarianceEllipse>,
+    /// Time the payload spends inside the covariance ellipse on a straight pass through
+    /// its centre at the nominal relative velocity, s (section A 1.2's "about six seconds").
+    pub crossing_time_s: Option<f64>,
+}
+
+/// Table 2's derived entries and the rendezvous they imply.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Table2 {
+    /// With the printed mu (3.986e14) and with the tables' 3.9860044e14.
+    pub mu_printed: Rendezvous,
+    pub mu_tables: Rendezvous,
+}
+
+/// The convergence study: the first samples re-run at finer resolutions, each against its
+/// own resolution's nominal run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Convergence {
+    /// (nodes, dt_s) of each run: the campaign's, dt/2, and (2n - 1, dt/2) (the CFL bound
+    /// halves with the cell, so n cannot double at the same dt).
+    pub resolutions: Vec<(usize, f64)>,
+    /// Per resolution, per sample: EOP, CAP, ORB errors.
+    pub errors: Vec<Vec<[CaptureError; 3]>>,
+    /// Per definition: max over the samples of |e(dt/2) - e(dt)|, m (time error).
+    pub dt_change_m: [f64; 3],
+    /// Per definition: max over the samples of |e(2n-1, dt/2) - e(n, dt/2)|, m (space error).
+    pub n_change_m: [f64; 3],
+    /// Per definition: the larger of the two: one sample's numerical error, m.
+    pub numerical_error_m: [f64; 3],
+}
+
+/// A phase-portrait case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PortraitCase {
+    /// "minimum", "median", "maximum" (ORB error, first scaling).
+    pub label: String,
+    pub index: usize,
+    pub error_m: f64,
+    pub portrait: Portrait,
+}
+
+/// Everything a campaign produces.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaptureResults {
+    pub scenario: String,
+    pub table2: Option<Table2>,
+    pub nominal: Option<Nominal>,
+    pub campaign: Option<Campaign<SampleOutcome>>,
+    /// Per scaling (scenario order), per definition (EOP, CAP, ORB).
+    pub windows: Vec<Window>,
+    /// With `convergence` in the scenario (whole campaigns and merges only).
+    pub convergence: Option<Convergence>,
+    /// With `phase_portraits` (whole campaigns and merges only).
+    pub portraits: Vec<PortraitCase>,
+    pub warnings: Vec<String>,
+    /// An error that stopped the campaign (invalid set-up, failed nominal run).
+    pub error: Option<String>,
+}
+
+/// The nominal parameters of the scenario.
+pub fn nominal_params(sc: &CaptureScenario) -> SampleParams {
+    let s = &sc.system;
+    SampleParams {
+        ballast_mass_kg: s.ballast_mass_kg,
+        capture_mass_kg: s.capture_mass_kg,
+        length_m: s.length_m,
+        area_m2: s.area_m2,
+        youngs_modulus_pa: s.youngs_modulus_pa,
+        mass_per_length_kg_m: s.mass_per_length_kg_m(),
+    }
+}
+
+/// Relative deviations of sample `i` at `scaling_pct`: z_k sigma_fraction pct_k / 100
+/// sqrt(scaling / 100), z_k ~ N(0, 1) from stream i (the same z for every scaling).
+pub fn deviations(sc: &CaptureScenario, i: usize, scaling_pct: f64) -> [f64; 7] {
+    let mut rng = Rng::for_sample(sc.campaign.seed, i as u64);
+    let d = &sc.dispersions;
+    let f = d.sigma_fraction * (scaling_pct / 100.0).sqrt();
+    let max = d.max_pct();
+    let mut out = [0.0; 7];
+    for k in 0..PARAMETERS.len() {
+        out[k] = rng.normal() * f * max[k] / 100.0;
+    }
+    out
+}
+
+/// The parameters a set of deviations gives (moment of inertia: no effect, see
+/// `Dispersions::moment_of_inertia_pct`).
+pub fn perturbed(sc: &CaptureScenario, dev: &[f64; 7]) -> SampleParams {
+    let n = nominal_params(sc);
+    let area = n.area_m2 * (1.0 + dev[3]);
+    let mut rho_a = n.mass_per_length_kg_m * (1.0 + dev[6]);
+    if sc.dispersions.area_mass == AreaMassCoupling::DensityFixed {
+        rho_a *= 1.0 + dev[3];
+    }
+    SampleParams {
+        capture_mass_kg: n.capture_mass_kg * (1.0 + dev[0]),
+        ballast_mass_kg: n.ballast_mass_kg * (1.0 + dev[1]),
+        length_m: n.length_m * (1.0 + dev[2]),
+        area_m2: area,
+        youngs_modulus_pa: n.youngs_modulus_pa * (1.0 + dev[4]),
+        mass_per_length_kg_m: rho_a,
+    }
+}
+
+/// Capture time (one facility orbit with the scenario's mu) and the search half-width.
+pub fn timing(sc: &CaptureScenario) -> Result<(f64, f64), String> {
+    let s = &sc.system;
+    let k = KeplerOrbit::from_perigee_apogee(s.perigee_radius_m, s.apogee_radius_m, s.mu_m3_s2)
+        .map_err(|e| e.to_string())?;
+    let w = sc
+        .search
+        .half_window_s
+        .unwrap_or(std::f64::consts::PI / s.spin_rate_rad_s);
+    Ok((k.period_s, w))
+}
+
+/// The flight plan of the scenario (phase and payloads filled in by the caller).
+pub fn base_plan(sc: &CaptureScenario) -> Result<FlightPlan, String> {
+    let (tc, w) = timing(sc)?;
+    let s = &sc.system;
+    Ok(FlightPlan {
+        formulation: sc.model.formulation,
+        nodes: sc.model.nodes,
+        integrator: sc.model.integrator.clone(),
+        mu_m3_s2: s.mu_m3_s2,
+        perigee_radius_m: s.perigee_radius_m,
+        apogee_radius_m: s.apogee_radius_m,
+        spin_rate_rad_s: s.spin_rate_rad_s,
+        initial_strain: s.initial_strain,
+        phase_rad: 0.0,
+        t_capture_s: tc,
+        half_window_s: w,
+        t_tol_s: sc.search.t_tol_s,
+        payloads: Vec::new(),
+        series_every_s: 0.0,
+    })
+}
+
+fn wrap(a: f64) -> f64 {
+    let tau = 2.0 * std::f64::consts::PI;
+    let mut x = a.rem_euclid(tau);
+    if x > std::f64::consts::PI {
+        x -= tau;
+    }
+    x
+}
+
+/// Signed angle of the tip from the CM's local down (about +z), rad.
+fn tip_from_down(s: &Snapshot) -> f64 {
+    let d = [
+        s.tip_r_m[0] - s.cm_r_m[0],
+        s.tip_r_m[1] - s.cm_r_m[1],
+    ];
+    let down = [-s.cm_r_m[0], -s.cm_r_m[1]];
+    wrap(d[1].atan2(d[0]) - down[1].atan2(down[0]))
+}
+
+/// The payloads (CAP fixed point, ORB circular orbit) through the nominal tip at capture.
+pub fn payloads(sc: &CaptureScenario, at: &Snapshot) -> [Payload; 2] {
+    let r = at.tip_r_m;
+    let radius = (r[0] * r[0] + r[1] * r[1]).sqrt();
+    let n = (sc.system.mu_m3_s2 / radius.powi(3)).sqrt();
+    [
+        Payload::Fixed { r },
+        Payload::Circular {
+            radius_m: radius,
+            angle_at_ref_rad: r[1].atan2(r[0]),
+            t_ref_s: at.t_s,
+            mean_motion_rad_s: n,
+        },
+    ]
+}
+
+/// The start spin phase that puts the nominal tip at its lowest point at t_c, and the
+/// residual angle there.
+///
+/// The tip's angle at t_c is not phi + omega t_c: the gravity-gradient torque of the
+/// eccentric orbit (3 mu / r^3 sin 2 theta, strongest at perigee) adds a phase-dependent
+/// turn of up to a radian, and the map phi -> angle folds (its slope is about -0.2 in
+/// places), so a fixed-point update diverges. We scan phi on 24 points of the circle with a
+/// coarse model (9 nodes, dt 0.5 s), take the sign change of the wrapped residual nearest
+/// the rigid guess -omega t_c, check the bracket with the campaign's model (widening it
+/// when needed) and refine it by Illinois to `phase_tol_rad`.
+pub fn start_phase(
+    sc: &CaptureScenario,
+    plan: &FlightPlan,
+    p: &SampleParams,
+    monitor: &dyn Monitor,
+) -> Result<(f64, f64), String> {
+    let tau = 2.0 * std::f64::consts::PI;
+    let guess = wrap(-sc.system.spin_rate_rad_s * plan.t_capture_s);
+    let mut coarse = plan.clone();
+    coarse.nodes = plan.nodes.min(9);
+    coarse.integrator.dt_s = plan.integrator.dt_s.max(0.5);
+    coarse.half_window_s = 0.0;
+    coarse.payloads.clear();
+    let res = |pl: &FlightPlan, phi: f64| -> Result<f64, String> {
+        let mut q = pl.clone();
+        q.phase_rad = phi;
+        let f = fly(&q, p, monitor).map_err(|e| format!("nominal run: {e}"))?;
+        Ok(tip_from_down(&f.eop))
+    };
+    let m = 24;
+    let grid: Vec<f64> = (0..m).map(|k| guess + tau * k as f64 / m as f64).collect();
+    let mut r = Vec::with_capacity(m);
+    for &phi in &grid {
+        r.push(res(&coarse, phi)?);
+    }
+    // Sign changes that are not the +-pi wrap, ordered by distance from the guess.
+    let mut brackets: Vec<(f64, f64, f64)> = Vec::new();
+    for k in 0..m {
+        let (a, b) = (r[k], r[(k + 1) % m]);
+        if a.signum() != b.signum() && a.abs() + b.abs() < std::f64::consts::PI {
+            let lo = grid[k];
+            let hi = lo + tau / m as f64;
+            let d = wrap(0.5 * (lo + hi) - guess).abs();
+            brackets.push((d, lo, hi));
+        }
+    }
+    brackets.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let step = tau / m as f64;
+    for &(_, lo0, hi0) in &brackets {
+        // The campaign's model: widen the coarse bracket until its ends differ in sign.
+        let (mut lo, mut hi) = (lo0, hi0);
+        let (mut rl, mut rh) = (res(plan, lo)?, res(plan, hi)?);
+        let mut widened = 0;
+        while rl.signum() == rh.signum() && widened < 2 {
+            lo -= 0.5 * step;
+            hi += 0.5 * step;
+            rl = res(plan, lo)?;
+            rh = res(plan, hi)?;
+            widened += 1;
+        }
+        if rl.signum() == rh.signum() || rl.abs() + rh.abs() >= std::f64::consts::PI {
+            continue;
+        }
+        // Illinois on r(phi) = 0, oriented so that f(a) < 0 <= f(b).
+        let sgn = if rl < 0.0 { 1.0 } else { -1.0 };
+        let (mut a, mut fa, mut b, mut fb) = (lo, sgn * rl, hi, sgn * rh);
+        let mut side = 0i8;
+        let mut best = if fa.abs() < fb.abs() { (a, fa) } else { (b, fb) };
+        for _ in 0..sc.search.phase_iterations {
+            if best.1.abs() <= sc.search.phase_tol_rad {
+                break;
+            }
+            let mut c = (a * fb - b * fa) / (fb - fa);
+            if !(c > a.min(b) && c < a.max(b)) {
+                c = 0.5 * (a + b);
+            }
+            let fc = sgn * res(plan, c)?;
+            if fc.abs() < best.1.abs() {
+                best = (c, fc);
+            }
+            if fc >= 0.0 {
+                b = c;
+                fb = fc;
+                if side == 1 {
+                    fa *= 0.5;
+                }
+                side = 1;
+            } else {
+                a = c;
+                fa = fc;
+                if side == -1 {
+                    fb *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        return Ok((wrap(best.0), sgn * best.1));
+    }
+    Err(format!(
+        "no start spin phase puts the nominal tip at its lowest point at t_c = {:.1} s (scanned {m} phases); check the spin rate and the orbit",
+        plan.t_capture_s
+    ))
+}
+
+/// The nominal run: iterate the start spin phase so the nominal tip is at its lowest point
+/// at the capture time (phi <- phi - residual), then fly it with the payloads through its
+/// tip to check that every definition gives zero error.
+pub fn nominal(sc: &CaptureScenario, monitor: &dyn Monitor) -> Result<Nominal, String> {
+    let mut plan = base_plan(sc)?;
+    let p = nominal_params(sc);
+    let tc = plan.t_capture_s;
+    let w = plan.half_window_s;
+    let (phase, residual) = start_phase(sc, &plan, &p, monitor)?;
+    let mut cal = plan.clone();
+    cal.phase_rad = phase;
+    plan.phase_rad = cal.phase_rad;
+    let f0 = fly(&cal, &p, monitor).map_err(|e| format!("nominal run: {e}"))?;
+    let pay = payloads(sc, &f0.eop);
+    plan.payloads = pay.to_vec();
+    let f = fly(&plan, &p, monitor).map_err(|e| format!("nominal run: {e}"))?;
+    let errs = errors(&f.eop, &f.approaches, &pay, &f0.eop);
+    let (_, pv) = pay[1].state(tc);
+    let dv = [
+        f0.eop.tip_v_m_s[0] - pv[0],
+        f0.eop.tip_v_m_s[1] - pv[1],
+        f0.eop.tip_v_m_s[2] - pv[2],
+    ];
+    let (radius, speed) = match pay[1] {
+        Payload::Circular {
+            radius_m,
+            mean_motion_rad_s,
+            ..
+        } => (radius_m, radius_m * mean_motion_rad_s),
+        Payload::Fixed { .. } => (f64::NAN, f64::NAN),
+    };
+    let rel = tip_error(&f0.eop, f0.eop.tip_r_m, pv, false);
+    Ok(Nominal {
+        relative_velocity_tip_frame_m_s: [rel.vx_m_s, rel.vy_m_s],
+        t_capture_s: tc,
+        half_window_s: w,
+        phase_rad: plan.phase_rad,
+        phase_residual_rad: residual,
+        at_capture: f0.eop,
+        payload_radius_m: radius,
+        payload_speed_m_s: speed,
+        relative_speed_m_s: (dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]).sqrt(),
+        errors_m: [errs[0].distance_m, errs[1].distance_m, errs[2].distance_m],
+    })
+}
+
+/// The error of a tip state against a payload position and velocity, in the tip frame.
+fn tip_error(at: &Snapshot, pr: [f64; 3], pv: [f64; 3], at_edge: bool) -> CaptureError {
+    let c = [
+        at.tip_r_m[0] - at.ballast_r_m[0],
+        at.tip_r_m[1] - at.ballast_r_m[1],
+    ];
+    let l = (c[0] * c[0] + c[1] * c[1]).sqrt();
+    let (ux, uy) = (c[0] / l, c[1] / l);
+    let d = [at.tip_r_m[0] - pr[0], at.tip_r_m[1] - pr[1], at.tip_r_m[2] - pr[2]];
+    let dv = [at.tip_v_m_s[0] - pv[0], at.tip_v_m_s[1] - pv[1]];
+    CaptureError {
+        t_s: at.t_s,
+        x_m: ux * d[0] + uy * d[1],
+        y_m: -uy * d[0] + ux * d[1],
+        distance_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+        vx_m_s: ux * dv[0] + uy * dv[1],
+        vy_m_s: -uy * dv[0] + ux * dv[1],
+        at_edge,
+    }
+}
+
+/// EOP, CAP and ORB errors of one flight (`zero`: the nominal tether at capture).
+fn errors(
+    eop: &Snapshot,
+    approaches: &[Approach],
+    pay: &[Payload; 2],
+    zero: &Snapshot,
+) -> [CaptureError; 3] {
+    let (_, pv) = pay[1].state(eop.t_s);
+    let e0 = tip_error(eop, zero.tip_r_m, pv, false);
+    let ap = |a: &Approach| tip_error(&a.at, a.payload_r_m, a.payload_v_m_s, a.at_edge);
+    [e0, ap(&approaches[0]), ap(&approaches[1])]
+}
+
+/// Sample `index` of the campaign: scaling `index / samples`, draws of stream
+/// `index % samples`.
+pub fn run_sample(
+    sc: &CaptureScenario,
+    plan: &FlightPlan,
+    zero: &Snapshot,
+    index: usize,
+    monitor: &dyn Monitor,
+) -> Result<SampleOutcome, String> {
+    let n = sc.campaign.samples;
+    let scaling = sc.campaign.variance_scalings_pct[index / n];
+    let dev = deviations(sc, index % n, scaling);
+    let p = perturbed(sc, &dev);
+    let f = fly(plan, &p, monitor)?;
+    let pay = payloads(sc, zero);
+    Ok(SampleOutcome {
+        scaling_pct: scaling,
+        deviations: dev,
+        errors: errors(&f.eop, &f.approaches, &pay, zero),
+        steps: f.steps,
+    })
+}
+
+/// Run samples `range` of the campaign (all scalings: `samples x scalings` indices).
+pub fn run_campaign(
+    sc: &CaptureScenario,
+    nom: &Nominal,
+    range: std::ops::Range<usize>,
+    monitor: &dyn Monitor,
+    on_done: &(dyn Fn(&Sample<SampleOutcome>) + Sync),
+) -> Result<Campaign<SampleOutcome>, String> {
+    let mut plan = base_plan(sc)?;
+    plan.phase_rad = nom.phase_rad;
+    plan.payloads = payloads(sc, &nom.at_capture).to_vec();
+    let total = sc.total_samples();
+    let zero = nom.at_capture.clone();
+    let mut c = campaign::run(
+        campaign::hash_of(&sc.unsharded()),
+        sc.campaign.seed,
+        total,
+        range,
+        monitor,
+        on_done,
+        |i, _rng| run_sample(sc, &plan, &zero, i, monitor),
+    );
+    // Samples stopped mid-flight by a cancel are unfinished, not failed.
+    let before = c.samples.len();
+    c.samples
+        .retain(|s| s.outcome.as_ref().err().is_none_or(|e| e != CANCELLED));
+    if c.samples.len() < before {
+        c.complete = false;
+    }
+    Ok(c)
+}
+
+/// Time a straight pass at relative velocity `v` (tip frame) through the centre of `e`
+/// spends inside it: the chord 2 r(u) over |v|, with 1/r^2 = (u.e1)^2/a^2 + (u.e2)^2/b^2.
+pub fn crossing_time(e: &CovarianceEllipse, v: [f64; 2]) -> f64 {
+    let speed = v[0].hypot(v[1]);
+    let (s, c) = e.theta_deg.to_radians().sin_cos();
+    let (u1, u2) = ((c * v[0] + s * v[1]) / speed, (-s * v[0] + c * v[1]) / speed);
+    let r = 1.0 / ((u1 / e.a_m).powi(2) + (u2 / e.b_m).powi(2)).sqrt();
+    2.0 * r / speed
+}
+
+/// The windows of a (complete or partial) campaign: per scaling, per definition, with the
+/// nominal relative velocity `rel_v` for the crossing time.
+pub fn windows(
+    sc: &CaptureScenario,
+    c: &Campaign<SampleOutcome>,
+    rel_v: Option<[f64; 2]>,
+) -> Vec<Window> {
+    let mut out = Vec::new();
+    for &s in &sc.campaign.variance_scalings_pct {
+        for (k, &d) in Definition::ALL.iter().enumerate() {
+            let errs: Vec<&CaptureError> = c
+                .ok()
+                .filter(|(_, o)| o.scaling_pct == s)
+                .map(|(_, o)| &o.errors[k])
+                .collect();
+            let pts: Vec<[f64; 2]> = errs.iter().map(|e| [e.x_m, e.y_m]).collect();
+            let covariance = CovarianceEllipse::of(&pts, 0.9973);
+            let crossing_time_s = match (&covariance, rel_v) {
+                (Some(e), Some(v)) => Some(crossing_time(e, v)),
+                _ => None,
+            };
+            out.push(Window {
+                definition: d,
+                scaling_pct: s,
+                samples: pts.len(),
+                at_edge: errs.iter().filter(|e| e.at_edge).count(),
+                report: ReportEllipse::of(&pts),
+                covariance,
+                crossing_time_s,
+            });
+        }
+    }
+    out
+}
+
+/// Table 2's derived entries for the scenario's system (rigid rod, both mu).
+pub fn table2(sc: &CaptureScenario) -> Result<Table2, String> {
+    let s = &sc.system;
+    let spec = RigidTetherSpec {
+        length_m: s.length_m,
+        mass_per_length_kg_m: s.mass_per_length_kg_m(),
+        ballast_mass_kg: s.ballast_mass_kg,
+        tip_mass_kg: s.capture_mass_kg,
+        spin_rate_rad_s: s.spin_rate_rad_s,
+    };
+    let f = |mu| {
+        rendezvous(s.perigee_radius_m, s.apogee_radius_m, mu, &spec).map_err(|e| e.to_string())
+    };
+    Ok(Table2 {
+        mu_printed: f(MU_EARTH_REPORT)?,
+        mu_tables: f(MU_EARTH_TABLES)?,
+    })
+}
+
+/// A series of one flight (for phase portraits).
+pub type Series = Vec<SeriesPoint>;
+
+/// Run the whole study (or its `shard`): Table 2, the nominal run, the samples, the
+/// windows. Pure; `on_done` sees every finished sample.
+pub fn study(
+    sc: &CaptureScenario,
+    monitor: &dyn Monitor,
+    on_done: &(dyn Fn(&Sample<SampleOutcome>) + Sync),
+) -> CaptureResults {
+    let mut r = CaptureResults {
+        scenario: sc.name.clone(),
+        table2: None,
+        nominal: None,
+        campaign: None,
+        windows: Vec::new(),
+        convergence: None,
+        portraits: Vec::new(),
+        warnings: Vec::new(),
+        error: None,
+    };
+    let mut c = crate::validate::Checker::new();
+    crate::validate::Validate::validate(sc, &mut c);
+    if !c.is_ok() {
+        r.error = Some(
+            c.violations
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join("; "),
+        );
+        return r;
+    }
+    match table2(sc) {
+        Ok(t) => r.table2 = Some(t),
+        Err(e) => r.warnings.push(format!("Table 2: {e}")),
+    }
+    monitor.report(0.0, "nominal run (start spin phase)");
+    let nom = match nominal(sc, monitor) {
+        Ok(n) => n,
+        Err(e) => {
+            r.error = Some(e);
+            return r;
+        }
+    };
+    let total = sc.total_samples();
+    let range = sc.shard.map_or(0..total, |s| s.range(total));
+    let camp = match run_campaign(sc, &nom, range, monitor, on_done) {
+        Ok(c) => c,
+        Err(e) => {
+            r.error = Some(e);
+            r.nominal = Some(nom);
+            return r;
+        }
+    };
+    let whole = sc.shard.is_none_or(|s| s.count == 1);
+    finish(sc, nom, camp, whole, monitor, &mut r);
+    r
+}
+
+/// Windows, warnings and (for a whole campaign: unsharded, or merged) the convergence
+/// study and the phase portraits, into `r`.
+pub fn finish(
+    sc: &CaptureScenario,
+    nom: Nominal,
+    camp: Campaign<SampleOutcome>,
+    whole: bool,
+    monitor: &dyn Monitor,
+    r: &mut CaptureResults,
+) {
+    r.windows = windows(sc, &camp, Some(nom.relative_velocity_tip_frame_m_s));
+    r.warnings.extend(warnings(&r.windows, &camp));
+    if whole && camp.complete {
+        if let Some(k) = &sc.convergence {
+            monitor.report(1.0, "convergence study");
+            match convergence(sc, k.samples, monitor) {
+                Ok(c) => {
+                    r.warnings.extend(resolution_warnings(&r.windows, &c));
+                    r.convergence = Some(c);
+                }
+                Err(e) => r.warnings.push(format!("convergence study: {e}")),
+            }
+        }
+        if sc.phase_portraits {
+            monitor.report(1.0, "phase portraits");
+            match portraits(sc, &nom, &camp, monitor) {
+                Ok(p) => r.portraits = p,
+                Err(e) => r.warnings.push(format!("phase portraits: {e}")),
+            }
+        }
+    }
+    r.nominal = Some(nom);
+    r.campaign = Some(camp);
+}
+
+fn dist(a: &CaptureError, b: &CaptureError) -> f64 {
+    (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
+}
+
+/// The convergence study of the first `k` samples of the first scaling.
+pub fn convergence(
+    sc: &CaptureScenario,
+    k: usize,
+    monitor: &dyn Monitor,
+) -> Result<Convergence, String> {
+    let n = sc.model.nodes;
+    let dt = sc.model.integrator.dt_s;
+    let resolutions = vec![(n, dt), (n, 0.5 * dt), (2 * n - 1, 0.5 * dt)];
+    let k = k.min(sc.campaign.samples);
+    let mut errors = Vec::new();
+    for &(nodes, dt_s) in &resolutions {
+        let mut s = sc.unsharded();
+        s.model.nodes = nodes;
+        s.model.integrator.dt_s = dt_s;
+        s.campaign.variance_scalings_pct.truncate(1);
+        let nom = nominal(&s, monitor)?;
+        let mut plan = base_plan(&s)?;
+        plan.phase_rad = nom.phase_rad;
+        plan.payloads = payloads(&s, &nom.at_capture).to_vec();
+        let c = campaign::run(
+            campaign::hash_of(&s),
+            s.campaign.seed,
+            s.campaign.samples,
+            0..k,
+            &crate::monitor::NoMonitor,
+            &|_| {},
+            |i, _| run_sample(&s, &plan, &nom.at_capture, i, monitor),
+        );
+        let mut e = Vec::new();
+        for smp in c.samples {
+            e.push(smp.outcome.map_err(|why| format!("sample {}: {why}", smp.index))?.errors);
+        }
+        errors.push(e);
+    }
+    let change = |a: usize, b: usize| -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (ea, eb) in errors[a].iter().zip(&errors[b]) {
+            for d in 0..3 {
+                out[d] = f64::max(out[d], dist(&ea[d], &eb[d]));
+            }
+        }
+        out
+    };
+    let dt_change_m = change(0, 1);
+    let n_change_m = change(1, 2);
+    let numerical_error_m = [0, 1, 2].map(|d| dt_change_m[d].max(n_change_m[d]));
+    Ok(Convergence {
+        resolutions,
+        errors,
+        dt_change_m,
+        n_change_m,
+        numerical_error_m,
+    })
+}
+
+/// "The window is smaller than one sample's numerical error" warnings.
+pub fn resolution_warnings(w: &[Window], c: &Convergence) -> Vec<String> {
+    let mut out = Vec::new();
+    for x in w {
+        let k = Definition::ALL
+            .iter()
+            .position(|d| *d == x.definition)
+            .unwrap_or(0);
+        let e = c.numerical_error_m[k];
+        if let Some(cv) = &x.covariance {
+            if cv.sd_minor_m < e {
+                out.push(format!(
+                    "{} at {} %: the window's minor-axis sd ({:.3} m) is smaller than one sample's numerical error ({:.3} m); refine the model (nodes, dt_s)",
+                    x.definition.label(),
+                    x.scaling_pct,
+                    cv.sd_minor_m,
+                    e
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// Phase portraits of the minimum-, median- and maximum-error samples (ORB, first
+/// scaling), captured at their ORB instant with the first payload mass, flown one spin
+/// period before and two after.
+pub fn portraits(
+    sc: &CaptureScenario,
+    nom: &Nominal,
+    camp: &Campaign<SampleOutcome>,
+    monitor: &dyn Monitor,
+) -> Result<Vec<PortraitCase>, String> {
+    let s0 = sc.campaign.variance_scalings_pct[0];
+    let mut ranked: Vec<(usize, &SampleOutcome)> =
+        camp.ok().filter(|(_, o)| o.scaling_pct == s0).collect();
+    if ranked.is_empty() {
+        return Ok(Vec::new());
+    }
+    ranked.sort_by(|a, b| {
+        a.1.errors[2]
+            .distance_m
+            .total_cmp(&b.1.errors[2].distance_m)
+            .then(a.0.cmp(&b.0))
+    });
+    let picks = [
+        ("minimum", 0),
+        ("median", ranked.len() / 2),
+        ("maximum", ranked.len() - 1),
+    ];
+    let mut plan = base_plan(sc)?;
+    plan.phase_rad = nom.phase_rad;
+    let pay = payloads(sc, &nom.at_capture);
+    let spin = 2.0 * std::f64::consts::PI / sc.system.spin_rate_rad_s;
+    let mp = sc.system.payload_masses_kg[0];
+    let mut out = Vec::new();
+    for (label, k) in picks {
+        if monitor.is_cancelled() {
+            return Err(CANCELLED.into());
+        }
+        let (i, o) = ranked[k];
+        let t = o.errors[2].t_s;
+        let (_, pv) = pay[1].state(t);
+        let p = perturbed(sc, &o.deviations);
+        let pt = portrait(&plan, &p, t, pv, mp, spin, 2.0 * spin, 1.0)?;
+        out.push(PortraitCase {
+            label: label.into(),
+            index: i,
+            error_m: o.errors[2].distance_m,
+            portrait: pt,
+        });
+    }
+    Ok(out)
+}
+
+/// Warnings about a finished campaign.
+pub fn warnings(w: &[Window], c: &Campaign<SampleOutcome>) -> Vec<String> {
+    let mut out = Vec::new();
+    let failed = c.failed().count();
+    if failed > 0 {
+        out.push(format!(
+            "{failed} sample(s) failed and are left out of the windows (reasons in the JSON)"
+        ));
+    }
+    for x in w {
+        if x.at_edge > 0 {
+            out.push(format!(
+                "{} at {} %: {} sample(s) have their closest approach at the search window's end; \
+                 widen search.half_window_s",
+                x.definition.label(),
+                x.scaling_pct,
+                x.at_edge
+            ));
+        }
+    }
+    if !c.complete {
+        out.push("cancelled: the windows hold the finished samples only".into());
+    }
+    out
+}

@@ -1,0 +1,125 @@
+//! Capture-window campaigns as rerun entities, logged at the end in sample-index order (the
+//! samples finish in any order; logging them as they come would make two recordings of one
+//! scenario differ): per definition a 2-D view of the error points in the tip frame (one
+//! colour per variance scaling) with the report's ellipse and the 99.73 % covariance
+//! ellipse as line strips, and the text table.
+
+use super::layout::{Node, View};
+use super::Recorder;
+use crate::capture::ellipse::outline;
+use crate::capture::{CaptureResults, Definition};
+
+/// Colours per variance scaling (100 %, 200 %, 333 %, ...).
+const SCALING_COLOURS: [(u8, u8, u8); 4] = [(230, 60, 60), (60, 120, 230), (40, 170, 90), (200, 140, 30)];
+
+fn colour(k: usize) -> rerun::Color {
+    let (r, g, b) = SCALING_COLOURS[k % SCALING_COLOURS.len()];
+    rerun::Color::from_rgb(r, g, b)
+}
+
+/// The layout: the three windows side by side, the table below.
+pub fn layout() -> Node {
+    let win = |d: Definition| -> Node {
+        View::spatial2d(
+            &format!(
+                "{} window, tip frame: x along the tether, y normal (m)",
+                d.label()
+            ),
+            &format!("/window/{}", d.label().to_lowercase()),
+        )
+        .into()
+    };
+    let portrait = |label: &str| -> Node {
+        View::spatial2d(
+            &format!("{label}-error sample: mean strain rate (1/s, x1e4) vs mean strain (x1e4), grey before capture"),
+            &format!("/portraits/{label}"),
+        )
+        .into()
+    };
+    Node::vertical([
+        Node::horizontal(Definition::ALL.map(win)),
+        Node::horizontal(["minimum", "median", "maximum"].map(portrait)),
+        View::text("campaign table", "/report").into(),
+    ])
+    .with_shares([3.0, 2.0, 1.0])
+}
+
+/// Log the whole campaign.
+pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(), String> {
+    r.log_static(
+        "report",
+        &rerun::TextDocument::new(crate::report::capture_table(res)),
+    )?;
+    // Phase portraits, scaled by 1e4 so strain and strain rate read as numbers of order 1.
+    for p in &res.portraits {
+        for (part, pts, col) in [
+            ("before", &p.portrait.before, rerun::Color::from_rgb(150, 150, 150)),
+            ("after", &p.portrait.after, rerun::Color::from_rgb(230, 60, 60)),
+        ] {
+            let xy: Vec<[f32; 2]> = pts
+                .iter()
+                .map(|q| [(q.mean_strain * 1e4) as f32, (q.mean_strain_rate_per_s * 1e4) as f32])
+                .collect();
+            r.log_static(
+                &format!("portraits/{}/{part}", p.label),
+                &rerun::LineStrips2D::new([xy]).with_colors([col]),
+            )?;
+        }
+    }
+    let Some(c) = &res.campaign else {
+        return Ok(());
+    };
+    for (k, d) in Definition::ALL.iter().enumerate() {
+        let base = format!("window/{}", d.label().to_lowercase());
+        for (j, s) in scalings.iter().enumerate() {
+            let pts: Vec<[f32; 2]> = c
+                .ok()
+                .filter(|(_, o)| o.scaling_pct == *s)
+                .map(|(_, o)| [o.errors[k].x_m as f32, o.errors[k].y_m as f32])
+                .collect();
+            let name = format!("{base}/points_{:.0}pct", s);
+            r.log_static(
+                &name,
+                &rerun::Points2D::new(pts)
+                    .with_colors([colour(j)])
+                    .with_radii([rerun::Radius::new_ui_points(2.5)]),
+            )?;
+            if let Some(w) = res
+                .windows
+                .iter()
+                .find(|w| w.definition == *d && w.scaling_pct == *s)
+            {
+                if let Some(e) = &w.report {
+                    if e.a_m.is_finite() {
+                        let o: Vec<[f32; 2]> = outline(e.centroid_m, e.a_m, e.b_m, e.theta_deg, 96)
+                            .iter()
+                            .map(|p| [p[0] as f32, p[1] as f32])
+                            .collect();
+                        r.log_static(
+                            &format!("{base}/report_ellipse_{:.0}pct", s),
+                            &rerun::LineStrips2D::new([o]).with_colors([colour(j)]),
+                        )?;
+                    }
+                }
+                if let Some(e) = &w.covariance {
+                    let o: Vec<[f32; 2]> = outline(e.mean_m, e.a_m, e.b_m, e.theta_deg, 96)
+                        .iter()
+                        .map(|p| [p[0] as f32, p[1] as f32])
+                        .collect();
+                    r.log_static(
+                        &format!("{base}/covariance_ellipse_{:.0}pct", s),
+                        &rerun::LineStrips2D::new([o])
+                            .with_colors([rerun::Color::from_rgb(120, 120, 120)]),
+                    )?;
+                }
+            }
+        }
+        r.log_static(
+            &format!("{base}/zero_error"),
+            &rerun::Points2D::new([[0.0f32, 0.0]])
+                .with_colors([rerun::Color::from_rgb(0, 0, 0)])
+                .with_radii([rerun::Radius::new_ui_points(5.0)]),
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,403 @@
+//! The capture-window tab: a live scatter of the error points in the tip frame as samples
+//! finish (one panel per capture definition, with both ellipses once the campaign is
+//! done), the ellipse tables, and the campaign's set-up (Table 2, nominal run, warnings).
+
+use std::any::Any;
+use std::sync::mpsc::{channel, Receiver};
+use std::time::Instant;
+
+use ratatui::crossterm::event::KeyCode;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Style, Stylize};
+use ratatui::symbols::Marker;
+use ratatui::text::Line;
+use ratatui::widgets::canvas::{Canvas, Line as CLine, Points};
+use ratatui::widgets::{Block, Paragraph, Wrap};
+use ratatui::Frame;
+
+use super::tab::{
+    done_status, standard_job, Cmd, Ctx, JobOut, JobSpec, RunningInfo, Tab, TabFor, TabKey,
+    TabView,
+};
+use crate::capture::ellipse::outline;
+use crate::capture::{CaptureBench, CaptureLive, CaptureResults, Definition};
+use crate::registry::{Member, Results, Scenario, WorkbenchId};
+
+const VIEWS: [&str; 4] = ["Windows", "Ellipses", "Portraits", "Set-up"];
+
+const SCALING: u16 = 1;
+const KEYS: [TabKey; 1] = [TabKey::new(
+    KeyCode::Char('v'),
+    "v",
+    SCALING,
+    "next variance scaling (all / 100 % / 200 % ...)",
+)];
+
+const COLOURS: [Color; 4] = [Color::Red, Color::Cyan, Color::Green, Color::Yellow];
+
+/// The capture tab's state.
+pub struct CaptureTab {
+    pub results: Option<CaptureResults>,
+    /// Finished samples of the running (or last) campaign: (scaling, EOP/CAP/ORB errors).
+    pub points: Vec<(f64, [[f64; 2]; 3])>,
+    /// Which scaling the scatter shows (None = all).
+    pub scaling: Option<usize>,
+    scalings: Vec<f64>,
+    total: usize,
+    started: Option<Instant>,
+    rx: Option<Receiver<CaptureLive>>,
+}
+
+impl TabFor for CaptureBench {
+    fn tab() -> Box<dyn Tab> {
+        Box::new(CaptureTab {
+            results: None,
+            points: Vec::new(),
+            scaling: None,
+            scalings: vec![100.0],
+            total: 0,
+            started: None,
+            rx: None,
+        })
+    }
+}
+
+impl Tab for CaptureTab {
+    fn id(&self) -> WorkbenchId {
+        CaptureBench::ID
+    }
+    fn views(&self) -> &'static [&'static str] {
+        &VIEWS
+    }
+    fn keys(&self) -> &'static [TabKey] {
+        &KEYS
+    }
+    fn hint(&self) -> &'static str {
+        "v:variance scaling"
+    }
+    fn on_select(&mut self, entry: usize, _v: &mut TabView, ctx: &Ctx) {
+        self.results = None;
+        self.points.clear();
+        self.scaling = None;
+        if let Some(s) = ctx.entries[entry].scenario::<CaptureBench>() {
+            self.scalings = s.campaign.variance_scalings_pct.clone();
+        }
+    }
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String> {
+        let sc = CaptureBench::scenario(s)
+            .ok_or("not a capture scenario")?
+            .clone();
+        self.scalings = sc.campaign.variance_scalings_pct.clone();
+        self.total = sc.campaign.samples * self.scalings.len();
+        self.points.clear();
+        self.results = None;
+        self.started = Some(Instant::now());
+        let (tx, rx) = channel();
+        self.rx = Some(rx);
+        let wake = ctx.wake.clone();
+        Ok(standard_job::<CaptureBench>(
+            sc,
+            entry,
+            ctx.record.clone(),
+            move |m: &CaptureLive, _| {
+                let _ = tx.send(m.clone());
+                wake();
+            },
+        ))
+    }
+    fn on_key(&mut self, id: u16, _v: &mut TabView, _ctx: &Ctx) -> Cmd {
+        if id != SCALING {
+            return Cmd::None;
+        }
+        self.scaling = match self.scaling {
+            None => Some(0),
+            Some(k) if k + 1 < self.scalings.len() => Some(k + 1),
+            Some(_) => None,
+        };
+        Cmd::Status(match self.scaling {
+            None => "showing every variance scaling".into(),
+            Some(k) => format!("showing the {} % variance scaling", self.scalings[k]),
+        })
+    }
+    fn poll(&mut self) -> bool {
+        let Some(rx) = &self.rx else {
+            return false;
+        };
+        let mut changed = false;
+        for m in rx.try_iter() {
+            changed = true;
+            if let Ok(o) = &m.outcome {
+                self.points.push((
+                    o.scaling_pct,
+                    [0, 1, 2].map(|k| [o.errors[k].x_m, o.errors[k].y_m]),
+                ));
+            }
+        }
+        changed
+    }
+    fn on_done(&mut self, out: JobOut, entry: Option<usize>, v: &TabView) -> String {
+        let status = done_status(out.results.as_ref(), out.recorded.as_ref());
+        self.poll();
+        if entry == v.current {
+            if let Some(Results::Capture(r)) = out.results {
+                // Index order (the live points came in completion order).
+                if let Some(c) = &r.campaign {
+                    self.points = c
+                        .ok()
+                        .map(|(_, o)| {
+                            (
+                                o.scaling_pct,
+                                [0, 1, 2].map(|k| [o.errors[k].x_m, o.errors[k].y_m]),
+                            )
+                        })
+                        .collect();
+                }
+                let err = r.error.clone();
+                self.results = Some(*r);
+                if let Some(e) = err {
+                    return format!("campaign failed: {e}");
+                }
+            }
+        }
+        status
+    }
+    fn status_extra(&self, _r: &RunningInfo) -> (String, String) {
+        let done = self.points.len();
+        let rate = self
+            .started
+            .map(|t| done as f64 / t.elapsed().as_secs_f64().max(1e-3))
+            .unwrap_or(0.0);
+        let eta = if rate > 0.0 {
+            format!(", ETA {:.0} s", (self.total.saturating_sub(done)) as f64 / rate)
+        } else {
+            String::new()
+        };
+        (
+            format!(" {done}/{} samples, {rate:.1}/s{eta} ·", self.total),
+            " · x cancel keeps finished samples".into(),
+        )
+    }
+    fn rows(&self, view: usize, _ctx: &Ctx) -> usize {
+        match (view, &self.results) {
+            (1, Some(r)) => r.windows.len(),
+            _ => 0,
+        }
+    }
+    fn draw(&self, f: &mut Frame, area: Rect, v: &TabView, ctx: &Ctx) {
+        match v.view {
+            0 => self.draw_windows(f, area, ctx),
+            1 => self.draw_ellipses(f, area),
+            2 => self.draw_portraits(f, area),
+            _ => self.draw_setup(f, area),
+        }
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
+impl CaptureTab {
+    fn shown(&self, s: f64) -> Option<usize> {
+        let k = self.scalings.iter().position(|&x| x == s)?;
+        match self.scaling {
+            None => Some(k),
+            Some(j) if j == k => Some(k),
+            _ => None,
+        }
+    }
+
+    fn draw_windows(&self, f: &mut Frame, area: Rect, ctx: &Ctx) {
+        if self.points.is_empty() {
+            let msg = if ctx.running.is_some() {
+                "nominal run and first samples..."
+            } else {
+                "Enter runs the campaign (o picks a scenario)"
+            };
+            f.render_widget(
+                Paragraph::new(msg).block(Block::bordered().title("capture windows")),
+                area,
+            );
+            return;
+        }
+        let cols = Layout::horizontal([Constraint::Ratio(1, 3); 3]).split(area);
+        for (k, d) in Definition::ALL.iter().enumerate() {
+            let pts: Vec<(usize, f64, f64)> = self
+                .points
+                .iter()
+                .filter_map(|(s, e)| self.shown(*s).map(|j| (j, e[k][0], e[k][1])))
+                .collect();
+            let ext = |i: usize| {
+                pts.iter()
+                    .map(|p| if i == 0 { p.1.abs() } else { p.2.abs() })
+                    .fold(1e-3_f64, f64::max)
+                    * 1.15
+            };
+            let (xm, ym) = (ext(0), ext(1));
+            let ells: Vec<(usize, Vec<[f64; 2]>, bool)> = self
+                .results
+                .iter()
+                .flat_map(|r| r.windows.iter())
+                .filter(|w| w.definition == *d)
+                .filter_map(|w| self.shown(w.scaling_pct).map(|j| (j, w)))
+                .flat_map(|(j, w)| {
+                    let mut v = Vec::new();
+                    if let Some(e) = &w.report {
+                        if e.a_m.is_finite() {
+                            v.push((j, outline(e.centroid_m, e.a_m, e.b_m, e.theta_deg, 48), true));
+                        }
+                    }
+                    if let Some(e) = &w.covariance {
+                        v.push((j, outline(e.mean_m, e.a_m, e.b_m, e.theta_deg, 48), false));
+                    }
+                    v
+                })
+                .collect();
+            let title = format!(
+                "{} x∈±{:.1} m (tether), y∈±{:.2} m",
+                d.label(),
+                xm,
+                ym
+            );
+            let canvas = Canvas::default()
+                .block(Block::bordered().title(title))
+                .marker(Marker::Braille)
+                .x_bounds([-xm, xm])
+                .y_bounds([-ym, ym])
+                .paint(|c| {
+                    for (j, o, report) in &ells {
+                        let col = if *report {
+                            COLOURS[j % COLOURS.len()]
+                        } else {
+                            Color::DarkGray
+                        };
+                        for w in o.windows(2) {
+                            c.draw(&CLine {
+                                x1: w[0][0],
+                                y1: w[0][1],
+                                x2: w[1][0],
+                                y2: w[1][1],
+                                color: col,
+                            });
+                        }
+                    }
+                    for j in 0..self.scalings.len() {
+                        let p: Vec<(f64, f64)> = pts
+                            .iter()
+                            .filter(|q| q.0 == j)
+                            .map(|q| (q.1, q.2))
+                            .collect();
+                        c.draw(&Points {
+                            coords: &p,
+                            color: COLOURS[j % COLOURS.len()],
+                        });
+                    }
+                });
+            f.render_widget(canvas, cols[k]);
+        }
+    }
+
+    /// Figs. 4-6: per case, mean strain rate against mean strain, and the rotation rate
+    /// against time from capture; before capture grey, after in colour.
+    fn draw_portraits(&self, f: &mut Frame, area: Rect) {
+        let cases = self.results.as_ref().map_or(&[][..], |r| &r.portraits[..]);
+        if cases.is_empty() {
+            f.render_widget(
+                Paragraph::new("no phase portraits yet (phase_portraits: true runs them after the campaign)")
+                    .block(Block::bordered().title("phase portraits")),
+                area,
+            );
+            return;
+        }
+        let rows = Layout::vertical(vec![Constraint::Ratio(1, cases.len() as u32); cases.len()])
+            .split(area);
+        for (k, c) in cases.iter().enumerate() {
+            let cols = Layout::horizontal([Constraint::Ratio(1, 2); 2]).split(rows[k]);
+            let p = &c.portrait;
+            let all = || p.before.iter().chain(p.after.iter());
+            let bounds = |f: &dyn Fn(&crate::capture::flight::SeriesPoint) -> f64| {
+                let lo = all().map(f).fold(f64::INFINITY, f64::min);
+                let hi = all().map(f).fold(f64::NEG_INFINITY, f64::max);
+                let pad = 0.05 * (hi - lo).max(1e-12);
+                [lo - pad, hi + pad]
+            };
+            let xs = bounds(&|q| q.mean_strain);
+            let ys = bounds(&|q| q.mean_strain_rate_per_s);
+            let b: Vec<(f64, f64)> = p.before.iter().map(|q| (q.mean_strain, q.mean_strain_rate_per_s)).collect();
+            let a: Vec<(f64, f64)> = p.after.iter().map(|q| (q.mean_strain, q.mean_strain_rate_per_s)).collect();
+            let strain = Canvas::default()
+                .block(Block::bordered().title(format!(
+                    "{} ({:.1} m): strain rate (1/s) vs mean strain",
+                    c.label, c.error_m
+                )))
+                .marker(Marker::Braille)
+                .x_bounds(xs)
+                .y_bounds(ys)
+                .paint(|ctx| {
+                    ctx.draw(&Points { coords: &b, color: Color::DarkGray });
+                    ctx.draw(&Points { coords: &a, color: COLOURS[k % COLOURS.len()] });
+                });
+            f.render_widget(strain, cols[0]);
+            let tc = p.t_capture_s;
+            let ts = bounds(&|q| q.t_s - tc);
+            let ws = bounds(&|q| q.chord_rate_rad_s);
+            let b: Vec<(f64, f64)> = p.before.iter().map(|q| (q.t_s - tc, q.chord_rate_rad_s)).collect();
+            let a: Vec<(f64, f64)> = p.after.iter().map(|q| (q.t_s - tc, q.chord_rate_rad_s)).collect();
+            let rot = Canvas::default()
+                .block(Block::bordered().title("rotation rate (rad/s) vs time from capture (s)"))
+                .marker(Marker::Braille)
+                .x_bounds(ts)
+                .y_bounds(ws)
+                .paint(|ctx| {
+                    ctx.draw(&Points { coords: &b, color: Color::DarkGray });
+                    ctx.draw(&Points { coords: &a, color: COLOURS[k % COLOURS.len()] });
+                });
+            f.render_widget(rot, cols[1]);
+        }
+    }
+
+    fn draw_ellipses(&self, f: &mut Frame, area: Rect) {
+        let text = match &self.results {
+            Some(r) => crate::report::capture_table(r),
+            None => "no results yet: Enter runs the campaign".into(),
+        };
+        // The windows part of the table (from the report's ellipse on).
+        let body: String = match text.find("Report's ellipse") {
+            Some(i) => text[i..].to_string(),
+            None => text,
+        };
+        f.render_widget(
+            Paragraph::new(body)
+                .block(Block::bordered().title("error ellipses (report's, covariance)"))
+                .wrap(Wrap { trim: false }),
+            area,
+        );
+    }
+
+    fn draw_setup(&self, f: &mut Frame, area: Rect) {
+        let text = match &self.results {
+            Some(r) => {
+                let t = crate::report::capture_table(r);
+                match t.find("\nReport's ellipse") {
+                    Some(i) => t[..i].to_string(),
+                    None => t,
+                }
+            }
+            None => "no results yet: Enter runs the campaign".into(),
+        };
+        let mut lines: Vec<Line> = text.lines().map(|l| Line::raw(l.to_string())).collect();
+        if let Some(r) = &self.results {
+            for w in &r.warnings {
+                lines.push(Line::styled(format!("WARNING: {w}"), Style::new().yellow()));
+            }
+        }
+        f.render_widget(
+            Paragraph::new(lines)
+                .block(Block::bordered().title("Table 2, nominal run, campaign"))
+                .wrap(Wrap { trim: false }),
+            area,
+        );
+    }
+}

@@ -1,0 +1,264 @@
+//! The capture-window workbench (issue 9): Table 2's derived entries, the nominal run's
+//! zero errors and spin phase, the campaign's determinism (threads, shards) and the
+//! windows of the quick scenario.
+
+use std::path::PathBuf;
+
+use mxer::capture::{study, CaptureResults, CaptureScenario, Definition};
+use mxer::monitor::NoMonitor;
+use mxer::registry::Scenario;
+
+fn quick() -> CaptureScenario {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    match mxer::scenario::load(&root.join("scenarios/capture_quick.ron")).unwrap() {
+        Scenario::Capture(s) => *s,
+        other => panic!("not a capture scenario: {other:?}"),
+    }
+}
+
+/// A smaller campaign for the determinism tests: 6 samples, two scalings.
+fn tiny() -> CaptureScenario {
+    let mut s = quick();
+    s.campaign.samples = 3;
+    s.campaign.variance_scalings_pct = vec![100.0, 333.0];
+    s.convergence = None;
+    s
+}
+
+fn on(threads: usize, s: &CaptureScenario) -> CaptureResults {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| study(s, &NoMonitor, &|_| {}))
+}
+
+fn bits(r: &CaptureResults) -> Vec<u64> {
+    r.campaign
+        .as_ref()
+        .unwrap()
+        .ok()
+        .flat_map(|(_, o)| o.errors.iter().flat_map(|e| [e.x_m, e.y_m, e.t_s]))
+        .map(f64::to_bits)
+        .collect()
+}
+
+#[test]
+fn table2_derived_entries_to_their_digits() {
+    let t = mxer::capture::window::table2(&quick()).unwrap();
+    let b = &t.mu_tables;
+    // Printed: period 11,176.25 s; SMA 10,804,136.00 m; e 0.371987172; perigee velocity
+    // 8977.690593 m/s; apogee 4109.444293 m/s; payload radius 6694275.739 m; Vp
+    // 7716.44186 m/s; payload period 5450.876936 s. Half a unit in the last digit each.
+    let near = |x: f64, printed: f64, half: f64, what: &str| {
+        assert!((x - printed).abs() <= half, "{what}: {x} vs {printed}");
+    };
+    near(b.orbit.period_s, 11_176.25, 0.005, "period");
+    near(b.orbit.semi_major_axis_m, 10_804_136.0, 0.005, "a");
+    near(b.orbit.eccentricity, 0.371_987_172, 5e-10, "e");
+    near(b.orbit.perigee_speed_m_s, 8_977.690_593, 5e-7, "v_p");
+    near(b.orbit.apogee_speed_m_s, 4_109.444_293, 5e-7, "v_a");
+    near(b.payload_radius_for_rate_m, 6_694_275.739, 5e-4, "payload radius");
+    near(b.payload_speed_m_s, 7_716.441_86, 5e-6, "Vp");
+    near(b.payload_period_s, 5_450.876_936, 5e-7, "payload period");
+    // The rendezvous they imply: a tip 90,860 m below the CM, longer than the 90 km
+    // tether; the rigid rod with 11 t / 250 kg has its CM 7,683 m below the ballast.
+    near(b.implied_cm_to_tip_m, 90_860.26, 0.01, "implied CM-to-tip");
+    let p = &t.mu_printed;
+    assert!((p.cm_below_ballast_m - 7683.0).abs() < 1.0, "{}", p.cm_below_ballast_m);
+}
+
+#[test]
+fn nominal_run_has_zero_error_and_its_tip_at_the_lowest_point() {
+    let s = tiny();
+    let n = mxer::capture::window::nominal(&s, &NoMonitor).unwrap();
+    // Zero by construction: EOP exactly; CAP and ORB to the root tolerance (1e-6 s) times
+    // the relative speed (7.8 km/s for CAP, ~140 m/s for ORB) => under 1e-2 m.
+    assert!(n.errors_m[0] == 0.0, "{:?}", n.errors_m);
+    assert!(n.errors_m[1] < 1e-2 && n.errors_m[2] < 1e-2, "{:?}", n.errors_m);
+    // The phase search ends within its tolerance, 1e-7 rad of straight down.
+    assert!(n.phase_residual_rad.abs() <= 1e-7, "{}", n.phase_residual_rad);
+    // One facility orbit with mu = 3.986e14: 11,176.26 s.
+    assert!((n.t_capture_s - 11_176.26).abs() < 0.01, "{}", n.t_capture_s);
+    // Half a spin period.
+    assert!((n.half_window_s - std::f64::consts::PI / 0.013881192).abs() < 1e-9);
+}
+
+#[test]
+fn bits_do_not_depend_on_threads_or_shards() {
+    let s = tiny();
+    let one = on(1, &s);
+    let two = on(2, &s);
+    assert!(one.error.is_none(), "{:?}", one.error);
+    assert_eq!(bits(&one), bits(&two));
+    assert_eq!(one.windows, two.windows);
+    // Three shards merged = unsharded, bit for bit.
+    let parts: Vec<_> = (0..3)
+        .map(|i| {
+            let mut p = s.clone();
+            p.shard = Some(mxer::campaign::Shard { index: i, count: 3 });
+            on(2, &p).campaign.unwrap()
+        })
+        .collect();
+    let merged = mxer::campaign::merge(parts).unwrap();
+    assert_eq!(&merged, one.campaign.as_ref().unwrap());
+    assert_eq!(
+        mxer::capture::window::windows(
+            &s,
+            &merged,
+            Some(one.nominal.as_ref().unwrap().relative_velocity_tip_frame_m_s)
+        ),
+        one.windows
+    );
+}
+
+#[test]
+fn quick_campaign_windows() {
+    let s = quick();
+    let r = study(&s, &NoMonitor, &|_| {});
+    assert!(r.error.is_none(), "{:?}", r.error);
+    let c = r.campaign.as_ref().unwrap();
+    assert_eq!(c.samples.len(), 36);
+    assert_eq!(c.failed().count(), 0);
+    assert_eq!(r.windows.len(), 9);
+    let n = r.nominal.as_ref().unwrap();
+    for (_, o) in c.ok() {
+        // EOP is at the capture time itself.
+        assert_eq!(o.errors[0].t_s, n.t_capture_s);
+        // At a closest approach the error is perpendicular to the relative velocity
+        // (d|e|^2/dt = 2 e.v = 0), to the root tolerance 1e-6 s: |e.v| <= |v|^2 1e-6 +
+        // |e| |a| 1e-6 with |a| < 20 m/s^2 (spin centripetal 0.0139^2 x 82 km = 16 m/s^2).
+        for e in &o.errors[1..] {
+            let v2 = e.vx_m_s.powi(2) + e.vy_m_s.powi(2);
+            let ev = e.x_m * e.vx_m_s + e.y_m * e.vy_m_s;
+            assert!(!e.at_edge);
+            assert!(ev.abs() <= (v2 + 20.0 * e.distance_m) * 1e-6, "{ev} {v2}");
+        }
+    }
+    for w in &r.windows {
+        assert_eq!(w.samples, 12);
+        assert_eq!(w.at_edge, 0);
+    }
+    let sd = |d: Definition, s: f64| {
+        r.windows
+            .iter()
+            .find(|w| w.definition == d && w.scaling_pct == s)
+            .unwrap()
+            .covariance
+            .clone()
+            .unwrap()
+    };
+    // EOP is linear in the deviations (a spin-angle error of ~0.02 rad): with common
+    // random numbers every point scales by sqrt(pct/100), so the sd does; 5 % allows the
+    // curvature of the gravity-gradient phase map.
+    for s2 in [200.0, 333.0] {
+        let ratio = sd(Definition::Eop, s2).sd_major_m / sd(Definition::Eop, 100.0).sd_major_m;
+        assert!((ratio / (s2 / 100.0f64).sqrt() - 1.0).abs() < 0.05, "{s2}: {ratio}");
+    }
+    // The EOP window lies across the tether (along-track: a spin-phase error), the CAP
+    // window along it (the tip flies past the fixed point horizontally at 7.8 km/s, so
+    // the miss is vertical = along the tether at the lowest point).
+    assert!(sd(Definition::Eop, 100.0).theta_deg.abs() > 80.0);
+    assert!(sd(Definition::Cap, 100.0).theta_deg.abs() < 10.0);
+    for w in &r.windows {
+        let e = w.report.as_ref().unwrap();
+        let cv = w.covariance.as_ref().unwrap();
+        eprintln!(
+            "{} {} %: report a {:.2} b {:.3} theta {:.2} | cov sd {:.2} {:.3} theta {:.2} | cross {:.3} s",
+            w.definition.label(),
+            w.scaling_pct,
+            e.a_m,
+            e.b_m,
+            e.theta_deg,
+            cv.sd_major_m,
+            cv.sd_minor_m,
+            cv.theta_deg,
+            w.crossing_time_s.unwrap()
+        );
+    }
+    // The convergence study ran and the portraits are there.
+    let k = r.convergence.as_ref().unwrap();
+    eprintln!("convergence dt {:?} n {:?}", k.dt_change_m, k.n_change_m);
+    assert_eq!(r.portraits.len(), 3);
+    for p in &r.portraits {
+        // Momentum: the 250 kg tip takes the 1000 kg payload: dv = 1000/1250 x |v_p - v_tip|.
+        let rel = n.relative_speed_m_s;
+        assert!(p.portrait.tip_dv_m_s > 0.0 && p.portrait.tip_dv_m_s < rel + 50.0);
+    }
+}
+
+fn shard_text(s: &CaptureScenario, i: usize, n: usize) -> String {
+    let mut p = s.clone();
+    p.shard = Some(mxer::campaign::Shard { index: i, count: n });
+    let r = on(2, &p);
+    mxer::capture::shard::to_text(&mxer::capture::shard::shard_file(&p, &r).unwrap()).unwrap()
+}
+
+fn parse(text: &str, name: &str) -> (String, mxer::capture::shard::ShardFile) {
+    (
+        name.to_string(),
+        mxer::capture::shard::from_text(text, name).unwrap(),
+    )
+}
+
+#[test]
+fn shard_files_merge_to_the_unsharded_results_and_refuse_bad_sets() {
+    let s = tiny();
+    let whole = on(2, &s);
+    let texts: Vec<String> = (0..3).map(|i| shard_text(&s, i, 3)).collect();
+    // Any order; the files round-trip every f64 exactly.
+    let parts = vec![
+        parse(&texts[2], "s2.ron"),
+        parse(&texts[0], "s0.ron"),
+        parse(&texts[1], "s1.ron"),
+    ];
+    let merged = mxer::capture::shard::merge_files(parts).unwrap();
+    assert_eq!(merged, whole, "merged shards = the unsharded campaign, bit for bit");
+    // Missing and duplicated indices, another campaign, a file that is not a shard.
+    let e = mxer::capture::shard::merge_files(vec![parse(&texts[0], "a"), parse(&texts[2], "c")])
+        .unwrap_err();
+    assert!(e.contains("in no shard result"), "{e}");
+    let e = mxer::capture::shard::merge_files(vec![
+        parse(&texts[0], "a"),
+        parse(&texts[0], "a again"),
+        parse(&texts[1], "b"),
+        parse(&texts[2], "c"),
+    ])
+    .unwrap_err();
+    assert!(e.contains("more than one shard"), "{e}");
+    let mut other = s.clone();
+    other.campaign.seed += 1;
+    let foreign = shard_text(&other, 1, 3);
+    let e = mxer::capture::shard::merge_files(vec![
+        parse(&texts[0], "a"),
+        parse(&foreign, "foreign.ron"),
+        parse(&texts[2], "c"),
+    ])
+    .unwrap_err();
+    assert!(e.starts_with("foreign.ron: from a different scenario"), "{e}");
+    let e = mxer::capture::shard::from_text("Capture(name: \"x\")", "x.ron").unwrap_err();
+    assert!(e.contains("x.ron:1:") && e.contains("not a capture shard file"), "{e}");
+}
+
+#[test]
+fn bad_campaign_inputs_are_refused_with_the_field() {
+    use mxer::validate::{Checker, Validate};
+    let check = |f: &dyn Fn(&mut CaptureScenario)| -> String {
+        let mut s = quick();
+        f(&mut s);
+        let mut c = Checker::new();
+        s.validate(&mut c);
+        c.violations.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("; ")
+    };
+    assert!(check(&|_| {}).is_empty());
+    let e = check(&|s| s.dispersions.modulus_pct = 0.0);
+    assert!(e.contains("`dispersions.modulus_pct` is 0"), "{e}");
+    let e = check(&|s| s.dispersions.area_pct = -1.0);
+    assert!(e.contains("`dispersions.area_pct` is -1"), "{e}");
+    let e = check(&|s| s.campaign.samples = 0);
+    assert!(e.contains("`campaign.samples` is 0"), "{e}");
+    let e = check(&|s| s.campaign.samples = 100_001);
+    assert!(e.contains("1..=100000"), "{e}");
+    let e = check(&|s| s.shard = Some(mxer::campaign::Shard { index: 0, count: 1000 }));
+    assert!(e.contains("`shard` is 0/1000"), "{e}");
+}
