@@ -15,6 +15,7 @@
 
 pub mod ahp;
 pub mod campaign;
+pub mod capture;
 pub mod check;
 pub mod closed_form;
 pub mod integrate;
