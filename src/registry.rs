@@ -188,6 +188,8 @@ registry! {
     Ahp => crate::ahp::AhpBench,
     /// Tether propagation and its validation matrix (report section B).
     Tether => crate::tether::TetherBench,
+    /// Quad-trap capture mechanism, lab tests, design checks, P(capture) (report section A 4-5).
+    QuadTrap => crate::quadtrap::QuadTrapBench,
 }
 
 /// Every extra `mxer run` flag of every workbench, each once (by id), with the workbenches

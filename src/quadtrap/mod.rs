@@ -50,6 +50,7 @@
 //!   field in [`scenario`] with its basis.
 
 pub mod acceptance;
+pub mod bench;
 pub mod capture;
 pub mod closure;
 pub mod contact;
@@ -67,6 +68,7 @@ pub mod stats;
 
 use serde::Serialize;
 
+pub use bench::QuadTrapBench;
 pub use scenario::*;
 pub use shot::{ShotFrame, ShotResult};
 

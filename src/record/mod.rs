@@ -20,6 +20,7 @@
 
 mod ahp;
 pub mod layout;
+pub mod quadtrap;
 mod tether;
 
 use std::path::{Path, PathBuf};

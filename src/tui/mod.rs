@@ -11,6 +11,7 @@ pub mod ahp_tab;
 pub mod app;
 pub mod draw;
 pub mod keys;
+pub mod quadtrap_tab;
 pub mod tab;
 pub mod tether_tab;
 
