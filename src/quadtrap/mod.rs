@@ -32,8 +32,9 @@
 //! - **Integration**: the shared adaptive RKF45 through flight, closing and impacts (segments
 //!   end on every time discontinuity; conservative advancement and a no-tunnelling step cap);
 //!   once quiet (1 s after release, 0.5 s after the last contact onset) the cheaper of BDF
-//!   and RKF45, measured, takes over. Contact onsets are located on the cubic Hermite
-//!   interpolant of the gap (O(h⁴)) until the shared event location lands.
+//!   and RKF45, measured, takes over. Contact onsets and releases and the interlock are
+//!   located by the shared event location on the dense output (the cubic Hermite
+//!   interpolant of the gap in the quiet phase).
 //! - **Numbering** (Fig. 5.8.3-1 is not in the text): node k in quadrant k, counter-clockwise
 //!   from (+x, +y); bar k joins nodes k and k+1. Then the report's case 1 (first impact on bar
 //!   3, second on bar 2, A 5.8.3.3.1) is a capture in quadrant 3, as 5.8.3.1 says, not

@@ -13,11 +13,13 @@
 //! integrator never steps across one; while payload and trap are apart, a segment lasts at
 //! most the time the payload needs to close the gap (conservative advancement), and in
 //! contact range the largest step is held to a quarter of the thinnest contact over the
-//! fastest relative speed, so no contact can be stepped over. Contact onsets are located
-//! between accepted steps by the cubic Hermite interpolant of the gap and its rate (both
-//! known at each step end), to O(h⁴); they are what "impact times" are. [`advance`] is the
-//! one function that calls the integrator, so moving to the shared event location (branch
-//! `integrate-events`) is local to it.
+//! fastest relative speed, so no contact can be stepped over. In contact range the shared
+//! event location (`integrate_events`) finds every pair's contact onset (gap falling through
+//! zero) and release (rising), and the plates' interlock (terminal: the latch engages exactly
+//! there), as roots on the method's dense output to [`EVENT_T_TOL_S`]; these are the "impact
+//! times". In the quiet hang (1 s after release, 0.5 s after the last onset) events are off
+//! and an onset is located between accepted steps by the cubic Hermite interpolant of the gap
+//! and its rate (O(h⁴); [`Impact::onset_event`] says which).
 //!
 //! A shot the integrator cannot finish (step size collapsing, or more than `max_steps`
 //! accepted steps: chatter) stops with the time and the cause in [`ShotResult::failure`]; it
@@ -36,7 +38,10 @@ use super::ranger::{range_of, voltage, FiringRule};
 use super::scenario::{QuadTrapScenario, SensorLayout, ShotErrors, Trigger};
 use super::sensors::{Daq, PeakTracker, Record};
 use super::stages::{detect, StageMarks, StageThresholds};
-use crate::integrate::{integrate, IntegrateError, IntegratorConfig, Method};
+use crate::integrate::{
+    integrate, integrate_events, Direction, Event, EventSet, IntegrateError, IntegratorConfig,
+    Method, Step,
+};
 use crate::monitor::Monitor;
 use crate::rng::Rng;
 
@@ -226,6 +231,14 @@ pub struct Impact {
     /// Normal approach speed at first touch, m/s.
     pub speed_m_s: f64,
     pub peak_force_n: f64,
+    /// The onset (`t_s`) was located as an event on the integrator's dense output (else on
+    /// the cubic Hermite interpolant of the gap between two steps: quiet phases).
+    pub onset_event: bool,
+    /// The release (`t_end_s`) was located as an event (else: the last step in contact).
+    pub release_event: bool,
+    /// Pair index (payload part x trap parts + trap part).
+    #[serde(skip)]
+    pub pair: usize,
 }
 
 /// Why a shot ended as it did.
@@ -370,6 +383,9 @@ pub struct Work {
     pub rejected: u64,
     pub rhs_evals: u64,
     pub segments: u64,
+    /// Zero crossings located by the shared event location (contact onsets and releases,
+    /// the interlock).
+    pub events: u64,
     /// Accepted steps in each second of simulated time (where the work goes).
     pub steps_per_second: Vec<u32>,
 }
@@ -631,6 +647,55 @@ struct Tracker<'a> {
 }
 
 impl Tracker<'_> {
+    /// Replace the step-bracketed times of this segment's contact onsets, releases and
+    /// interlocks by the located event times. An onset of pair k found by the step-end check
+    /// lies in the same step as the event's falling crossing (both test the gap's sign at the
+    /// step ends), so the impact of pair k nearest to the hit, since the segment's start, is
+    /// the one it locates.
+    fn apply_hits(&mut self, hits: &[(f64, usize, Direction)], seg_t0: f64) {
+        for &(th, k, dir) in hits {
+            if k >= N_PAIRS {
+                let c = k - N_PAIRS;
+                let hit = if c == 0 {
+                    &mut self.a_hit
+                } else {
+                    &mut self.b_hit
+                };
+                *hit = Some(th);
+                if let (Some(ta), Some(tb)) = (self.a_hit, self.b_hit) {
+                    self.truth.t_closed_s = Some(ta.max(tb));
+                }
+                continue;
+            }
+            // An onset: the impact of pair k nearest the hit; a release: the latest impact of
+            // pair k that began before it.
+            let best = match dir {
+                Direction::Falling => self
+                    .impacts
+                    .iter_mut()
+                    .filter(|i| i.pair == k && i.t_end_s >= seg_t0 - 0.02)
+                    .min_by(|a, b| (a.t_s - th).abs().total_cmp(&(b.t_s - th).abs())),
+                _ => self
+                    .impacts
+                    .iter_mut()
+                    .filter(|i| i.pair == k && i.t_s <= th)
+                    .max_by(|a, b| a.t_s.total_cmp(&b.t_s)),
+            };
+            let Some(imp) = best else { continue };
+            match dir {
+                Direction::Falling if !imp.onset_event && (imp.t_s - th).abs() < 0.02 => {
+                    imp.t_s = th;
+                    imp.onset_event = true;
+                }
+                Direction::Rising if th >= imp.t_s => {
+                    imp.t_end_s = th;
+                    imp.release_event = true;
+                }
+                _ => {}
+            }
+        }
+    }
+
     fn channels(pb: &Probe) -> [f64; 9] {
         let mut x = [0.0; 9];
         for k in 0..3 {
@@ -706,6 +771,9 @@ impl Tracker<'_> {
                                 payload_part: ppart.name().into(),
                                 speed_m_s: speed,
                                 peak_force_n: 0.0,
+                                onset_event: false,
+                                release_event: false,
+                                pair,
                             });
                             self.open_event[pair] = Some(self.impacts.len() - 1);
                         }
@@ -818,10 +886,27 @@ impl Tracker<'_> {
     }
 }
 
+/// Event location in one segment: contact gaps of every pair (onsets falling, releases
+/// rising), and, while the half-sides are above it, the interlock (terminal).
+struct EventPlan {
+    a_min: f64,
+    /// Locate the interlock of a (0) and b (1).
+    interlock: [bool; 2],
+}
+
+/// Gaps are clamped here: a culled pair (bounding spheres farther apart than the probe's 2 cm
+/// margin) has a true gap above it, so `min(gap, GAP_CLAMP_M)` is continuous.
+const GAP_CLAMP_M: f64 = 0.02;
+
+/// Time tolerance of located events, s (a DAQ sample is 2 ms).
+pub const EVENT_T_TOL_S: f64 = 1e-9;
+
 /// The one function that calls the integrator: advance `model` from `t0` to `t1` with
-/// steps no longer than `dt_max`, calling `on_step` after every accepted step. Returns the
-/// time reached. (When the shared event location lands, impacts, releases and the ranger
-/// become events here.)
+/// steps no longer than `dt_max`, calling `on_step` after every accepted step. With an
+/// [`EventPlan`], on the shared event location (`integrate_events`: Anderson-Björck roots on
+/// the method's dense output, to [`EVENT_T_TOL_S`]): `hits` receives (time, event index,
+/// direction), event `k < N_PAIRS` the gap of pair `k`, `N_PAIRS + c` the interlock of
+/// half-side `c`. Returns the time reached (a terminal interlock hit stops there).
 #[allow(clippy::too_many_arguments)]
 fn advance(
     model: &mut Model,
@@ -834,6 +919,8 @@ fn advance(
     t0: f64,
     y: &mut [f64; N_STATE],
     t1: f64,
+    events: Option<&EventPlan>,
+    hits: &mut Vec<(f64, usize, Direction)>,
     on_step: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
     work: &mut Work,
 ) -> Result<f64, IntegrateError> {
@@ -841,15 +928,52 @@ fn advance(
         .with_tolerances(rtol, atol);
     cfg.dt_min_s = dt_min;
     cfg.dt_max_s = dt_max.max(dt_min);
-    let mut first = true;
-    let r = integrate(model, &cfg, t0, y, t1, &mut |t, yy| {
-        if first {
-            // The segment's start was the previous segment's end: already observed.
-            first = false;
-            return ControlFlow::Continue(());
+    let r = match events {
+        None => {
+            let mut first = true;
+            integrate(model, &cfg, t0, y, t1, &mut |t, yy| {
+                if first {
+                    // The segment's start was the previous segment's end: already observed.
+                    first = false;
+                    return ControlFlow::Continue(());
+                }
+                on_step(t, yy)
+            })
         }
-        on_step(t, yy)
-    });
+        Some(plan) => {
+            let probe = model.clone();
+            let a_min = plan.a_min;
+            let mut g = move |_t: f64, yy: &[f64], out: &mut [f64]| {
+                let (pb, _) = probe.probe(yy);
+                for k in 0..N_PAIRS {
+                    out[k] = pb.gap[k].min(GAP_CLAMP_M);
+                }
+                out[N_PAIRS] = yy[S] - a_min;
+                out[N_PAIRS + 1] = yy[S + 1] - a_min;
+            };
+            let mut specs = vec![Event::new(Direction::Either, EVENT_T_TOL_S); N_PAIRS];
+            for c in 0..2 {
+                specs.push(if plan.interlock[c] {
+                    Event::terminal(Direction::Falling, EVENT_T_TOL_S)
+                } else {
+                    // Not wanted: only rising crossings, which a latched half-side never has.
+                    Event::new(Direction::Rising, EVENT_T_TOL_S)
+                });
+            }
+            let mut set = EventSet::new(specs, &mut g);
+            integrate_events(model, &cfg, t0, y, t1, &mut set, &mut |st: &Step| {
+                on_step(st.t, st.y)
+            })
+            .map(|run| {
+                for h in &run.hits {
+                    if h.event < N_PAIRS || plan.interlock[h.event - N_PAIRS] {
+                        hits.push((h.t, h.event, h.direction));
+                    }
+                }
+                (run.stats, run.t)
+            })
+        }
+    };
     work.segments += 1;
     match r {
         Ok((st, t)) => {
@@ -1194,6 +1318,22 @@ pub fn run_shot(
         // Quiet phase: tolerances x100. No impact is to be resolved there, and the error this
         // allows (1e-5 in m, m/s) is far below what the DAQ can see (its noise is 0.01 g).
         let relax = if quiet { 100.0 } else { 1.0 };
+        // In contact range (and not quiet), the contact onsets and releases and the
+        // interlock are located as events on the integrator's dense output; the interlock is
+        // terminal, so its latch engages exactly there.
+        let ev = if model.mode.contact && !quiet {
+            Some(EventPlan {
+                a_min: p.a_min,
+                interlock: [
+                    tr.released && tr.a_hit.is_none(),
+                    tr.released && tr.b_hit.is_none(),
+                ],
+            })
+        } else {
+            None
+        };
+        let seg_t0 = t;
+        let mut hits = Vec::new();
         let r = advance(
             &mut model,
             method,
@@ -1205,9 +1345,13 @@ pub fn run_shot(
             t,
             &mut y,
             t_next,
+            ev.as_ref(),
+            &mut hits,
             &mut |tt, yy| tr.on_step(tt, yy),
             &mut work,
         );
+        tr.apply_hits(&hits, seg_t0);
+        work.events += hits.len() as u64;
         if let (Ok(tt), true) = (&r, quiet) {
             let span = tt - t;
             if span > 0.05 {
