@@ -139,3 +139,41 @@ fn peak_g_and_impact_times_hold_when_the_tolerance_halves() {
         assert!(d1 < rel * v[2] && d2 < rel * v[2], "{name}: {v:?}");
     }
 }
+
+/// QT2 (A 5.8.2 Table 11: 10+ instrumented shots) on the model, against what the report
+/// states. The seed fixes the draws, so the counts are exact; the intervals are the closed
+/// forms of `stats`. Agreement and disagreement are both asserted, so a change of the model
+/// that moves either shows up here.
+#[test]
+fn qt2_series_against_the_report() {
+    let s = mxer::scenario::load(
+        &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/quadtrap_qt2.ron"),
+    )
+    .unwrap();
+    let r = mxer::registry::run(&s, &NoMonitor);
+    let mxer::registry::Results::QuadTrap(r) = r else {
+        panic!("a quad-trap result")
+    };
+    let se = r.series.as_ref().expect("a series");
+    assert!(se.unfinished.is_empty(), "{:?}", se.unfinished);
+    assert_eq!((se.capture.successes, se.capture.trials), (7, 12));
+    // Wilson at 95 %: centre (k + z²/2)/(n + z²), z = 1.959964.
+    let z2 = 1.959964f64.powi(2);
+    let c = (7.0 + z2 / 2.0) / (12.0 + z2);
+    let h = 1.959964 * (7.0 * 5.0 / 12.0 + z2 / 4.0).sqrt() / (12.0 + z2);
+    assert!((se.capture.wilson.0 - (c - h)).abs() < 1e-6);
+    assert!((se.capture.wilson.1 - (c + h)).abs() < 1e-6);
+    // The report's "> 75 %" (QT1) lies inside the 12-shot interval: the series cannot tell.
+    assert!(se.capture.wilson.0 < 0.75 && 0.75 < se.capture.wilson.1);
+    // Agreement: the payload feels the hits much less than the trap (median ratio < 1/2).
+    let ratio = se.peak_payload_impacts_g.median / se.peak_node_impacts_sampled_g.median;
+    assert!(ratio < 0.5, "payload/trap {ratio}");
+    // The median DAQ trap peak at impacts is of the report's 6-7 g order...
+    let med = se.peak_node_impacts_sampled_g.median;
+    assert!((3.0..15.0).contains(&med), "median {med} g");
+    // ...but the largest is several times it: disagreement (the contact laws are estimates).
+    assert!(se.peak_node_impacts_sampled_g.max > 20.0);
+    // First impact 0.26-0.31 s after release, second within 50 ms of it (the closing swing).
+    let f = &se.first_impact_after_release_s;
+    assert!(f.min > 0.2 && f.max < 0.35, "{f:?}");
+}
