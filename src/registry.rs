@@ -190,6 +190,8 @@ registry! {
     Tether => crate::tether::TetherBench,
     /// Monte Carlo capture windows (report section C, A 1.2).
     Capture => crate::capture::CaptureBench,
+    /// Quad-trap capture mechanism, lab tests, design checks, P(capture) (report section A 4-5).
+    QuadTrap => crate::quadtrap::QuadTrapBench,
 }
 
 /// Every extra `mxer run` flag of every workbench, each once (by id), with the workbenches

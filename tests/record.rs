@@ -133,6 +133,7 @@ fn a_scenario_recorded_twice_gives_the_same_recording() {
         "ahp_capture_trade_study.ron",
         "steady_rotation.ron",
         "capture_quick.ron",
+        "quadtrap_case1.ron",
     ] {
         let s = mxer::scenario::load(&root.join("scenarios").join(name)).unwrap();
         let a = dir.join("a.rrd");

@@ -21,6 +21,7 @@
 mod ahp;
 mod capture;
 pub mod layout;
+pub mod quadtrap;
 mod tether;
 
 use std::path::{Path, PathBuf};

@@ -12,6 +12,7 @@ pub mod app;
 pub mod capture_tab;
 pub mod draw;
 pub mod keys;
+pub mod quadtrap_tab;
 pub mod tab;
 pub mod tether_tab;
 
