@@ -58,14 +58,24 @@ fn table2_derived_entries_to_their_digits() {
     near(b.orbit.eccentricity, 0.371_987_172, 5e-10, "e");
     near(b.orbit.perigee_speed_m_s, 8_977.690_593, 5e-7, "v_p");
     near(b.orbit.apogee_speed_m_s, 4_109.444_293, 5e-7, "v_a");
-    near(b.payload_radius_for_rate_m, 6_694_275.739, 5e-4, "payload radius");
+    near(
+        b.payload_radius_for_rate_m,
+        6_694_275.739,
+        5e-4,
+        "payload radius",
+    );
     near(b.payload_speed_m_s, 7_716.441_86, 5e-6, "Vp");
     near(b.payload_period_s, 5_450.876_936, 5e-7, "payload period");
     // The rendezvous they imply: a tip 90,860 m below the CM, longer than the 90 km
-    // tether; the rigid rod with 11 t / 250 kg has its CM 7,683 m below the ballast.
+    // tether; the rigid rod with 11 t / 250 kg / 1714.1355 kg of tether has its CM
+    // (250 x 90000 + 1714.1355 x 45000) / 12964.1355 = 7685.518 m below the ballast.
     near(b.implied_cm_to_tip_m, 90_860.26, 0.01, "implied CM-to-tip");
     let p = &t.mu_printed;
-    assert!((p.cm_below_ballast_m - 7683.0).abs() < 1.0, "{}", p.cm_below_ballast_m);
+    assert!(
+        (p.cm_below_ballast_m - 7685.518).abs() < 5e-4,
+        "{}",
+        p.cm_below_ballast_m
+    );
 }
 
 #[test]
@@ -75,11 +85,23 @@ fn nominal_run_has_zero_error_and_its_tip_at_the_lowest_point() {
     // Zero by construction: EOP exactly; CAP and ORB to the root tolerance (1e-6 s) times
     // the relative speed (7.8 km/s for CAP, ~140 m/s for ORB) => under 1e-2 m.
     assert!(n.errors_m[0] == 0.0, "{:?}", n.errors_m);
-    assert!(n.errors_m[1] < 1e-2 && n.errors_m[2] < 1e-2, "{:?}", n.errors_m);
+    assert!(
+        n.errors_m[1] < 1e-2 && n.errors_m[2] < 1e-2,
+        "{:?}",
+        n.errors_m
+    );
     // The phase search ends within its tolerance, 1e-7 rad of straight down.
-    assert!(n.phase_residual_rad.abs() <= 1e-7, "{}", n.phase_residual_rad);
-    // One facility orbit with mu = 3.986e14: 11,176.26 s.
-    assert!((n.t_capture_s - 11_176.26).abs() < 0.01, "{}", n.t_capture_s);
+    assert!(
+        n.phase_residual_rad.abs() <= 1e-7,
+        "{}",
+        n.phase_residual_rad
+    );
+    // One facility orbit with mu = 3.986e14: Table 2's 11,176.25 s.
+    assert!(
+        (n.t_capture_s - 11_176.25).abs() < 0.005,
+        "{}",
+        n.t_capture_s
+    );
     // Half a spin period.
     assert!((n.half_window_s - std::f64::consts::PI / 0.013881192).abs() < 1e-9);
 }
@@ -106,7 +128,12 @@ fn bits_do_not_depend_on_threads_or_shards() {
         mxer::capture::window::windows(
             &s,
             &merged,
-            Some(one.nominal.as_ref().unwrap().relative_velocity_tip_frame_m_s)
+            Some(
+                one.nominal
+                    .as_ref()
+                    .unwrap()
+                    .relative_velocity_tip_frame_m_s
+            )
         ),
         one.windows
     );
@@ -153,7 +180,10 @@ fn quick_campaign_windows() {
     // curvature of the gravity-gradient phase map.
     for s2 in [200.0, 333.0] {
         let ratio = sd(Definition::Eop, s2).sd_major_m / sd(Definition::Eop, 100.0).sd_major_m;
-        assert!((ratio / (s2 / 100.0f64).sqrt() - 1.0).abs() < 0.05, "{s2}: {ratio}");
+        assert!(
+            (ratio / (s2 / 100.0f64).sqrt() - 1.0).abs() < 0.05,
+            "{s2}: {ratio}"
+        );
     }
     // The EOP window lies across the tether (along-track: a spin-phase error), the CAP
     // window along it (the tip flies past the fixed point horizontally at 7.8 km/s, so
@@ -181,9 +211,22 @@ fn quick_campaign_windows() {
     eprintln!("convergence dt {:?} n {:?}", k.dt_change_m, k.n_change_m);
     assert_eq!(r.portraits.len(), 3);
     for p in &r.portraits {
-        // Momentum: the 250 kg tip takes the 1000 kg payload: dv = 1000/1250 x |v_p - v_tip|.
-        let rel = n.relative_speed_m_s;
-        assert!(p.portrait.tip_dv_m_s > 0.0 && p.portrait.tip_dv_m_s < rel + 50.0);
+        // Momentum: the tip node (capture mass + half a cell of tether) takes the 1000 kg
+        // payload: dv = 1000 / (m_node + 1000) x |v_tip - v_p| at the ORB capture.
+        let o = c.ok().find(|(i, _)| *i == p.index).unwrap().1;
+        let d = o.deviations;
+        let cell = s.system.length_m * (1.0 + d[2]) / (s.model.nodes - 1) as f64;
+        let m_node = s.system.capture_mass_kg * (1.0 + d[0])
+            + 0.5 * s.system.mass_per_length_kg_m() * (1.0 + d[6]) * cell;
+        let v = o.errors[2].vx_m_s.hypot(o.errors[2].vy_m_s);
+        let want = 1000.0 / (m_node + 1000.0) * v;
+        // 1e-4: the sample's velocity at t* is interpolated (cubic Hermite), the portrait's
+        // integrated to t* exactly.
+        assert!(
+            (p.portrait.tip_dv_m_s - want).abs() < 1e-4 * want,
+            "{} {want}",
+            p.portrait.tip_dv_m_s
+        );
     }
 }
 
@@ -213,7 +256,10 @@ fn shard_files_merge_to_the_unsharded_results_and_refuse_bad_sets() {
         parse(&texts[1], "s1.ron"),
     ];
     let merged = mxer::capture::shard::merge_files(parts).unwrap();
-    assert_eq!(merged, whole, "merged shards = the unsharded campaign, bit for bit");
+    assert_eq!(
+        merged, whole,
+        "merged shards = the unsharded campaign, bit for bit"
+    );
     // Missing and duplicated indices, another campaign, a file that is not a shard.
     let e = mxer::capture::shard::merge_files(vec![parse(&texts[0], "a"), parse(&texts[2], "c")])
         .unwrap_err();
@@ -235,9 +281,15 @@ fn shard_files_merge_to_the_unsharded_results_and_refuse_bad_sets() {
         parse(&texts[2], "c"),
     ])
     .unwrap_err();
-    assert!(e.starts_with("foreign.ron: from a different scenario"), "{e}");
+    assert!(
+        e.starts_with("foreign.ron: from a different scenario"),
+        "{e}"
+    );
     let e = mxer::capture::shard::from_text("Capture(name: \"x\")", "x.ron").unwrap_err();
-    assert!(e.contains("x.ron:1:") && e.contains("not a capture shard file"), "{e}");
+    assert!(
+        e.contains("x.ron:1:") && e.contains("not a capture shard file"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -248,7 +300,11 @@ fn bad_campaign_inputs_are_refused_with_the_field() {
         f(&mut s);
         let mut c = Checker::new();
         s.validate(&mut c);
-        c.violations.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("; ")
+        c.violations
+            .iter()
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join("; ")
     };
     assert!(check(&|_| {}).is_empty());
     let e = check(&|s| s.dispersions.modulus_pct = 0.0);
@@ -259,6 +315,11 @@ fn bad_campaign_inputs_are_refused_with_the_field() {
     assert!(e.contains("`campaign.samples` is 0"), "{e}");
     let e = check(&|s| s.campaign.samples = 100_001);
     assert!(e.contains("1..=100000"), "{e}");
-    let e = check(&|s| s.shard = Some(mxer::campaign::Shard { index: 0, count: 1000 }));
+    let e = check(&|s| {
+        s.shard = Some(mxer::campaign::Shard {
+            index: 0,
+            count: 1000,
+        })
+    });
     assert!(e.contains("`shard` is 0/1000"), "{e}");
 }

@@ -88,14 +88,17 @@ impl Workbench for CaptureBench {
         args: &clap::ArgMatches,
     ) -> Result<Vec<String>, CliError> {
         let mut lines = Vec::new();
-        let out = args.get_one::<std::path::PathBuf>("shard_out").cloned().or_else(|| {
-            s.shard.map(|sh| {
-                std::path::PathBuf::from(format!(
-                    "{}.shard-{}-of-{}.ron",
-                    s.name, sh.index, sh.count
-                ))
-            })
-        });
+        let out = args
+            .get_one::<std::path::PathBuf>("shard_out")
+            .cloned()
+            .or_else(|| {
+                s.shard.map(|sh| {
+                    std::path::PathBuf::from(format!(
+                        "{}.shard-{}-of-{}.ron",
+                        s.name, sh.index, sh.count
+                    ))
+                })
+            });
         if let Some(path) = out {
             if r.campaign.as_ref().is_some_and(|c| !c.complete) {
                 return Err(CliError::internal(format!(
@@ -136,7 +139,9 @@ impl Workbench for CaptureBench {
                     .num_args(1..)
                     .required(true)
                     .value_parser(clap::value_parser!(std::path::PathBuf))
-                    .help("shard files written by `mxer run CAMPAIGN --shard i/N --shard-out FILE`"),
+                    .help(
+                        "shard files written by `mxer run CAMPAIGN --shard i/N --shard-out FILE`",
+                    ),
             )
             .arg(
                 clap::Arg::new("format")
@@ -158,12 +163,14 @@ impl Workbench for CaptureBench {
             return Err(CliError::internal(format!("unknown command {name}")));
         }
         let mut parts = Vec::new();
-        for p in args.get_many::<std::path::PathBuf>("files").into_iter().flatten() {
+        for p in args
+            .get_many::<std::path::PathBuf>("files")
+            .into_iter()
+            .flatten()
+        {
             let file = p.display().to_string();
             let text = std::fs::read_to_string(p).map_err(|e| {
-                CliError::bad_input(format!(
-                    "{file}: cannot read ({e})\n  hint: check the path"
-                ))
+                CliError::bad_input(format!("{file}: cannot read ({e})\n  hint: check the path"))
             })?;
             let f = super::shard::from_text(&text, &file).map_err(CliError::bad_input)?;
             parts.push((file, f));

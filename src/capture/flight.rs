@@ -521,7 +521,14 @@ pub fn portrait(
         TetherParams::from_scenario(&heavy),
     );
     let g = PointGravity { mu: plan.mu_m3_s2 };
-    let args = (t_capture_s, payload_v_m_s, payload_mass_kg, before_s, after_s, every_s);
+    let args = (
+        t_capture_s,
+        payload_v_m_s,
+        payload_mass_kg,
+        before_s,
+        after_s,
+        every_s,
+    );
     match plan.formulation {
         TetherModel::ContinuumStaggered => portrait_model(
             plan,
@@ -557,7 +564,13 @@ fn portrait_model<S: TetherSystem>(
     let mut y = start_state(plan, ts, &light)?;
     let lay = layout_of(&light);
     let mut buf = vec![0.0; y.len()];
-    let record = |from: f64, to: f64, out: &mut Vec<SeriesPoint>, next: &mut f64, st: &Step, buf: &mut [f64], lay: &Layout| {
+    let record = |from: f64,
+                  to: f64,
+                  out: &mut Vec<SeriesPoint>,
+                  next: &mut f64,
+                  st: &Step,
+                  buf: &mut [f64],
+                  lay: &Layout| {
         while *next <= st.t && *next <= to {
             if *next >= from {
                 st.interpolate(next.max(st.t_prev), buf);
@@ -570,10 +583,17 @@ fn portrait_model<S: TetherSystem>(
     let start = (tc - before_s).max(0.0);
     let mut next = start;
     let fail = |e: IntegrateError| format!("portrait run: {e}");
-    integrate_dense(&mut light, &plan.integrator, 0.0, &mut y, tc, &mut |st: &Step| {
-        record(start, tc, &mut before, &mut next, st, &mut buf, &lay);
-        ControlFlow::Continue(())
-    })
+    integrate_dense(
+        &mut light,
+        &plan.integrator,
+        0.0,
+        &mut y,
+        tc,
+        &mut |st: &Step| {
+            record(start, tc, &mut before, &mut next, st, &mut buf, &lay);
+            ControlFlow::Continue(())
+        },
+    )
     .map_err(fail)?;
     // Attach: m_tip v_tip + m_p v_p = (m_tip + m_p) v'.
     let heavy_lay = layout_of(&heavy);
@@ -587,10 +607,25 @@ fn portrait_model<S: TetherSystem>(
     }
     let mut after = Vec::new();
     let mut next = tc;
-    integrate_dense(&mut heavy, &plan.integrator, tc, &mut y, tc + after_s, &mut |st: &Step| {
-        record(tc, tc + after_s, &mut after, &mut next, st, &mut buf, &heavy_lay);
-        ControlFlow::Continue(())
-    })
+    integrate_dense(
+        &mut heavy,
+        &plan.integrator,
+        tc,
+        &mut y,
+        tc + after_s,
+        &mut |st: &Step| {
+            record(
+                tc,
+                tc + after_s,
+                &mut after,
+                &mut next,
+                st,
+                &mut buf,
+                &heavy_lay,
+            );
+            ControlFlow::Continue(())
+        },
+    )
     .map_err(fail)?;
     let _ = mp;
     Ok(Portrait {

@@ -288,7 +288,13 @@ impl Validate for CaptureScenario {
                     "12 puts the nominal tip within 1e-7 rad of its lowest point",
                 );
             }
-            c.finite_in("phase_tol_rad", self.search.phase_tol_rad, 1e-12, 1e-2, "rad");
+            c.finite_in(
+                "phase_tol_rad",
+                self.search.phase_tol_rad,
+                1e-12,
+                1e-2,
+                "rad",
+            );
         });
         c.at("campaign", |c| self.campaign.validate(c));
         if let Some(sh) = self.shard {
@@ -324,7 +330,9 @@ impl Validate for CaptureSystem {
         c.positive("ballast_mass_kg", self.ballast_mass_kg, "kg");
         c.positive("capture_mass_kg", self.capture_mass_kg, "kg");
         for (i, m) in self.payload_masses_kg.iter().enumerate() {
-            c.at("payload_masses_kg", |c| c.positive(&format!("[{i}]"), *m, "kg"));
+            c.at("payload_masses_kg", |c| {
+                c.positive(&format!("[{i}]"), *m, "kg")
+            });
         }
         if self.payload_masses_kg.is_empty() {
             c.fail(

@@ -84,15 +84,14 @@ pub fn merge_files(parts: Vec<(String, ShardFile)>) -> Result<CaptureResults, St
         }
     }
     let names: Vec<String> = parts.iter().map(|(n, _)| n.clone()).collect();
-    let merged = campaign::merge(parts.into_iter().map(|(_, p)| p.campaign).collect())
-        .map_err(|e| {
+    let merged =
+        campaign::merge(parts.into_iter().map(|(_, p)| p.campaign).collect()).map_err(|e| {
             let msg = e.to_string();
             match e {
                 campaign::MergeError::Mismatch { part, .. }
-                | campaign::MergeError::Incomplete { part } => format!(
-                    "{}: {msg}",
-                    names.get(part).cloned().unwrap_or_default()
-                ),
+                | campaign::MergeError::Incomplete { part } => {
+                    format!("{}: {msg}", names.get(part).cloned().unwrap_or_default())
+                }
                 _ => msg,
             }
         })?;

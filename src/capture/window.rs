@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use super::ellipse::{CovarianceEllipse, ReportEllipse};
 use super::flight::{
-    fly, portrait, CANCELLED, Approach, FlightPlan, Payload, Portrait, SampleParams, SeriesPoint, Snapshot,
+    fly, portrait, Approach, FlightPlan, Payload, Portrait, SampleParams, SeriesPoint, Snapshot,
+    CANCELLED,
 };
 use super::scenario::{AreaMassCoupling, CaptureScenario, PARAMETERS};
 use crate::campaign::{self, Campaign, Sample};
@@ -254,10 +255,7 @@ fn wrap(a: f64) -> f64 {
 
 /// Signed angle of the tip from the CM's local down (about +z), rad.
 fn tip_from_down(s: &Snapshot) -> f64 {
-    let d = [
-        s.tip_r_m[0] - s.cm_r_m[0],
-        s.tip_r_m[1] - s.cm_r_m[1],
-    ];
+    let d = [s.tip_r_m[0] - s.cm_r_m[0], s.tip_r_m[1] - s.cm_r_m[1]];
     let down = [-s.cm_r_m[0], -s.cm_r_m[1]];
     wrap(d[1].atan2(d[0]) - down[1].atan2(down[0]))
 }
@@ -345,7 +343,11 @@ pub fn start_phase(
         let sgn = if rl < 0.0 { 1.0 } else { -1.0 };
         let (mut a, mut fa, mut b, mut fb) = (lo, sgn * rl, hi, sgn * rh);
         let mut side = 0i8;
-        let mut best = if fa.abs() < fb.abs() { (a, fa) } else { (b, fb) };
+        let mut best = if fa.abs() < fb.abs() {
+            (a, fa)
+        } else {
+            (b, fb)
+        };
         for _ in 0..sc.search.phase_iterations {
             if best.1.abs() <= sc.search.phase_tol_rad {
                 break;
@@ -436,7 +438,11 @@ fn tip_error(at: &Snapshot, pr: [f64; 3], pv: [f64; 3], at_edge: bool) -> Captur
     ];
     let l = (c[0] * c[0] + c[1] * c[1]).sqrt();
     let (ux, uy) = (c[0] / l, c[1] / l);
-    let d = [at.tip_r_m[0] - pr[0], at.tip_r_m[1] - pr[1], at.tip_r_m[2] - pr[2]];
+    let d = [
+        at.tip_r_m[0] - pr[0],
+        at.tip_r_m[1] - pr[1],
+        at.tip_r_m[2] - pr[2],
+    ];
     let dv = [at.tip_v_m_s[0] - pv[0], at.tip_v_m_s[1] - pv[1]];
     CaptureError {
         t_s: at.t_s,
@@ -522,7 +528,10 @@ pub fn run_campaign(
 pub fn crossing_time(e: &CovarianceEllipse, v: [f64; 2]) -> f64 {
     let speed = v[0].hypot(v[1]);
     let (s, c) = e.theta_deg.to_radians().sin_cos();
-    let (u1, u2) = ((c * v[0] + s * v[1]) / speed, (-s * v[0] + c * v[1]) / speed);
+    let (u1, u2) = (
+        (c * v[0] + s * v[1]) / speed,
+        (-s * v[0] + c * v[1]) / speed,
+    );
     let r = 1.0 / ((u1 / e.a_m).powi(2) + (u2 / e.b_m).powi(2)).sqrt();
     2.0 * r / speed
 }
@@ -711,7 +720,11 @@ pub fn convergence(
         );
         let mut e = Vec::new();
         for smp in c.samples {
-            e.push(smp.outcome.map_err(|why| format!("sample {}: {why}", smp.index))?.errors);
+            e.push(
+                smp.outcome
+                    .map_err(|why| format!("sample {}: {why}", smp.index))?
+                    .errors,
+            );
         }
         errors.push(e);
     }

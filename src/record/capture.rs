@@ -10,7 +10,8 @@ use crate::capture::ellipse::outline;
 use crate::capture::{CaptureResults, Definition};
 
 /// Colours per variance scaling (100 %, 200 %, 333 %, ...).
-const SCALING_COLOURS: [(u8, u8, u8); 4] = [(230, 60, 60), (60, 120, 230), (40, 170, 90), (200, 140, 30)];
+const SCALING_COLOURS: [(u8, u8, u8); 4] =
+    [(230, 60, 60), (60, 120, 230), (40, 170, 90), (200, 140, 30)];
 
 fn colour(k: usize) -> rerun::Color {
     let (r, g, b) = SCALING_COLOURS[k % SCALING_COLOURS.len()];
@@ -53,12 +54,25 @@ pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(
     // Phase portraits, scaled by 1e4 so strain and strain rate read as numbers of order 1.
     for p in &res.portraits {
         for (part, pts, col) in [
-            ("before", &p.portrait.before, rerun::Color::from_rgb(150, 150, 150)),
-            ("after", &p.portrait.after, rerun::Color::from_rgb(230, 60, 60)),
+            (
+                "before",
+                &p.portrait.before,
+                rerun::Color::from_rgb(150, 150, 150),
+            ),
+            (
+                "after",
+                &p.portrait.after,
+                rerun::Color::from_rgb(230, 60, 60),
+            ),
         ] {
             let xy: Vec<[f32; 2]> = pts
                 .iter()
-                .map(|q| [(q.mean_strain * 1e4) as f32, (q.mean_strain_rate_per_s * 1e4) as f32])
+                .map(|q| {
+                    [
+                        (q.mean_strain * 1e4) as f32,
+                        (q.mean_strain_rate_per_s * 1e4) as f32,
+                    ]
+                })
                 .collect();
             r.log_static(
                 &format!("portraits/{}/{part}", p.label),

@@ -24,7 +24,13 @@ pub fn capture_table(r: &CaptureResults) -> String {
             "", "printed", "mu 3.986e14", "mu 3.9860044e14"
         );
         let rows: [(&str, f64, f64, f64, usize); 9] = [
-            ("time for one orbit, s", p.period_s, a.orbit.period_s, b.orbit.period_s, 2),
+            (
+                "time for one orbit, s",
+                p.period_s,
+                a.orbit.period_s,
+                b.orbit.period_s,
+                2,
+            ),
             (
                 "semi-major axis, m",
                 p.semi_major_axis_m,
@@ -32,7 +38,13 @@ pub fn capture_table(r: &CaptureResults) -> String {
                 b.orbit.semi_major_axis_m,
                 2,
             ),
-            ("eccentricity", p.eccentricity, a.orbit.eccentricity, b.orbit.eccentricity, 9),
+            (
+                "eccentricity",
+                p.eccentricity,
+                a.orbit.eccentricity,
+                b.orbit.eccentricity,
+                9,
+            ),
             (
                 "perigee velocity, m/s",
                 p.perigee_speed_m_s,
@@ -54,7 +66,13 @@ pub fn capture_table(r: &CaptureResults) -> String {
                 b.payload_radius_for_rate_m,
                 3,
             ),
-            ("payload Vp, m/s", p.payload_speed_m_s, a.payload_speed_m_s, b.payload_speed_m_s, 5),
+            (
+                "payload Vp, m/s",
+                p.payload_speed_m_s,
+                a.payload_speed_m_s,
+                b.payload_speed_m_s,
+                5,
+            ),
             (
                 "payload orbit period, s",
                 p.payload_period_s,
@@ -134,7 +152,17 @@ pub fn capture_table(r: &CaptureResults) -> String {
         let _ = writeln!(
             o,
             "{:<4} {:>6} {:>4} {:>18} {:>11} {:>11} {:>8} {:>9} {:>8} {:>8} {:>8}",
-            "def", "var %", "N", "centroid (m)", "Imax", "Imin", "θ deg", "a m", "b m", "σa m", "σb m"
+            "def",
+            "var %",
+            "N",
+            "centroid (m)",
+            "Imax",
+            "Imin",
+            "θ deg",
+            "a m",
+            "b m",
+            "σa m",
+            "σb m"
         );
         for w in &r.windows {
             if let Some(e) = &w.report {
@@ -162,7 +190,15 @@ pub fn capture_table(r: &CaptureResults) -> String {
         let _ = writeln!(
             o,
             "{:<4} {:>6} {:>9} {:>9} {:>8} {:>24} {:>24} {:>5} {:>8}",
-            "def", "var %", "sd maj m", "sd min m", "θ deg", "a m [95 %]", "b m [95 %]", "edge", "cross s"
+            "def",
+            "var %",
+            "sd maj m",
+            "sd min m",
+            "θ deg",
+            "a m [95 %]",
+            "b m [95 %]",
+            "edge",
+            "cross s"
         );
         for w in &r.windows {
             if let Some(e) = &w.covariance {
@@ -194,7 +230,11 @@ pub fn capture_table(r: &CaptureResults) -> String {
             .map(|(n, dt)| format!("n = {n}, dt = {dt} s"))
             .collect();
         let _ = writeln!(o, "resolutions: {}", res.join("; "));
-        let _ = writeln!(o, "{:<4} {:>14} {:>16} {:>16}", "def", "dt halved", "n doubled (dt/2)", "numerical error");
+        let _ = writeln!(
+            o,
+            "{:<4} {:>14} {:>16} {:>16}",
+            "def", "dt halved", "n doubled (dt/2)", "numerical error"
+        );
         for (k, d) in Definition::ALL.iter().enumerate() {
             let _ = writeln!(
                 o,
@@ -212,11 +252,13 @@ pub fn capture_table(r: &CaptureResults) -> String {
             "\nPhase portraits (ORB capture, payload attached with momentum conserved):"
         );
         for p in &r.portraits {
-            let range = |v: &[crate::capture::flight::SeriesPoint], f: &dyn Fn(&crate::capture::flight::SeriesPoint) -> f64| {
-                let lo = v.iter().map(f).fold(f64::INFINITY, f64::min);
-                let hi = v.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
-                (lo, hi)
-            };
+            let range =
+                |v: &[crate::capture::flight::SeriesPoint],
+                 f: &dyn Fn(&crate::capture::flight::SeriesPoint) -> f64| {
+                    let lo = v.iter().map(f).fold(f64::INFINITY, f64::min);
+                    let hi = v.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+                    (lo, hi)
+                };
             let (b0, b1) = range(&p.portrait.before, &|q| q.mean_strain);
             let (a0, a1) = range(&p.portrait.after, &|q| q.mean_strain);
             let (wb0, wb1) = range(&p.portrait.before, &|q| q.chord_rate_rad_s);

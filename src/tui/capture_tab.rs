@@ -16,8 +16,7 @@ use ratatui::widgets::{Block, Paragraph, Wrap};
 use ratatui::Frame;
 
 use super::tab::{
-    done_status, standard_job, Cmd, Ctx, JobOut, JobSpec, RunningInfo, Tab, TabFor, TabKey,
-    TabView,
+    done_status, standard_job, Cmd, Ctx, JobOut, JobSpec, RunningInfo, Tab, TabFor, TabKey, TabView,
 };
 use crate::capture::ellipse::outline;
 use crate::capture::{CaptureBench, CaptureLive, CaptureResults, Definition};
@@ -168,7 +167,10 @@ impl Tab for CaptureTab {
             .map(|t| done as f64 / t.elapsed().as_secs_f64().max(1e-3))
             .unwrap_or(0.0);
         let eta = if rate > 0.0 {
-            format!(", ETA {:.0} s", (self.total.saturating_sub(done)) as f64 / rate)
+            format!(
+                ", ETA {:.0} s",
+                (self.total.saturating_sub(done)) as f64 / rate
+            )
         } else {
             String::new()
         };
@@ -246,7 +248,11 @@ impl CaptureTab {
                     let mut v = Vec::new();
                     if let Some(e) = &w.report {
                         if e.a_m.is_finite() {
-                            v.push((j, outline(e.centroid_m, e.a_m, e.b_m, e.theta_deg, 48), true));
+                            v.push((
+                                j,
+                                outline(e.centroid_m, e.a_m, e.b_m, e.theta_deg, 48),
+                                true,
+                            ));
                         }
                     }
                     if let Some(e) = &w.covariance {
@@ -255,12 +261,7 @@ impl CaptureTab {
                     v
                 })
                 .collect();
-            let title = format!(
-                "{} x∈±{:.1} m (tether), y∈±{:.2} m",
-                d.label(),
-                xm,
-                ym
-            );
+            let title = format!("{} x∈±{:.1} m (tether), y∈±{:.2} m", d.label(), xm, ym);
             let canvas = Canvas::default()
                 .block(Block::bordered().title(title))
                 .marker(Marker::Braille)
@@ -305,8 +306,10 @@ impl CaptureTab {
         let cases = self.results.as_ref().map_or(&[][..], |r| &r.portraits[..]);
         if cases.is_empty() {
             f.render_widget(
-                Paragraph::new("no phase portraits yet (phase_portraits: true runs them after the campaign)")
-                    .block(Block::bordered().title("phase portraits")),
+                Paragraph::new(
+                    "no phase portraits yet (phase_portraits: true runs them after the campaign)",
+                )
+                .block(Block::bordered().title("phase portraits")),
                 area,
             );
             return;
@@ -325,8 +328,16 @@ impl CaptureTab {
             };
             let xs = bounds(&|q| q.mean_strain);
             let ys = bounds(&|q| q.mean_strain_rate_per_s);
-            let b: Vec<(f64, f64)> = p.before.iter().map(|q| (q.mean_strain, q.mean_strain_rate_per_s)).collect();
-            let a: Vec<(f64, f64)> = p.after.iter().map(|q| (q.mean_strain, q.mean_strain_rate_per_s)).collect();
+            let b: Vec<(f64, f64)> = p
+                .before
+                .iter()
+                .map(|q| (q.mean_strain, q.mean_strain_rate_per_s))
+                .collect();
+            let a: Vec<(f64, f64)> = p
+                .after
+                .iter()
+                .map(|q| (q.mean_strain, q.mean_strain_rate_per_s))
+                .collect();
             let strain = Canvas::default()
                 .block(Block::bordered().title(format!(
                     "{} ({:.1} m): strain rate (1/s) vs mean strain",
@@ -336,23 +347,43 @@ impl CaptureTab {
                 .x_bounds(xs)
                 .y_bounds(ys)
                 .paint(|ctx| {
-                    ctx.draw(&Points { coords: &b, color: Color::DarkGray });
-                    ctx.draw(&Points { coords: &a, color: COLOURS[k % COLOURS.len()] });
+                    ctx.draw(&Points {
+                        coords: &b,
+                        color: Color::DarkGray,
+                    });
+                    ctx.draw(&Points {
+                        coords: &a,
+                        color: COLOURS[k % COLOURS.len()],
+                    });
                 });
             f.render_widget(strain, cols[0]);
             let tc = p.t_capture_s;
             let ts = bounds(&|q| q.t_s - tc);
             let ws = bounds(&|q| q.chord_rate_rad_s);
-            let b: Vec<(f64, f64)> = p.before.iter().map(|q| (q.t_s - tc, q.chord_rate_rad_s)).collect();
-            let a: Vec<(f64, f64)> = p.after.iter().map(|q| (q.t_s - tc, q.chord_rate_rad_s)).collect();
+            let b: Vec<(f64, f64)> = p
+                .before
+                .iter()
+                .map(|q| (q.t_s - tc, q.chord_rate_rad_s))
+                .collect();
+            let a: Vec<(f64, f64)> = p
+                .after
+                .iter()
+                .map(|q| (q.t_s - tc, q.chord_rate_rad_s))
+                .collect();
             let rot = Canvas::default()
                 .block(Block::bordered().title("rotation rate (rad/s) vs time from capture (s)"))
                 .marker(Marker::Braille)
                 .x_bounds(ts)
                 .y_bounds(ws)
                 .paint(|ctx| {
-                    ctx.draw(&Points { coords: &b, color: Color::DarkGray });
-                    ctx.draw(&Points { coords: &a, color: COLOURS[k % COLOURS.len()] });
+                    ctx.draw(&Points {
+                        coords: &b,
+                        color: Color::DarkGray,
+                    });
+                    ctx.draw(&Points {
+                        coords: &a,
+                        color: COLOURS[k % COLOURS.len()],
+                    });
                 });
             f.render_widget(rot, cols[1]);
         }
