@@ -627,10 +627,9 @@ fn portrait_model<S: TetherSystem>(
         },
     )
     .map_err(fail)?;
-    let _ = mp;
     Ok(Portrait {
         t_capture_s: tc,
-        payload_mass_kg: m1 - m0,
+        payload_mass_kg: mp,
         tip_dv_m_s: dv2.sqrt(),
         before,
         after,
