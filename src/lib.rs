@@ -17,6 +17,7 @@ pub mod campaign;
 pub mod check;
 pub mod integrate;
 pub mod jobs;
+pub mod joint;
 pub mod monitor;
 pub mod quadtrap;
 #[cfg(feature = "rerun")]

@@ -188,6 +188,8 @@ registry! {
     Ahp => crate::ahp::AhpBench,
     /// Tether propagation and its validation matrix (report section B).
     Tether => crate::tether::TetherBench,
+    /// The 3-DOF spatial pointing joint (report section A 4.7).
+    Joint => crate::joint::JointBench,
 }
 
 /// Every extra `mxer run` flag of every workbench, each once (by id), with the workbenches

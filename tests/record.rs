@@ -129,7 +129,11 @@ fn a_scenario_recorded_twice_gives_the_same_recording() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let dir = std::env::temp_dir().join(format!("mxer-rec-twice-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for name in ["ahp_capture_trade_study.ron", "steady_rotation.ron"] {
+    for name in [
+        "ahp_capture_trade_study.ron",
+        "steady_rotation.ron",
+        "joint_solar_array.ron",
+    ] {
         let s = mxer::scenario::load(&root.join("scenarios").join(name)).unwrap();
         let a = dir.join("a.rrd");
         let b = dir.join("b.rrd");

@@ -19,6 +19,7 @@
 //! interrupted run never leaves a half file under the final name.
 
 mod ahp;
+pub mod joint;
 pub mod layout;
 mod tether;
 

@@ -3,11 +3,13 @@
 //! platforms; JSON carries full precision.
 
 pub mod ahp;
+pub mod joint;
 pub mod tether;
 
 use crate::registry::Results;
 
 pub use ahp::{ahp_table, fmt_opt};
+pub use joint::joint_table;
 pub use tether::{check_line, sig, tether_table};
 
 /// Output format of `mxer run`.

@@ -10,6 +10,7 @@
 pub mod ahp_tab;
 pub mod app;
 pub mod draw;
+pub mod joint_tab;
 pub mod keys;
 pub mod tab;
 pub mod tether_tab;

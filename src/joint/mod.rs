@@ -1,0 +1,286 @@
+//! The spatial-joint workbench (report section A 4.7): the 3-5R parallel pointing joint of
+//! the Carpal Wrist family. Pure engine: typed scenario in, typed results out.
+//!
+//! - [`kinematics`]: geometry, forward kinematics by the midplane construction, closed-form
+//!   inverse kinematics with branch by continuity, rates, Jacobian, singularity measures;
+//! - [`scenario`]: the scenario schema and its validation;
+//! - [`workspace`], [`tracking`], [`loads`], [`operator`]: the studies.
+
+pub mod bench;
+pub mod kinematics;
+pub mod loads;
+pub mod operator;
+pub mod scenario;
+pub mod skeleton;
+pub mod tracking;
+pub mod workspace;
+
+use serde::{Deserialize, Serialize};
+
+pub use bench::JointBench;
+pub use kinematics::{Geometry, Measures, Pose, Unreachable};
+pub use scenario::{JointScenario, LengthUnit, PoseSpec};
+
+use crate::check::CheckLine;
+use crate::monitor::Monitor;
+
+impl Unreachable {
+    /// One line for people.
+    pub fn describe(&self) -> String {
+        match self {
+            Unreachable::LegTooShort { leg, ratio } => {
+                format!(
+                    "leg {} cannot reach the midplane (|C/ρ| = {ratio:.4} > 1)",
+                    leg + 1
+                )
+            }
+            Unreachable::ActuatorLimit { leg, theta_deg } => {
+                format!(
+                    "leg {} needs θ = {theta_deg:.2}°, beyond the actuator limits",
+                    leg + 1
+                )
+            }
+            Unreachable::PlungeRange { plunge } => {
+                format!("plunge {plunge:.4} outside the design's range")
+            }
+            Unreachable::Undefined => "tilt 180°: the midplane is undefined".into(),
+        }
+    }
+}
+
+/// The design as run (angles in degrees), for the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Design {
+    pub length_unit: String,
+    pub base_radius: f64,
+    pub link_length: f64,
+    pub leg_azimuths_deg: [f64; 3],
+    pub actuator_zero_deg: [f64; 3],
+    pub theta_range_deg: [f64; 2],
+    pub plunge_range: [f64; 2],
+    pub plunge_nominal: f64,
+    pub characteristic_length: f64,
+    /// Radius of the circle the knees (leg midpoints) sweep at the home pose.
+    pub home_knee_radius: f64,
+    /// Model angle of every leg at the home pose (tilt 0, nominal plunge), deg.
+    pub home_theta_deg: f64,
+    pub singularity_margin: f64,
+}
+
+/// One evaluated pose.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PoseResult {
+    /// What was asked, as text (e.g. "tilt 45°, az 0°, P 3.3").
+    pub input: String,
+    pub reachable: bool,
+    /// Why not, when not reachable.
+    pub why: Option<String>,
+    /// Actuator readings (deg).
+    pub actuator_deg: Option<[f64; 3]>,
+    /// Model angles θ (deg).
+    pub theta_deg: Option<[f64; 3]>,
+    pub centre: Option<[f64; 3]>,
+    pub pointing: Option<[f64; 3]>,
+    pub tilt_deg: Option<f64>,
+    pub azimuth_deg: Option<f64>,
+    pub plunge: Option<f64>,
+    pub measures: Option<Measures>,
+    /// All four measures at or above the scenario's singularity margin.
+    pub singularity_free: bool,
+}
+
+/// Everything a run produces.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointResults {
+    pub name: String,
+    pub description: String,
+    pub source: String,
+    pub design: Design,
+    pub poses: Vec<PoseResult>,
+    pub workspace: Option<workspace::WorkspaceResult>,
+    pub tracking: Option<tracking::TrackingResult>,
+    pub loads: Option<loads::LoadsResult>,
+    /// The report's claims, checked (not gating).
+    pub claims: Vec<CheckLine>,
+    pub cancelled: bool,
+}
+
+fn v(x: &kinematics::V3) -> [f64; 3] {
+    [x.x, x.y, x.z]
+}
+
+/// Evaluate one pose.
+pub fn evaluate(g: &Geometry, spec: &PoseSpec, plunge_nominal: f64, margin: f64) -> PoseResult {
+    let unit_free = |x: f64| format!("{x:.4}");
+    let (input, solved) = match spec {
+        PoseSpec::Pointing {
+            tilt_deg,
+            azimuth_deg,
+            plunge,
+        } => {
+            let p = plunge.unwrap_or(plunge_nominal);
+            let input = format!("tilt {tilt_deg}°, az {azimuth_deg}°, P {}", unit_free(p));
+            let solved = match Pose::from_angles(tilt_deg.to_radians(), azimuth_deg.to_radians(), p)
+            {
+                None => Err(Unreachable::Undefined.describe()),
+                Some(pose) => kinematics::reach(g, &pose, None)
+                    .map(|th| (th, pose))
+                    .map_err(|e| e.describe()),
+            };
+            (input, solved)
+        }
+        PoseSpec::Actuators { deg } => {
+            let deg = scenario::arr3(deg);
+            let input = format!("actuators [{}, {}, {}]°", deg[0], deg[1], deg[2]);
+            let theta = g.from_readings(&deg.map(f64::to_radians));
+            let solved = match kinematics::forward(g, &theta) {
+                Err(kinematics::FkFailure::DegenerateMidplane) => {
+                    Err("the midpoints are collinear: no midplane".to_string())
+                }
+                Err(kinematics::FkFailure::NoDistalPlate) => {
+                    Err("the midplane leaves no distal plate above the base".to_string())
+                }
+                Ok(pose) => {
+                    let outside = theta
+                        .iter()
+                        .position(|t| *t < g.theta_min || *t > g.theta_max);
+                    match outside {
+                        Some(i) => Err(Unreachable::ActuatorLimit {
+                            leg: i,
+                            theta_deg: theta[i].to_degrees(),
+                        }
+                        .describe()),
+                        None => {
+                            let p = pose.plunge();
+                            if p < g.plunge_min || p > g.plunge_max {
+                                Err(Unreachable::PlungeRange { plunge: p }.describe())
+                            } else {
+                                Ok((theta, pose))
+                            }
+                        }
+                    }
+                }
+            };
+            (input, solved)
+        }
+    };
+    match solved {
+        Ok((theta, pose)) => {
+            let m = kinematics::measures(g, &theta, &pose);
+            PoseResult {
+                input,
+                reachable: true,
+                why: None,
+                actuator_deg: Some(g.readings(&theta).map(f64::to_degrees)),
+                theta_deg: Some(theta.map(f64::to_degrees)),
+                centre: Some(v(&pose.centre())),
+                pointing: Some(v(&pose.pointing())),
+                tilt_deg: Some(pose.tilt().to_degrees()),
+                azimuth_deg: Some(pose.azimuth().to_degrees()),
+                plunge: Some(pose.plunge()),
+                singularity_free: m.min() >= margin,
+                measures: Some(m),
+            }
+        }
+        Err(why) => PoseResult {
+            input,
+            reachable: false,
+            why: Some(why),
+            actuator_deg: None,
+            theta_deg: None,
+            centre: None,
+            pointing: None,
+            tilt_deg: None,
+            azimuth_deg: None,
+            plunge: None,
+            measures: None,
+            singularity_free: false,
+        },
+    }
+}
+
+/// The design summary.
+pub fn design(s: &JointScenario) -> Design {
+    let g = s.geometry.geometry();
+    let home = Pose::from_angles(0.0, 0.0, s.geometry.plunge_nominal)
+        .and_then(|p| kinematics::inverse(&g, &p, None).ok());
+    let (knee, th) = match home {
+        Some(t) => {
+            let m = g.midpoints(&t);
+            (m[0].xy().norm(), t[0].to_degrees())
+        }
+        None => (f64::NAN, f64::NAN),
+    };
+    Design {
+        length_unit: s.length_unit.label().into(),
+        base_radius: g.base_radius,
+        link_length: g.link_length,
+        leg_azimuths_deg: scenario::arr3(&s.geometry.leg_azimuths_deg),
+        actuator_zero_deg: scenario::arr3(&s.geometry.actuator_zero_deg),
+        theta_range_deg: [s.geometry.theta_min_deg, s.geometry.theta_max_deg],
+        plunge_range: [g.plunge_min, g.plunge_max],
+        plunge_nominal: s.geometry.plunge_nominal,
+        characteristic_length: g.char_length,
+        home_knee_radius: knee,
+        home_theta_deg: th,
+        singularity_margin: s.singularity_margin,
+    }
+}
+
+/// Run a scenario: the poses, then each study it asks for.
+pub fn run(s: &JointScenario, monitor: &dyn Monitor) -> JointResults {
+    let g = s.geometry.geometry();
+    let poses: Vec<PoseResult> = s
+        .poses
+        .iter()
+        .map(|p| evaluate(&g, p, s.geometry.plunge_nominal, s.singularity_margin))
+        .collect();
+    let mut claims = Vec::new();
+    let mut cancelled = false;
+    let workspace = s.workspace.as_ref().map(|w| {
+        monitor.report(0.05, "workspace map");
+        let r = workspace::map(
+            &g,
+            w,
+            s.singularity_margin,
+            s.geometry.plunge_nominal,
+            monitor,
+        );
+        cancelled |= r.cancelled;
+        claims.extend(workspace::claims(&r));
+        r
+    });
+    let tracking = if cancelled || monitor.is_cancelled() {
+        cancelled = true;
+        None
+    } else {
+        s.sun_tracking.as_ref().map(|t| {
+            monitor.report(0.7, "sun tracking");
+            let r = tracking::track(&g, t, s.geometry.plunge_nominal);
+            claims.extend(tracking::claims(&r));
+            r
+        })
+    };
+    let loads = if cancelled || monitor.is_cancelled() {
+        cancelled = true;
+        None
+    } else {
+        s.loads.as_ref().map(|l| {
+            monitor.report(0.9, "loads");
+            loads::sweep(&g, l, s.geometry.plunge_nominal, s.length_unit)
+        })
+    };
+    monitor.report(1.0, "done");
+    JointResults {
+        name: s.name.clone(),
+        description: s.description.clone(),
+        source: s.source.clone(),
+        design: design(s),
+        poses,
+        workspace,
+        tracking,
+        loads,
+        claims,
+        cancelled,
+    }
+}
