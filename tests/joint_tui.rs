@@ -151,3 +151,22 @@ fn every_view_draws() {
     a.view_mut().view = 2;
     assert!(screen(&a, 120, 40).contains("free cone"));
 }
+
+/// The headless tables of both designs (rounded by the renderer).
+#[test]
+fn headless_joint_tables() {
+    for name in ["joint_demo", "joint_solar_array"] {
+        let s = mxer::scenario::load(&root().join(format!("scenarios/{name}.ron"))).unwrap();
+        let r = mxer::registry::run(&s, &mxer::monitor::NoMonitor);
+        assert!(r.failed_checks().is_empty());
+        let mut st = insta::Settings::clone_current();
+        st.set_snapshot_path(root().join("snapshots"));
+        st.set_prepend_module_to_snapshot(false);
+        st.bind(|| {
+            insta::assert_snapshot!(
+                format!("run_{name}"),
+                mxer::report::render(&r, mxer::report::Format::Table)
+            )
+        });
+    }
+}

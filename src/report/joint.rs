@@ -6,8 +6,22 @@ use std::fmt::Write;
 
 use crate::joint::JointResults;
 
+/// `x`, with values that round to zero at `d` decimals written as 0 (no "-0.0000").
+fn z(x: f64, d: usize) -> f64 {
+    if x.abs() < 0.5 * 10f64.powi(-(d as i32)) {
+        0.0
+    } else {
+        x
+    }
+}
+
 fn f3(x: &[f64; 3], d: usize) -> String {
-    format!("{:>9.d$} {:>9.d$} {:>9.d$}", x[0], x[1], x[2])
+    format!(
+        "{:>9.d$} {:>9.d$} {:>9.d$}",
+        z(x[0], d),
+        z(x[1], d),
+        z(x[2], d)
+    )
 }
 
 /// Full text report of a joint run (the `mxer run` table).
@@ -164,7 +178,7 @@ pub fn joint_table(r: &JointResults) -> String {
                 t.actuator_range_deg[i][0],
                 t.actuator_range_deg[i][1],
                 t.max_rate_deg_s[i],
-                t.net_turn_deg[i]
+                z(t.net_turn_deg[i], 2)
             );
         }
         let _ = writeln!(
