@@ -20,6 +20,7 @@ pub mod check;
 pub mod closed_form;
 pub mod integrate;
 pub mod jobs;
+pub mod joint;
 pub mod monitor;
 pub mod quadtrap;
 #[cfg(feature = "rerun")]

@@ -192,6 +192,8 @@ registry! {
     Capture => crate::capture::CaptureBench,
     /// Quad-trap capture mechanism, lab tests, design checks, P(capture) (report section A 4-5).
     QuadTrap => crate::quadtrap::QuadTrapBench,
+    /// The 3-DOF spatial pointing joint (report section A 4.7).
+    Joint => crate::joint::JointBench,
 }
 
 /// Every extra `mxer run` flag of every workbench, each once (by id), with the workbenches

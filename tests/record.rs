@@ -134,6 +134,7 @@ fn a_scenario_recorded_twice_gives_the_same_recording() {
         "steady_rotation.ron",
         "capture_quick.ron",
         "quadtrap_case1.ron",
+        "joint_solar_array.ron",
     ] {
         let s = mxer::scenario::load(&root.join("scenarios").join(name)).unwrap();
         let a = dir.join("a.rrd");

@@ -20,6 +20,7 @@
 
 mod ahp;
 mod capture;
+pub mod joint;
 pub mod layout;
 pub mod quadtrap;
 mod tether;
