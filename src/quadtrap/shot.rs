@@ -1439,12 +1439,15 @@ pub fn run_shot(
     // --- Outcome.
     let truth = tr.truth.clone();
     let final_probe = tr.prev.as_ref().map(|x| x.3.clone());
+    // Closed: the half-sides within the latch's play of the interlock (plus 5 mm for the
+    // mounts' give): the play scales with the trap, a fixed 1 cm would not.
+    let closed_tol = p.latch_play + 0.005;
     let captured_at_end = failure.is_none()
         && !landed
         && final_probe.as_ref().is_some_and(|pb| {
             pb.knob_above_plates > 0.0
-                && (pb.a - p.a_min) < 0.01
-                && (pb.b - p.a_min) < 0.01
+                && (pb.a - p.a_min) < closed_tol
+                && (pb.b - p.a_min) < closed_tol
                 && pb
                     .boom_at_plates
                     .is_some_and(|(bx, by)| bx.abs() < pb.a && by.abs() < pb.b)
