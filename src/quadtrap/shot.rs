@@ -945,8 +945,8 @@ fn advance(
             let a_min = plan.a_min;
             let mut g = move |_t: f64, yy: &[f64], out: &mut [f64]| {
                 let (pb, _) = probe.probe(yy);
-                for k in 0..N_PAIRS {
-                    out[k] = pb.gap[k].min(GAP_CLAMP_M);
+                for (o, g) in out.iter_mut().zip(pb.gap.iter()) {
+                    *o = g.min(GAP_CLAMP_M);
                 }
                 out[N_PAIRS] = yy[S] - a_min;
                 out[N_PAIRS + 1] = yy[S + 1] - a_min;
