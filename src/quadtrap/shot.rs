@@ -945,8 +945,8 @@ fn advance(
             let a_min = plan.a_min;
             let mut g = move |_t: f64, yy: &[f64], out: &mut [f64]| {
                 let (pb, _) = probe.probe(yy);
-                for k in 0..N_PAIRS {
-                    out[k] = pb.gap[k].min(GAP_CLAMP_M);
+                for (o, g) in out.iter_mut().zip(pb.gap.iter()) {
+                    *o = g.min(GAP_CLAMP_M);
                 }
                 out[N_PAIRS] = yy[S] - a_min;
                 out[N_PAIRS + 1] = yy[S + 1] - a_min;
@@ -1439,12 +1439,15 @@ pub fn run_shot(
     // --- Outcome.
     let truth = tr.truth.clone();
     let final_probe = tr.prev.as_ref().map(|x| x.3.clone());
+    // Closed: the half-sides within the latch's play of the interlock (plus 5 mm for the
+    // mounts' give): the play scales with the trap, a fixed 1 cm would not.
+    let closed_tol = p.latch_play + 0.005;
     let captured_at_end = failure.is_none()
         && !landed
         && final_probe.as_ref().is_some_and(|pb| {
             pb.knob_above_plates > 0.0
-                && (pb.a - p.a_min) < 0.01
-                && (pb.b - p.a_min) < 0.01
+                && (pb.a - p.a_min) < closed_tol
+                && (pb.b - p.a_min) < closed_tol
                 && pb
                     .boom_at_plates
                     .is_some_and(|(bx, by)| bx.abs() < pb.a && by.abs() < pb.b)
