@@ -38,7 +38,9 @@ impl Drop for Daemons {
     fn drop(&mut self) {
         if let Some(p) = &self.0 {
             let root = env!("CARGO_MANIFEST_DIR");
-            let _ = Command::new(format!("{root}/tools/slurm/local-down.sh")).arg(p).status();
+            let _ = Command::new(format!("{root}/tools/slurm/local-down.sh"))
+                .arg(p)
+                .status();
         }
     }
 }
@@ -67,12 +69,18 @@ fn sharded_campaign_on_slurm_equals_one_process() {
         .current_dir(root)
         .env("MXER", env!("CARGO_BIN_EXE_mxer"))
         .args([
-            Path::new(root).join("scenarios/capture_quick.ron").to_str().unwrap(),
+            Path::new(root)
+                .join("scenarios/capture_quick.ron")
+                .to_str()
+                .unwrap(),
             "2",
             out_dir.to_str().unwrap(),
         ]));
     assert!(ok, "tools/slurm/campaign.sh failed:\n{out}");
-    assert!(out.contains("identical: 2 Slurm shards merged = one process"), "{out}");
+    assert!(
+        out.contains("identical: 2 Slurm shards merged = one process"),
+        "{out}"
+    );
     let merged = std::fs::read(out_dir.join("merged.json")).unwrap();
     let single = std::fs::read(out_dir.join("single.json")).unwrap();
     assert_eq!(merged, single);

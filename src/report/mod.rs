@@ -4,16 +4,16 @@
 
 pub mod ahp;
 pub mod capture;
-pub mod quadtrap;
 pub mod joint;
+pub mod quadtrap;
 pub mod tether;
 
 use crate::registry::Results;
 
 pub use ahp::{ahp_table, fmt_opt};
 pub use capture::capture_table;
-pub use quadtrap::quadtrap_table;
 pub use joint::joint_table;
+pub use quadtrap::quadtrap_table;
 pub use tether::{check_line, sig, tether_table};
 
 /// Output format of `mxer run`.
