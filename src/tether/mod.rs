@@ -65,6 +65,7 @@ mod bench;
 mod cases;
 mod continuum;
 mod error;
+mod fast;
 mod force;
 mod init;
 mod kepler;
@@ -88,6 +89,7 @@ pub use cases::{
 };
 pub use continuum::{Continuum, TetherParams};
 pub use error::TetherError;
+pub use fast::FastRk4;
 pub use force::{point_gravity, ForceModel, ForcePoint, NoForce, PointGravity, EARTH_RADIUS_M};
 pub use init::{initial_state, steady_rotation_profile, InitialLayout, SteadyProfile};
 pub use kepler::{
@@ -102,8 +104,8 @@ pub use relative::RigidRelative;
 pub use results::{base_run, run_scenario, run_tether, validate_into, SeriesRow, TetherResults};
 pub use rigid::RigidTether;
 pub use run::{
-    cfl_estimate, diagnostics, run, run_with_model, CflEstimate, Diagnostics, OrbitElements,
-    RunSummary, Sample,
+    cfl_estimate, diagnostics, run, run_with_model, uses_fast_path, CflEstimate, Diagnostics,
+    OrbitElements, RunSummary, Sample,
 };
 pub use scenario::{
     DesignNode, EndBody, Environment, InitialShape, InitialState, ModelConfig, OrbitSpec, Reeling,

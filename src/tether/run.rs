@@ -8,12 +8,13 @@ use serde::{Deserialize, Serialize};
 
 use super::bead::BeadSpring;
 use super::continuum::{Continuum, TetherParams};
+use super::fast::{AosState, StepState};
 use super::init::{initial_state, InitialLayout};
 use super::scenario::{Environment, Stencil, TetherModel, TetherScenario};
 use super::staggered::Staggered;
 pub use super::system::TensionLocation;
 use super::system::TetherSystem;
-use super::{ForceModel, NoForce, PointGravity, RigidRelative, TetherError};
+use super::{FastRk4, ForceModel, NoForce, PointGravity, RigidRelative, TetherError};
 use crate::integrate::{integrate, IntegrateError, Method, Stats};
 use crate::monitor::Monitor;
 use crate::validate::{Checker, Validate};
@@ -278,9 +279,9 @@ pub fn run(
             sink,
         ),
         (Environment::FreeSpace, TetherModel::ContinuumStaggered) => {
-            run_with_model(s, Staggered::new(&p, NoForce), monitor, sink)
+            run_staggered(s, Staggered::new(&p, NoForce), monitor, sink)
         }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => run_with_model(
+        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => run_staggered(
             s,
             Staggered::new(&p, PointGravity { mu: *mu_m3_s2 }),
             monitor,
@@ -467,6 +468,47 @@ pub fn run_with_model<S: TetherSystem>(
     run_from_state(s, &mut model, &mut y, monitor, sink, &layout)
 }
 
+/// True when [`run`] integrates the scenario on the fused fixed-step RK4 path
+/// ([`FastRk4`]) instead of the generic one: formulation `ContinuumStaggered`, method
+/// `Rk4`, environment `FreeSpace` or `PointEarth`, no strain-rate damping, no slack (no
+/// bending or reeling, which the staggered model refuses anyway). The results are the same
+/// bits as the generic path's (`tests/tether_fast.rs`); [`run_with_model`] always takes the
+/// generic path.
+pub fn uses_fast_path(s: &TetherScenario) -> bool {
+    s.model.formulation == TetherModel::ContinuumStaggered
+        && s.integrator.method == Method::Rk4
+        && s.tether.strain_rate_damping_s == 0.0
+        && !s.tether.slack
+        && s.tether.area_moment_m4 == 0.0
+        && s.reeling.is_none()
+}
+
+/// The staggered arms of [`run`]: the fused RK4 path when the scenario qualifies
+/// ([`uses_fast_path`]), else the generic one.
+fn run_staggered<F: ForceModel>(
+    s: &TetherScenario,
+    mut model: Staggered<F>,
+    monitor: &dyn Monitor,
+    sink: &mut dyn FnMut(&Sample),
+) -> Result<RunSummary, TetherError> {
+    let fast = if uses_fast_path(s) {
+        FastRk4::new(&model)
+    } else {
+        None
+    };
+    let Some(mut fast) = fast else {
+        return run_with_model(s, model, monitor, sink);
+    };
+    check(s)?;
+    let layout = initial_state(s, model.node_masses())?;
+    let mut y = model.state_from(&layout);
+    let cfg = &s.integrator;
+    run_driven(s, &mut model, &mut y, monitor, sink, &mut |_m, y, obs| {
+        fast.integrate(cfg, 0.0, y, s.duration_s, obs)
+    })
+}
+
+/// The generic path: `integrate` with the scenario's integrator.
 pub(crate) fn run_from_state<S: TetherSystem>(
     s: &TetherScenario,
     model: &mut S,
@@ -474,6 +516,28 @@ pub(crate) fn run_from_state<S: TetherSystem>(
     monitor: &dyn Monitor,
     sink: &mut dyn FnMut(&Sample),
     _layout: &InitialLayout,
+) -> Result<RunSummary, TetherError> {
+    run_driven(s, model, y, monitor, sink, &mut |m, y, obs| {
+        integrate(m, &s.integrator, 0.0, y, s.duration_s, &mut |t, yy| {
+            obs(t, &mut AosState(yy))
+        })
+    })
+}
+
+/// Observer of a driver: time and the state after a step.
+type StepObserver<'a, S> = dyn FnMut(f64, &mut dyn StepState<S>) -> ControlFlow<()> + 'a;
+/// A driver: integrate `y` of the model to the scenario's end, calling the observer.
+type Driver<'a, S> = dyn FnMut(&mut S, &mut [f64], &mut StepObserver<'_, S>) -> Result<(Stats, f64), IntegrateError>
+    + 'a;
+
+/// The run loop around a driver (generic or fused): guards, samples, drifts, summary.
+fn run_driven<S: TetherSystem>(
+    s: &TetherScenario,
+    model: &mut S,
+    y: &mut [f64],
+    monitor: &dyn Monitor,
+    sink: &mut dyn FnMut(&Sample),
+    driver: &mut Driver<'_, S>,
 ) -> Result<RunSummary, TetherError> {
     let cfl = cfl_estimate(s);
     let mut warnings = Vec::new();
@@ -503,12 +567,12 @@ pub(crate) fn run_from_state<S: TetherSystem>(
     let max_strain = s.max_strain;
     let dt_note = cfl.note.clone();
     let exceeds = cfl.exceeds;
-    let mut obs = |t: f64, yy: &[f64]| -> ControlFlow<()> {
+    let mut obs = |t: f64, view: &mut dyn StepState<S>| -> ControlFlow<()> {
         steps += 1;
         last_t = t;
         let due = t >= next_sample - 1e-9 * s.sample_interval_s;
         if due || steps.is_multiple_of(8) {
-            let (eps, node) = diag_model.max_strain(yy);
+            let (eps, node) = view.max_strain(&diag_model);
             if !eps.is_finite() || eps.abs() > max_strain {
                 let cause = if !eps.is_finite() {
                     "the state became non-finite".to_string()
@@ -538,6 +602,7 @@ pub(crate) fn run_from_state<S: TetherSystem>(
             }
         }
         if due {
+            let yy = view.state();
             diag_model.set_time(t);
             let d = diagnostics(&diag_model, yy);
             e_drift = e_drift.max((d.energy_j - init.energy_j).abs() / e_scale);
@@ -561,7 +626,7 @@ pub(crate) fn run_from_state<S: TetherSystem>(
         }
         ControlFlow::Continue(())
     };
-    let res = integrate(model, &s.integrator, 0.0, y, dur, &mut obs);
+    let res = driver(model, y, &mut obs);
     if let Some(f) = failure {
         return Err(f);
     }

@@ -91,6 +91,28 @@ impl<F: ForceModel> Staggered<F> {
         self.ds
     }
 
+    /// What the fused fixed-step RK4 path ([`super::fast`]) needs: `None` unless the
+    /// model is one it integrates with the same operations as [`OdeSystem::rhs`] (no
+    /// damping, no slack, and a force that is zero or exactly point gravity).
+    pub(crate) fn fast_params(&self) -> Option<super::fast::FastParams> {
+        let grav = if self.force.is_zero() {
+            None
+        } else {
+            Some(self.force.point_mass_mu()?)
+        };
+        if self.ea_c != 0.0 || self.slack || self.n < 3 {
+            return None;
+        }
+        Some(super::fast::FastParams {
+            n: self.n,
+            inv_ds: self.inv_ds,
+            ea: self.ea,
+            inv_m: self.inv_m.clone(),
+            mu: grav,
+            fixed: self.fixed,
+        })
+    }
+
     /// Tension N_j of segment j from its chi (and, with damping, chi_dot).
     #[inline(always)]
     fn tension(&self, c: [f64; 3], cdot: [f64; 3]) -> (f64, f64) {

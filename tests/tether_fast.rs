@@ -1,0 +1,221 @@
+//! The fused fixed-step RK4 path of the staggered tether (`src/tether/fast.rs`, issue 9
+//! "Speed") against the generic RK4 path (`integrate` on [`Staggered`], and
+//! [`run_with_model`]), which stays the reference.
+//!
+//! Bound: the fast path performs, element by element, the same IEEE-754 operations in the
+//! same order on the same operands as the generic one (stage states y + (h a_i) k_i, the
+//! step y + (h b_1) k_1 + ... + (h b_4) k_4 left to right, the kernel's P_j, chi_dot_j,
+//! dv_i and point gravity as `Staggered::rhs` writes them); only the memory layout and the
+//! loop order differ, and neither rustc nor LLVM reassociates or contracts floating point
+//! without being told to. Each operation is correctly rounded in scalar and packed form
+//! alike, so every intermediate is the same double and the derived bound on the difference
+//! is exactly 0 for any number of steps (the generic "a few ulps x steps x condition" bound
+//! of a reordered computation does not arise). The tests assert that: measured max |dy| = 0
+//! after a full RMA orbit (111,763 steps) and 5000 s of case 5b (250,000 steps).
+
+mod tether_common;
+
+use mxer::integrate::{integrate, IntegratorConfig, Method};
+use mxer::monitor::NoMonitor;
+use mxer::tether::*;
+
+/// The RMA (Table 3: n = 100, RK4, 0.1 s, one orbit) on the staggered scheme.
+fn rma_staggered() -> TetherScenario {
+    let mut s = tether_common::load("rma.ron");
+    s.model.formulation = TetherModel::ContinuumStaggered;
+    s
+}
+
+fn mu_of(s: &TetherScenario) -> Option<f64> {
+    match s.environment {
+        Environment::PointEarth { mu_m3_s2 } => Some(mu_m3_s2),
+        Environment::FreeSpace => None,
+    }
+}
+
+/// Final state after `s.duration_s` on the generic and on the fused path, with the step
+/// and RHS counts of both.
+fn both<F: ForceModel>(s: &TetherScenario, force: F) -> (Vec<f64>, Vec<f64>, u64, u64) {
+    let p = TetherParams::from_scenario(s);
+    let mut m = Staggered::new(&p, force);
+    let lay = initial_state(s, m.node_masses()).expect("layout");
+    let y0 = m.state_from(&lay);
+    let cfg = IntegratorConfig::new(Method::Rk4, s.integrator.dt_s);
+    let mut yg = y0.clone();
+    let (sg, tg) = integrate(&mut m, &cfg, 0.0, &mut yg, s.duration_s, &mut |_, _| {
+        std::ops::ControlFlow::Continue(())
+    })
+    .expect("generic");
+    let mut fast = FastRk4::new(&m).expect("the fast path covers this model");
+    let mut yf = y0;
+    let (sf, tf) = fast
+        .propagate(&mut yf, s.integrator.dt_s, s.duration_s)
+        .expect("fast");
+    assert_eq!(tg.to_bits(), tf.to_bits(), "end time");
+    assert_eq!(sg.steps, sf.steps);
+    assert_eq!(sg.rhs_evals, sf.rhs_evals);
+    (yg, yf, sg.steps, sg.rhs_evals)
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn assert_same_bits(a: &[f64], b: &[f64], what: &str) {
+    assert_eq!(a.len(), b.len());
+    let d = max_diff(a, b);
+    let first = a
+        .iter()
+        .zip(b)
+        .position(|(x, y)| x.to_bits() != y.to_bits());
+    assert!(
+        first.is_none(),
+        "{what}: fast path differs from the generic RK4 path (max |dy| = {d:e}, first at entry {first:?})"
+    );
+}
+
+#[test]
+fn rma_orbit_same_bits_as_generic_rk4() {
+    let s = rma_staggered();
+    assert!(uses_fast_path(&s));
+    let (yg, yf, steps, rhs) = both(
+        &s,
+        PointGravity {
+            mu: mu_of(&s).unwrap(),
+        },
+    );
+    // Table 3: 11,176.25 s at 0.1 s: 111,762 full steps and a 0.05 s last one
+    assert_eq!(steps, 111_763);
+    assert_eq!(rhs, 4 * 111_763);
+    assert_same_bits(&yg, &yf, "RMA staggered, one orbit");
+    eprintln!(
+        "RMA staggered, one orbit: max |dy| = {:e}",
+        max_diff(&yg, &yf)
+    );
+}
+
+#[test]
+fn case5b_same_bits_as_generic_rk4() {
+    let mut s = tether_common::load("case5b.ron");
+    s.model.formulation = TetherModel::ContinuumStaggered;
+    assert!(uses_fast_path(&s));
+    let (yg, yf, steps, _) = both(&s, NoForce);
+    assert_eq!(steps, 250_000);
+    assert_same_bits(&yg, &yf, "case 5b staggered, 5000 s");
+}
+
+/// Fixed ends (case 1's string) and a free end plus interior design nodes.
+#[test]
+fn fixed_ends_and_design_nodes_same_bits() {
+    let mut s = tether_common::load("case1_string.ron");
+    s.model.formulation = TetherModel::ContinuumStaggered;
+    assert!(uses_fast_path(&s));
+    let (yg, yf, _, _) = both(&s, NoForce);
+    assert_same_bits(&yg, &yf, "case 1 staggered (fixed ends)");
+    // Fixed ends do not move.
+    let n = s.model.nodes;
+    let m = Staggered::new(&TetherParams::from_scenario(&s), NoForce);
+    let y0 = m.state_from(&initial_state(&s, m.node_masses()).expect("layout"));
+    assert_eq!(&yf[0..6], &y0[0..6]);
+    assert_eq!(
+        &yf[9 * (n - 1)..9 * (n - 1) + 6],
+        &y0[9 * (n - 1)..9 * (n - 1) + 6]
+    );
+
+    let mut s = rma_staggered();
+    s.duration_s = 500.0;
+    s.end_1 = EndBody::Mass(0.0);
+    s.design_nodes = vec![
+        DesignNode {
+            node: 30,
+            mass_kg: 40.0,
+        },
+        DesignNode {
+            node: 70,
+            mass_kg: 15.0,
+        },
+    ];
+    let (yg, yf, _, _) = both(
+        &s,
+        PointGravity {
+            mu: mu_of(&s).unwrap(),
+        },
+    );
+    assert_same_bits(&yg, &yf, "RMA staggered with design nodes, free tip");
+}
+
+/// The whole run flow: `run` (which selects the fast path) and `run_with_model` (generic)
+/// emit the same samples and the same summary, to the bit.
+#[test]
+fn run_selects_fast_path_with_identical_samples_and_summary() {
+    for (name, s) in [
+        ("case 6", tether_common::load("case6.ron")),
+        ("RMA staggered, 2000 s", {
+            let mut s = rma_staggered();
+            s.duration_s = 2000.0;
+            s
+        }),
+    ] {
+        assert!(uses_fast_path(&s), "{name}");
+        let mut a = Vec::new();
+        let ra = run(&s, &NoMonitor, &mut |x| a.push(x.clone())).expect("run");
+        let p = TetherParams::from_scenario(&s);
+        let mut b = Vec::new();
+        let rb = match mu_of(&s) {
+            Some(mu) => run_with_model(
+                &s,
+                Staggered::new(&p, PointGravity { mu }),
+                &NoMonitor,
+                &mut |x| b.push(x.clone()),
+            ),
+            None => run_with_model(&s, Staggered::new(&p, NoForce), &NoMonitor, &mut |x| {
+                b.push(x.clone())
+            }),
+        }
+        .expect("generic run");
+        assert_eq!(a.len(), b.len(), "{name}: sample count");
+        assert!(a == b, "{name}: samples differ");
+        assert!(ra == rb, "{name}: summaries differ");
+    }
+}
+
+/// What stays on the generic path: damping, slack, other methods, other formulations.
+#[test]
+fn selection_rule() {
+    let s = rma_staggered();
+    assert!(uses_fast_path(&s));
+    let mut d = s.clone();
+    d.tether.strain_rate_damping_s = 0.01;
+    assert!(!uses_fast_path(&d));
+    let mut d = s.clone();
+    d.tether.slack = true;
+    assert!(!uses_fast_path(&d));
+    let mut d = s.clone();
+    d.integrator.method = Method::Rk6;
+    assert!(!uses_fast_path(&d));
+    assert!(!uses_fast_path(&tether_common::load("rma.ron")));
+    // the model-level gate agrees: damping is refused by FastRk4::new too
+    let mut p = TetherParams::from_scenario(&s);
+    p.damping_c = 0.01;
+    assert!(FastRk4::new(&Staggered::new(&p, NoForce)).is_none());
+}
+
+/// A step far above the stability bound blows up: both paths fail the same way, at the
+/// same time, with the same last good state.
+#[test]
+fn blow_up_is_reported_like_the_generic_path() {
+    let mut s = tether_common::load("case6.ron");
+    s.integrator.dt_s = 0.2;
+    s.duration_s = 200.0;
+    let ea = run(&s, &NoMonitor, &mut |_| {}).expect_err("unstable");
+    let p = TetherParams::from_scenario(&s);
+    let g = PointGravity {
+        mu: mu_of(&s).expect("case 6 orbits the Earth"),
+    };
+    let eb =
+        run_with_model(&s, Staggered::new(&p, g), &NoMonitor, &mut |_| {}).expect_err("unstable");
+    assert_eq!(format!("{ea}"), format!("{eb}"));
+}
