@@ -13,8 +13,8 @@ use std::time::Instant;
 
 use mxer::integrate::{integrate, IntegratorConfig, Method, OdeSystem};
 use mxer::tether::{
-    initial_state, Continuum, EndBody, ForceModel, ForcePoint, PointGravity, Staggered, Stencil,
-    TetherParams, TetherScenario, TetherSystem,
+    initial_state, Continuum, EndBody, FastRk4, ForceModel, ForcePoint, PointGravity, Staggered,
+    Stencil, TetherModel, TetherParams, TetherScenario, TetherSystem,
 };
 
 /// Load and validate `scenarios/<name>` with the library's loader (as `mxer run` does).
@@ -312,6 +312,111 @@ fn rhs_ns_per_node(sys: &mut dyn OdeSystem, y: &[f64], nodes: usize) -> f64 {
     best
 }
 
+/// Load average (1, 5, 15 min) from /proc/loadavg, for the record beside the figures.
+fn loadavg() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|_| "n/a".into())
+}
+
+/// CPU time this thread has run, s, from /proc/thread-self/schedstat (nanoseconds; its
+/// second field is the time spent waiting for a core, which the wall clock also counts
+/// on a loaded machine). `None` off Linux.
+fn thread_run_s() -> Option<f64> {
+    let st = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = st.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Minimum wall and minimum CPU time of `k` calls of `f`.
+fn min_times(k: usize, mut f: impl FnMut() -> u64) -> (f64, f64, u64) {
+    let (mut w, mut c, mut r) = (f64::INFINITY, f64::INFINITY, 0);
+    for _ in 0..k {
+        let c0 = thread_run_s();
+        let t0 = Instant::now();
+        r = f();
+        w = w.min(t0.elapsed().as_secs_f64());
+        if let (Some(a), Some(b)) = (c0, thread_run_s()) {
+            c = c.min(b - a);
+        }
+    }
+    (w, c, r)
+}
+
+/// Generic RK4 (`integrate` on `Staggered`) against the fused path (`FastRk4`) on the RMA
+/// configuration with the staggered scheme, side by side in one run: minimum over 15
+/// trials of a tenth of the orbit each, wall and thread CPU time, scaled to the orbit's
+/// RHS count; then one full orbit of each for the bit comparison.
+fn fast_table(rma: &TetherScenario) {
+    let mut s = rma.clone();
+    s.model.formulation = TetherModel::ContinuumStaggered;
+    let n = s.model.nodes;
+    let mu = match s.environment {
+        mxer::tether::Environment::PointEarth { mu_m3_s2 } => mu_m3_s2,
+        _ => 0.0,
+    };
+    let mut stag = Staggered::new(&params(&s), PointGravity { mu });
+    let lay = initial_state(&s, stag.node_masses()).expect("layout");
+    let y0 = stag.state_from(&lay);
+    let mut fast = FastRk4::new(&stag).expect("RMA qualifies for the fast path");
+    let cfg = s.integrator.clone();
+    let part = s.duration_s / 10.0;
+    let load0 = loadavg();
+    let generic = min_times(15, || {
+        let mut y = y0.clone();
+        let r = integrate(&mut stag, &cfg, 0.0, &mut y, part, &mut |_, _| {
+            ControlFlow::Continue(())
+        });
+        std::hint::black_box(&y);
+        r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
+    });
+    let fused = min_times(15, || {
+        let mut y = y0.clone();
+        let r = fast.propagate(&mut y, cfg.dt_s, part);
+        std::hint::black_box(&y);
+        r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
+    });
+    let load1 = loadavg();
+    let (_, r_orbit, yg) = time_rk4(&mut stag, &y0, &cfg, s.duration_s, 1);
+    let mut yf = y0.clone();
+    fast.propagate(&mut yf, cfg.dt_s, s.duration_s)
+        .expect("fast");
+    let per = |w: f64, r: u64| w / (r as f64 * n as f64) * 1e9;
+    let orbit = |w: f64, r: u64| per(w, r) * 1e-9 * (r_orbit as f64 * n as f64);
+    println!(
+        "\n## Staggered RMA (n = {n}, RK4, dt = {} s, {r_orbit} RHS per orbit): generic vs fused fast path",
+        cfg.dt_s
+    );
+    println!("load average (1, 5, 15 min) before {load0}, after {load1}; 2 cores shared");
+    println!("| path | orbit s (CPU) | ns/node-RHS (CPU) | orbit s (wall) | ns/node-RHS (wall) | orbit <= 0.1 s (CPU) | <= 2 ns (CPU) |");
+    println!("|---|---|---|---|---|---|---|");
+    for (name, (w, c, r)) in [
+        ("generic RK4 (integrate + Staggered::rhs)", generic),
+        ("fused fast path (FastRk4, SoA)", fused),
+    ] {
+        println!(
+            "| {name} | {:.3} | {:.2} | {:.3} | {:.2} | {} | {} |",
+            orbit(c, r),
+            per(c, r),
+            orbit(w, r),
+            per(w, r),
+            if orbit(c, r) <= 0.1 { "met" } else { "not met" },
+            if per(c, r) <= 2.0 { "met" } else { "not met" }
+        );
+    }
+    let dmax = yg
+        .iter()
+        .zip(&yf)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "ratio generic / fast: {:.2}x (CPU), {:.2}x (wall); after one orbit: {} (max |dy| = {dmax:e})",
+        per(generic.1, generic.2) / per(fused.1, fused.2),
+        per(generic.0, generic.2) / per(fused.0, fused.2),
+        if yg == yf { "the same bits" } else { "DIFFERENT" },
+    );
+}
+
 fn kernel_table(rma: &TetherScenario) {
     let n = rma.model.nodes;
     let cfg = &rma.integrator;
@@ -421,6 +526,10 @@ fn main() {
             "portable x86-64 (SSE2)"
         }
     );
+    fast_table(&rma);
+    if std::env::var_os("MXER_BENCH_FAST_ONLY").is_some() {
+        return;
+    }
     kernel_table(&rma);
     if std::env::var_os("MXER_BENCH_KERNEL_ONLY").is_some() {
         return;

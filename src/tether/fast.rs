@@ -54,92 +54,45 @@ pub(crate) struct FastParams {
     pub fixed: [bool; 2],
 }
 
-/// One state in structure-of-arrays form.
-#[derive(Clone, Debug, Default)]
-struct Soa {
-    rx: Vec<f64>,
-    ry: Vec<f64>,
-    rz: Vec<f64>,
-    vx: Vec<f64>,
-    vy: Vec<f64>,
-    vz: Vec<f64>,
-    cx: Vec<f64>,
-    cy: Vec<f64>,
-    cz: Vec<f64>,
+/// Block offsets of the structure-of-arrays state (one vector of 9 n): `[rx | ry | rz |
+/// vx | vy | vz | cx | cy | cz]`, each block n long (a chi block's last entry, node n - 1,
+/// is unused and stays 0, as in the node-major layout).
+const R: usize = 0;
+const V: usize = 3;
+const C: usize = 6;
+
+/// From the node-major layout of [`Staggered`] (`[r, v, chi]` per node, stride 9).
+fn load(n: usize, y: &[f64], x: &mut [f64]) {
+    for (i, s) in y.chunks_exact(9).take(n).enumerate() {
+        for (q, v) in s.iter().enumerate() {
+            x[q * n + i] = *v;
+        }
+    }
 }
 
-impl Soa {
-    fn new(n: usize) -> Self {
-        let z = |k| vec![0.0; k];
-        Self {
-            rx: z(n),
-            ry: z(n),
-            rz: z(n),
-            vx: z(n),
-            vy: z(n),
-            vz: z(n),
-            cx: z(n - 1),
-            cy: z(n - 1),
-            cz: z(n - 1),
+/// Back to the node-major layout.
+fn store(n: usize, x: &[f64], y: &mut [f64]) {
+    for (i, s) in y.chunks_exact_mut(9).take(n).enumerate() {
+        for (q, v) in s.iter_mut().enumerate() {
+            *v = x[q * n + i];
         }
     }
+}
 
-    /// From the node-major layout of [`Staggered`] (`[r, v, chi]` per node, stride 9).
-    fn load(&mut self, y: &[f64]) {
-        let n = self.rx.len();
-        for (i, s) in y.chunks_exact(9).take(n).enumerate() {
-            self.rx[i] = s[0];
-            self.ry[i] = s[1];
-            self.rz[i] = s[2];
-            self.vx[i] = s[3];
-            self.vy[i] = s[4];
-            self.vz[i] = s[5];
-            if i + 1 < n {
-                self.cx[i] = s[6];
-                self.cy[i] = s[7];
-                self.cz[i] = s[8];
-            }
+/// [`Staggered`]'s `max_strain` on this layout (same values, same tie and NaN rules).
+fn max_strain(n: usize, x: &[f64]) -> (f64, usize) {
+    let mut best = (f64::NEG_INFINITY, 0);
+    for j in 0..n - 1 {
+        let (a, b, c) = (x[C * n + j], x[(C + 1) * n + j], x[(C + 2) * n + j]);
+        let eps = (a * a + b * b + c * c).sqrt() - 1.0;
+        if eps.is_nan() {
+            return (f64::NAN, j);
+        }
+        if eps > best.0 {
+            best = (eps, j);
         }
     }
-
-    /// Back to the node-major layout (the last node's unused chi slot is 0, as in the
-    /// generic path).
-    fn store(&self, y: &mut [f64]) {
-        let n = self.rx.len();
-        for (i, s) in y.chunks_exact_mut(9).take(n).enumerate() {
-            s[0] = self.rx[i];
-            s[1] = self.ry[i];
-            s[2] = self.rz[i];
-            s[3] = self.vx[i];
-            s[4] = self.vy[i];
-            s[5] = self.vz[i];
-            if i + 1 < n {
-                s[6] = self.cx[i];
-                s[7] = self.cy[i];
-                s[8] = self.cz[i];
-            } else {
-                s[6] = 0.0;
-                s[7] = 0.0;
-                s[8] = 0.0;
-            }
-        }
-    }
-
-    /// [`Staggered`]'s `max_strain` on this layout (same values, same tie and NaN rules).
-    fn max_strain(&self) -> (f64, usize) {
-        let mut best = (f64::NEG_INFINITY, 0);
-        for j in 0..self.cx.len() {
-            let (a, b, c) = (self.cx[j], self.cy[j], self.cz[j]);
-            let eps = (a * a + b * b + c * c).sqrt() - 1.0;
-            if eps.is_nan() {
-                return (f64::NAN, j);
-            }
-            if eps > best.0 {
-                best = (eps, j);
-            }
-        }
-        best
-    }
+    best
 }
 
 /// What the run loop's observer sees after each step: the largest strain (cheap, on the
@@ -164,52 +117,74 @@ impl<S: super::TetherSystem> StepState<S> for AosState<'_> {
 }
 
 struct SoaState<'a> {
-    s: &'a Soa,
+    n: usize,
+    s: &'a [f64],
     buf: &'a mut [f64],
     fresh: bool,
 }
 
 impl<S> StepState<S> for SoaState<'_> {
     fn max_strain(&mut self, _m: &S) -> (f64, usize) {
-        self.s.max_strain()
+        max_strain(self.n, self.s)
     }
     fn state(&mut self) -> &[f64] {
         if !self.fresh {
-            self.s.store(self.buf);
+            store(self.n, self.s, self.buf);
             self.fresh = true;
         }
         self.buf
     }
 }
 
-/// Element update of a fused stage: the next stage state `y + ha k` (when `OUT`) and the
-/// running RK4 combination (`y + hb k` at the first stage, `acc + hb k` after).
+const MAG: u64 = !(1u64 << 63);
+
+/// The RK4 update over one block of entries: the next stage state `out = y + ha k` (when
+/// `OUT`) and the running combination `acc = y + hb k` (first stage) or `acc + hb k`.
+/// At the last stage (`!OUT`) returns the OR of `(acc * 0).to_bits()` without its sign bit:
+/// 0 iff every entry is finite.
 #[inline(always)]
-fn upd<const FIRST: bool, const OUT: bool>(
-    k: f64,
-    y: f64,
+fn update<const FIRST: bool, const OUT: bool>(
+    k: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+    acc: &mut [f64],
     ha: f64,
     hb: f64,
-    out: &mut f64,
-    acc: &mut f64,
-) {
-    if OUT {
-        *out = y + ha * k;
+) -> u64 {
+    let len = k.len();
+    let (y, out, acc) = (&y[..len], &mut out[..len], &mut acc[..len]);
+    let mut bad = 0u64;
+    for i in 0..len {
+        if OUT {
+            out[i] = y[i] + ha * k[i];
+        }
+        let v = if FIRST {
+            y[i] + hb * k[i]
+        } else {
+            acc[i] + hb * k[i]
+        };
+        acc[i] = v;
+        if !OUT {
+            bad |= (v * 0.0).to_bits() & MAG;
+        }
     }
-    *acc = if FIRST { y + hb * k } else { *acc + hb * k };
+    bad
 }
 
 /// Fused fixed-step RK4 integrator of a [`Staggered`] tether (see the module docs).
 #[derive(Clone, Debug)]
 pub struct FastRk4 {
     p: FastParams,
-    y: Soa,
-    a: Soa,
-    b: Soa,
-    acc: Soa,
-    px: Vec<f64>,
-    py: Vec<f64>,
-    pz: Vec<f64>,
+    /// State, stage states and the running RK4 combination, each 9 n (block layout).
+    y: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    acc: Vec<f64>,
+    /// Stage derivatives of v and chi, 6 n (blocks dvx, dvy, dvz, dcx, dcy, dcz); the
+    /// derivative of r is the stage state's v block itself.
+    kd: Vec<f64>,
+    /// Segment forces P_j: blocks px, py, pz of n - 1.
+    pf: Vec<f64>,
     buf: Vec<f64>,
 }
 
@@ -223,16 +198,14 @@ impl FastRk4 {
     pub fn new<F: ForceModel>(model: &Staggered<F>) -> Option<Self> {
         let p = model.fast_params()?;
         let n = p.n;
-        let m = n - 1;
         Some(Self {
             p,
-            y: Soa::new(n),
-            a: Soa::new(n),
-            b: Soa::new(n),
-            acc: Soa::new(n),
-            px: vec![0.0; m],
-            py: vec![0.0; m],
-            pz: vec![0.0; m],
+            y: vec![0.0; 9 * n],
+            a: vec![0.0; 9 * n],
+            b: vec![0.0; 9 * n],
+            acc: vec![0.0; 9 * n],
+            kd: vec![0.0; 6 * n],
+            pf: vec![0.0; 3 * (n - 1)],
             buf: vec![0.0; 9 * n],
         })
     }
@@ -261,13 +234,14 @@ impl FastRk4 {
         t_end: f64,
         observer: &mut dyn FnMut(f64, &mut dyn StepState<S>) -> ControlFlow<()>,
     ) -> Result<(Stats, f64), IntegrateError> {
-        check_inputs(&Dim(9 * self.p.n), cfg, t0, y, t_end)?;
+        let n = self.p.n;
+        check_inputs(&Dim(9 * n), cfg, t0, y, t_end)?;
         let mut stats = Stats::default();
         if observer(t0, &mut AosStateAny(y)).is_break() || t_end == t0 {
             return Ok((stats, t0));
         }
         let dt = cfg.dt_s;
-        self.y.load(y);
+        load(n, y, &mut self.y);
         let nsteps = fixed_step_count(t0, t_end, dt);
         let mut t = t0;
         for k in 0..nsteps {
@@ -279,13 +253,14 @@ impl FastRk4 {
             };
             stats.rhs_evals += 4;
             if !finite {
-                self.y.store(y);
+                store(n, &self.y, y);
                 return Err(IntegrateError::NonFinite { t });
             }
             std::mem::swap(&mut self.y, &mut self.acc);
             t = t1;
             stats.steps += 1;
             let mut view = SoaState {
+                n,
                 s: &self.y,
                 buf: &mut self.buf,
                 fresh: false,
@@ -294,7 +269,7 @@ impl FastRk4 {
                 break;
             }
         }
-        self.y.store(y);
+        store(n, &self.y, y);
         Ok((stats, t))
     }
 
@@ -309,22 +284,15 @@ impl FastRk4 {
             a,
             b,
             acc,
-            px,
-            py,
-            pz,
+            kd,
+            pf,
             ..
         } = self;
-        let pp = (&mut px[..], &mut py[..], &mut pz[..]);
-        // k1 at y -> a; k2 at a -> b; k3 at b -> a; k4 at a
-        stage::<GRAV, true, true>(p, mu, y, y, a, acc, ha[0], hb[0], pp);
-        let pp = (&mut px[..], &mut py[..], &mut pz[..]);
-        stage::<GRAV, false, true>(p, mu, a, y, b, acc, ha[1], hb[1], pp);
-        let pp = (&mut px[..], &mut py[..], &mut pz[..]);
-        stage::<GRAV, false, true>(p, mu, b, y, a, acc, ha[2], hb[2], pp);
-        let pp = (&mut px[..], &mut py[..], &mut pz[..]);
-        // the last stage writes no next state: `out` is not touched (OUT = false)
-        let (a_ref, dummy) = (&*a, &mut *b);
-        stage::<GRAV, false, false>(p, mu, a_ref, y, dummy, acc, 0.0, hb[3], pp) == 0
+        // k1 at y -> a; k2 at a -> b; k3 at b -> a; k4 at a (no next state: `b` untouched)
+        stage::<GRAV, true, true>(p, mu, y, y, a, acc, kd, pf, ha[0], hb[0]);
+        stage::<GRAV, false, true>(p, mu, a, y, b, acc, kd, pf, ha[1], hb[1]);
+        stage::<GRAV, false, true>(p, mu, b, y, a, acc, kd, pf, ha[2], hb[2]);
+        stage::<GRAV, false, false>(p, mu, a, y, b, acc, kd, pf, 0.0, hb[3]) == 0
     }
 }
 
@@ -343,50 +311,112 @@ impl crate::integrate::OdeSystem for Dim {
 struct AosStateAny<'a>(&'a [f64]);
 impl<S> StepState<S> for AosStateAny<'_> {
     fn max_strain(&mut self, _m: &S) -> (f64, usize) {
-        let mut s = Soa::new(self.0.len() / 9);
-        s.load(self.0);
-        s.max_strain()
+        let n = self.0.len() / 9;
+        let mut x = vec![0.0; 9 * n];
+        load(n, self.0, &mut x);
+        max_strain(n, &x)
     }
     fn state(&mut self) -> &[f64] {
         self.0
     }
 }
 
-/// One fused stage: f at the stage state `x`, next stage state into `out` (when `OUT`),
-/// the RK4 combination into `acc`. Returns the OR of `(acc * 0).to_bits()` without the
-/// sign bit over all entries when `!OUT` (the last stage): 0 iff the step is finite.
+/// One fused stage: f at the stage state `x` (kernel passes into `kd` and `pf`), then the
+/// RK4 updates of the next stage state `out` (when `OUT`) and of `acc`. Returns 0 unless
+/// `!OUT` and an entry of `acc` is not finite.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn stage<const GRAV: bool, const FIRST: bool, const OUT: bool>(
     p: &FastParams,
     mu: f64,
-    x: &Soa,
-    y: &Soa,
-    out: &mut Soa,
-    acc: &mut Soa,
+    x: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+    acc: &mut [f64],
+    kd: &mut [f64],
+    pf: &mut [f64],
     ha: f64,
     hb: f64,
-    (px, py, pz): (&mut [f64], &mut [f64], &mut [f64]),
 ) -> u64 {
-    const MAG: u64 = !(1u64 << 63);
+    kernel::<GRAV>(p, mu, x, kd, pf);
+    let n = p.n;
+    // A fixed end has r' = 0 (not its v): its r entries are redone after the loop, from
+    // the combination as it was before.
+    let ends = [0, n - 1];
+    let mut saved = [[0.0; 3]; 2];
+    for e in 0..2 {
+        if p.fixed[e] {
+            for q in 0..3 {
+                saved[e][q] = acc[(R + q) * n + ends[e]];
+            }
+        }
+    }
+    // r' = v: the k of the r blocks is the stage state's v blocks
+    let mut bad = update::<FIRST, OUT>(
+        &x[V * n..(V + 3) * n],
+        &y[R * n..(R + 3) * n],
+        &mut out[R * n..(R + 3) * n],
+        &mut acc[R * n..(R + 3) * n],
+        ha,
+        hb,
+    );
+    bad |= update::<FIRST, OUT>(
+        &kd[..6 * n],
+        &y[V * n..9 * n],
+        &mut out[V * n..9 * n],
+        &mut acc[V * n..9 * n],
+        ha,
+        hb,
+    );
+    for e in 0..2 {
+        if p.fixed[e] {
+            for q in 0..3 {
+                let j = (R + q) * n + ends[e];
+                let k = 0.0;
+                if OUT {
+                    out[j] = y[j] + ha * k;
+                }
+                let v = if FIRST {
+                    y[j] + hb * k
+                } else {
+                    saved[e][q] + hb * k
+                };
+                acc[j] = v;
+                if !OUT {
+                    bad |= (v * 0.0).to_bits() & MAG;
+                }
+            }
+        }
+    }
+    bad
+}
+
+/// The right-hand side of [`Staggered`] at `x` (block layout): dv into `kd[..3n]`,
+/// chi_dot into `kd[3n..6n]` (its entry n - 1 stays 0), the segment forces into `pf`.
+#[inline(always)]
+fn kernel<const GRAV: bool>(p: &FastParams, mu: f64, x: &[f64], kd: &mut [f64], pf: &mut [f64]) {
     let n = p.n;
     let m = n - 1;
     let (inv_ds, ea) = (p.inv_ds, p.ea);
-    let mut bad = 0u64;
+    let blk = |q: usize| &x[q * n..(q + 1) * n];
+    let (dv, dc) = kd[..6 * n].split_at_mut(3 * n);
+    let (px, rest) = pf[..3 * m].split_at_mut(m);
+    let (py, pz) = rest.split_at_mut(m);
     // Pass 1, segments j (nodes j, j+1): chi_dot_j = (v_{j+1} - v_j)/ds, P_j = N_j chi_j/eta_j.
     {
-        let (vx0, vx1) = (&x.vx[..m], &x.vx[1..n]);
-        let (vy0, vy1) = (&x.vy[..m], &x.vy[1..n]);
-        let (vz0, vz1) = (&x.vz[..m], &x.vz[1..n]);
-        let (cx, cy, cz) = (&x.cx[..m], &x.cy[..m], &x.cz[..m]);
-        let (ycx, ycy, ycz) = (&y.cx[..m], &y.cy[..m], &y.cz[..m]);
-        let (ocx, ocy, ocz) = (&mut out.cx[..m], &mut out.cy[..m], &mut out.cz[..m]);
-        let (acx, acy, acz) = (&mut acc.cx[..m], &mut acc.cy[..m], &mut acc.cz[..m]);
+        let (vx, vy, vz) = (blk(V), blk(V + 1), blk(V + 2));
+        let (vx0, vx1) = (&vx[..m], &vx[1..n]);
+        let (vy0, vy1) = (&vy[..m], &vy[1..n]);
+        let (vz0, vz1) = (&vz[..m], &vz[1..n]);
+        let (cx, cy, cz) = (&blk(C)[..m], &blk(C + 1)[..m], &blk(C + 2)[..m]);
+        let (dcx, rest) = dc.split_at_mut(n);
+        let (dcy, dcz) = rest.split_at_mut(n);
+        let (dcx, dcy, dcz) = (&mut dcx[..m], &mut dcy[..m], &mut dcz[..m]);
         let (px, py, pz) = (&mut px[..m], &mut py[..m], &mut pz[..m]);
         for j in 0..m {
-            let dcx = (vx1[j] - vx0[j]) * inv_ds;
-            let dcy = (vy1[j] - vy0[j]) * inv_ds;
-            let dcz = (vz1[j] - vz0[j]) * inv_ds;
+            dcx[j] = (vx1[j] - vx0[j]) * inv_ds;
+            dcy[j] = (vy1[j] - vy0[j]) * inv_ds;
+            dcz[j] = (vz1[j] - vz0[j]) * inv_ds;
             let (c0, c1, c2) = (cx[j], cy[j], cz[j]);
             let eta = (c0 * c0 + c1 * c1 + c2 * c2).sqrt();
             let nn = ea * (eta - 1.0);
@@ -394,17 +424,9 @@ fn stage<const GRAV: bool, const FIRST: bool, const OUT: bool>(
             px[j] = k * c0;
             py[j] = k * c1;
             pz[j] = k * c2;
-            upd::<FIRST, OUT>(dcx, ycx[j], ha, hb, &mut ocx[j], &mut acx[j]);
-            upd::<FIRST, OUT>(dcy, ycy[j], ha, hb, &mut ocy[j], &mut acy[j]);
-            upd::<FIRST, OUT>(dcz, ycz[j], ha, hb, &mut ocz[j], &mut acz[j]);
-            if !OUT {
-                bad |= (acx[j] * 0.0).to_bits() & MAG;
-                bad |= (acy[j] * 0.0).to_bits() & MAG;
-                bad |= (acz[j] * 0.0).to_bits() & MAG;
-            }
         }
     }
-    // Pass 2, nodes: dr = v, dv = (P_i - P_{i-1}) / M_i + g(r_i).
+    // Pass 2, nodes: dv = (P_i - P_{i-1}) / M_i + g(r_i).
     let grav = |rx: f64, ry: f64, rz: f64| -> [f64; 3] {
         if GRAV {
             point_gravity(mu, [rx, ry, rz])
@@ -412,69 +434,40 @@ fn stage<const GRAV: bool, const FIRST: bool, const OUT: bool>(
             [0.0; 3]
         }
     };
-    // Interior nodes 1..m: plain loop over slices of length m - 1.
+    let (rx, ry, rz) = (blk(R), blk(R + 1), blk(R + 2));
+    let (dvx, rest) = dv.split_at_mut(n);
+    let (dvy, dvz) = rest.split_at_mut(n);
     {
+        // interior nodes 1..m: plain loop over slices of length m - 1
         let len = m - 1;
         let (plx, phx) = (&px[..len], &px[1..m]);
         let (ply, phy) = (&py[..len], &py[1..m]);
         let (plz, phz) = (&pz[..len], &pz[1..m]);
         let im = &p.inv_m[1..m];
-        let (rx, ry, rz) = (&x.rx[1..m], &x.ry[1..m], &x.rz[1..m]);
-        let (vx, vy, vz) = (&x.vx[1..m], &x.vy[1..m], &x.vz[1..m]);
-        let (yrx, yry, yrz) = (&y.rx[1..m], &y.ry[1..m], &y.rz[1..m]);
-        let (yvx, yvy, yvz) = (&y.vx[1..m], &y.vy[1..m], &y.vz[1..m]);
-        let (orx, ory, orz) = (&mut out.rx[1..m], &mut out.ry[1..m], &mut out.rz[1..m]);
-        let (ovx, ovy, ovz) = (&mut out.vx[1..m], &mut out.vy[1..m], &mut out.vz[1..m]);
-        let (arx, ary, arz) = (&mut acc.rx[1..m], &mut acc.ry[1..m], &mut acc.rz[1..m]);
-        let (avx, avy, avz) = (&mut acc.vx[1..m], &mut acc.vy[1..m], &mut acc.vz[1..m]);
+        let (rx, ry, rz) = (&rx[1..m], &ry[1..m], &rz[1..m]);
+        let (ox, oy, oz) = (&mut dvx[1..m], &mut dvy[1..m], &mut dvz[1..m]);
         for i in 0..len {
             let g = grav(rx[i], ry[i], rz[i]);
             let w = im[i];
-            let dvx = (phx[i] - plx[i]) * w + g[0];
-            let dvy = (phy[i] - ply[i]) * w + g[1];
-            let dvz = (phz[i] - plz[i]) * w + g[2];
-            upd::<FIRST, OUT>(vx[i], yrx[i], ha, hb, &mut orx[i], &mut arx[i]);
-            upd::<FIRST, OUT>(vy[i], yry[i], ha, hb, &mut ory[i], &mut ary[i]);
-            upd::<FIRST, OUT>(vz[i], yrz[i], ha, hb, &mut orz[i], &mut arz[i]);
-            upd::<FIRST, OUT>(dvx, yvx[i], ha, hb, &mut ovx[i], &mut avx[i]);
-            upd::<FIRST, OUT>(dvy, yvy[i], ha, hb, &mut ovy[i], &mut avy[i]);
-            upd::<FIRST, OUT>(dvz, yvz[i], ha, hb, &mut ovz[i], &mut avz[i]);
-            if !OUT {
-                bad |= (arx[i] * 0.0).to_bits() & MAG;
-                bad |= (ary[i] * 0.0).to_bits() & MAG;
-                bad |= (arz[i] * 0.0).to_bits() & MAG;
-                bad |= (avx[i] * 0.0).to_bits() & MAG;
-                bad |= (avy[i] * 0.0).to_bits() & MAG;
-                bad |= (avz[i] * 0.0).to_bits() & MAG;
-            }
+            ox[i] = (phx[i] - plx[i]) * w + g[0];
+            oy[i] = (phy[i] - ply[i]) * w + g[1];
+            oz[i] = (phz[i] - plz[i]) * w + g[2];
         }
     }
-    // End nodes: node 0 feels P_0, node m feels -P_{m-1}; a fixed end has dr = dv = 0.
+    // End nodes: node 0 feels P_0, node m feels -P_{m-1}; a fixed end has dv = 0 (and
+    // dr = 0, which `stage` applies).
     for (e, i, f) in [
         (0usize, 0usize, [px[0], py[0], pz[0]]),
         (1, m, [-px[m - 1], -py[m - 1], -pz[m - 1]]),
     ] {
         let w = p.inv_m[i];
-        let g = grav(x.rx[i], x.ry[i], x.rz[i]);
-        let mut dr = [x.vx[i], x.vy[i], x.vz[i]];
-        let mut dv = [f[0] * w + g[0], f[1] * w + g[1], f[2] * w + g[2]];
+        let g = grav(rx[i], ry[i], rz[i]);
+        let mut d = [f[0] * w + g[0], f[1] * w + g[1], f[2] * w + g[2]];
         if p.fixed[e] {
-            dr = [0.0; 3];
-            dv = [0.0; 3];
+            d = [0.0; 3];
         }
-        upd::<FIRST, OUT>(dr[0], y.rx[i], ha, hb, &mut out.rx[i], &mut acc.rx[i]);
-        upd::<FIRST, OUT>(dr[1], y.ry[i], ha, hb, &mut out.ry[i], &mut acc.ry[i]);
-        upd::<FIRST, OUT>(dr[2], y.rz[i], ha, hb, &mut out.rz[i], &mut acc.rz[i]);
-        upd::<FIRST, OUT>(dv[0], y.vx[i], ha, hb, &mut out.vx[i], &mut acc.vx[i]);
-        upd::<FIRST, OUT>(dv[1], y.vy[i], ha, hb, &mut out.vy[i], &mut acc.vy[i]);
-        upd::<FIRST, OUT>(dv[2], y.vz[i], ha, hb, &mut out.vz[i], &mut acc.vz[i]);
-        if !OUT {
-            for v in [
-                acc.rx[i], acc.ry[i], acc.rz[i], acc.vx[i], acc.vy[i], acc.vz[i],
-            ] {
-                bad |= (v * 0.0).to_bits() & MAG;
-            }
-        }
+        dvx[i] = d[0];
+        dvy[i] = d[1];
+        dvz[i] = d[2];
     }
-    bad
 }
