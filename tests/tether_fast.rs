@@ -1,6 +1,6 @@
-//! The fused fixed-step RK4 path of the staggered tether (`src/tether/fast.rs`, issue 9
-//! "Speed") against the generic RK4 path (`integrate` on [`Staggered`], and
-//! [`run_with_model`]), which stays the reference.
+//! The fused fixed-step RK4 path of the staggered and the 3-point continuum tether
+//! (`src/tether/fast.rs`, issue 9 "Speed") against the generic RK4 path (`integrate` on
+//! [`Staggered`] / [`Continuum`], and [`run_with_model`]), which stays the reference.
 //!
 //! Bound: the fast path performs, element by element, the same IEEE-754 operations in the
 //! same order on the same operands as the generic one (stage states y + (h a_i) k_i, the
@@ -11,7 +11,8 @@
 //! alike, so every intermediate is the same double and the derived bound on the difference
 //! is exactly 0 for any number of steps (the generic "a few ulps x steps x condition" bound
 //! of a reordered computation does not arise). The tests assert that: measured max |dy| = 0
-//! after a full RMA orbit (111,763 steps) and 5000 s of case 5b (250,000 steps).
+//! after a full RMA orbit (111,763 steps) and 5000 s of case 5b (250,000 steps), on both
+//! schemes.
 
 mod tether_common;
 
@@ -34,19 +35,35 @@ fn mu_of(s: &TetherScenario) -> Option<f64> {
 }
 
 /// Final state after `s.duration_s` on the generic and on the fused path, with the step
-/// and RHS counts of both.
+/// and RHS counts of both (the scenario's formulation: staggered or 3-point continuum).
 fn both<F: ForceModel>(s: &TetherScenario, force: F) -> (Vec<f64>, Vec<f64>, u64, u64) {
     let p = TetherParams::from_scenario(s);
+    if s.model.formulation == TetherModel::Continuum {
+        let mut m = Continuum::new(&p, s.model.stencil, force);
+        let lay = initial_state(s, m.node_masses()).expect("layout");
+        let y0 = m.state_from(&lay);
+        let fast = FastRk4::new_three(&m).expect("the fast path covers this model");
+        return both_with(s, &mut m, fast, y0);
+    }
     let mut m = Staggered::new(&p, force);
     let lay = initial_state(s, m.node_masses()).expect("layout");
     let y0 = m.state_from(&lay);
+    let fast = FastRk4::new(&m).expect("the fast path covers this model");
+    both_with(s, &mut m, fast, y0)
+}
+
+fn both_with(
+    s: &TetherScenario,
+    m: &mut dyn mxer::integrate::OdeSystem,
+    mut fast: FastRk4,
+    y0: Vec<f64>,
+) -> (Vec<f64>, Vec<f64>, u64, u64) {
     let cfg = IntegratorConfig::new(Method::Rk4, s.integrator.dt_s);
     let mut yg = y0.clone();
-    let (sg, tg) = integrate(&mut m, &cfg, 0.0, &mut yg, s.duration_s, &mut |_, _| {
+    let (sg, tg) = integrate(m, &cfg, 0.0, &mut yg, s.duration_s, &mut |_, _| {
         std::ops::ControlFlow::Continue(())
     })
     .expect("generic");
-    let mut fast = FastRk4::new(&m).expect("the fast path covers this model");
     let mut yf = y0;
     let (sf, tf) = fast
         .propagate(&mut yf, s.integrator.dt_s, s.duration_s)
@@ -97,6 +114,31 @@ fn rma_orbit_same_bits_as_generic_rk4() {
     );
 }
 
+/// The report's own RMA configuration (`scenarios/rma.ron`: 3-point collocated, n = 100).
+#[test]
+fn rma_three_point_orbit_same_bits_as_generic_rk4() {
+    let s = tether_common::load("rma.ron");
+    assert!(uses_fast_path(&s));
+    let (yg, yf, steps, _) = both(
+        &s,
+        PointGravity {
+            mu: mu_of(&s).unwrap(),
+        },
+    );
+    assert_eq!(steps, 111_763);
+    assert_same_bits(&yg, &yf, "RMA 3-point, one orbit");
+}
+
+/// Case 5b as shipped (3-point, n = 23, 5000 s) and on the staggered scheme.
+#[test]
+fn case5b_three_point_same_bits_as_generic_rk4() {
+    let s = tether_common::load("case5b.ron");
+    assert!(uses_fast_path(&s));
+    let (yg, yf, steps, _) = both(&s, NoForce);
+    assert_eq!(steps, 250_000);
+    assert_same_bits(&yg, &yf, "case 5b 3-point, 5000 s");
+}
+
 #[test]
 fn case5b_same_bits_as_generic_rk4() {
     let mut s = tether_common::load("case5b.ron");
@@ -115,6 +157,10 @@ fn fixed_ends_and_design_nodes_same_bits() {
     assert!(uses_fast_path(&s));
     let (yg, yf, _, _) = both(&s, NoForce);
     assert_same_bits(&yg, &yf, "case 1 staggered (fixed ends)");
+    let s3 = tether_common::load("case1_string.ron");
+    assert!(uses_fast_path(&s3));
+    let (yg3, yf3, _, _) = both(&s3, NoForce);
+    assert_same_bits(&yg3, &yf3, "case 1 3-point (fixed ends)");
     // Fixed ends do not move.
     let n = s.model.nodes;
     let m = Staggered::new(&TetherParams::from_scenario(&s), NoForce);
@@ -153,6 +199,12 @@ fn fixed_ends_and_design_nodes_same_bits() {
 fn run_selects_fast_path_with_identical_samples_and_summary() {
     for (name, s) in [
         ("case 6", tether_common::load("case6.ron")),
+        ("case 5b (3-point)", tether_common::load("case5b.ron")),
+        ("RMA 3-point, 2000 s", {
+            let mut s = tether_common::load("rma.ron");
+            s.duration_s = 2000.0;
+            s
+        }),
         ("RMA staggered, 2000 s", {
             let mut s = rma_staggered();
             s.duration_s = 2000.0;
@@ -164,16 +216,26 @@ fn run_selects_fast_path_with_identical_samples_and_summary() {
         let ra = run(&s, &NoMonitor, &mut |x| a.push(x.clone())).expect("run");
         let p = TetherParams::from_scenario(&s);
         let mut b = Vec::new();
-        let rb = match mu_of(&s) {
-            Some(mu) => run_with_model(
+        let mut sink = |x: &Sample| b.push(x.clone());
+        let three = s.model.formulation == TetherModel::Continuum;
+        let st = s.model.stencil;
+        let rb = match (mu_of(&s), three) {
+            (Some(mu), false) => run_with_model(
                 &s,
                 Staggered::new(&p, PointGravity { mu }),
                 &NoMonitor,
-                &mut |x| b.push(x.clone()),
+                &mut sink,
             ),
-            None => run_with_model(&s, Staggered::new(&p, NoForce), &NoMonitor, &mut |x| {
-                b.push(x.clone())
-            }),
+            (None, false) => run_with_model(&s, Staggered::new(&p, NoForce), &NoMonitor, &mut sink),
+            (Some(mu), true) => run_with_model(
+                &s,
+                Continuum::new(&p, st, PointGravity { mu }),
+                &NoMonitor,
+                &mut sink,
+            ),
+            (None, true) => {
+                run_with_model(&s, Continuum::new(&p, st, NoForce), &NoMonitor, &mut sink)
+            }
         }
         .expect("generic run");
         assert_eq!(a.len(), b.len(), "{name}: sample count");
@@ -196,7 +258,12 @@ fn selection_rule() {
     let mut d = s.clone();
     d.integrator.method = Method::Rk6;
     assert!(!uses_fast_path(&d));
-    assert!(!uses_fast_path(&tether_common::load("rma.ron")));
+    let mut five = tether_common::load("rma.ron");
+    five.model.stencil = Stencil::Five;
+    assert!(!uses_fast_path(&five));
+    let mut bead = tether_common::load("rma.ron");
+    bead.model.formulation = TetherModel::BeadSpring;
+    assert!(!uses_fast_path(&bead));
     // the model-level gate agrees: damping is refused by FastRk4::new too
     let mut p = TetherParams::from_scenario(&s);
     p.damping_c = 0.01;

@@ -318,6 +318,41 @@ impl<F: ForceModel> Continuum<F> {
     pub fn stencil(&self) -> Stencil {
         self.stencil
     }
+
+    /// What the fused fixed-step RK4 path ([`super::fast`]) needs: `None` unless the
+    /// model takes [`Continuum::rhs_three`]'s route without damping, slack or bending (and
+    /// no reeling), with a force that is zero or exactly point gravity.
+    pub(crate) fn fast_params(&self) -> Option<super::fast::FastParams> {
+        let mu = if self.force.is_zero() {
+            None
+        } else {
+            Some(self.force.point_mass_mu()?)
+        };
+        if self.reeling
+            || self.stencil != Stencil::Three
+            || self.ei != 0.0
+            || self.ea_c != 0.0
+            || self.slack
+            || self.n < 3
+        {
+            return None;
+        }
+        let h = 0.5 * self.inv_ds;
+        Some(super::fast::FastParams {
+            n: self.n,
+            inv_ds: self.inv_ds,
+            ea: self.ea,
+            inv_m: Vec::new(),
+            mu,
+            fixed: [self.ends[0] == End::Fixed, self.ends[1] == End::Fixed],
+            three: Some(super::fast::ThreeParams {
+                h,
+                hr: h * self.inv_rho_a,
+                mt: [self.masses[0], self.masses[self.n - 1]],
+                share: self.share,
+            }),
+        })
+    }
 }
 
 impl<F: ForceModel> Continuum<F> {

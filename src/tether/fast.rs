@@ -34,6 +34,7 @@
 
 use std::ops::ControlFlow;
 
+use super::continuum::Continuum;
 use super::point_gravity;
 use super::staggered::Staggered;
 use super::ForceModel;
@@ -52,6 +53,33 @@ pub(crate) struct FastParams {
     /// `Some(mu)` for point gravity, `None` for no force.
     pub mu: Option<f64>,
     pub fixed: [bool; 2],
+    /// `Some` for the collocated 3-point continuum ([`Continuum`]), `None` for the
+    /// staggered scheme.
+    pub three: Option<ThreeParams>,
+}
+
+/// The 3-point collocated continuum's constants (see [`Continuum`]'s `rhs_three`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ThreeParams {
+    /// 1 / (2 ds).
+    pub h: f64,
+    /// h / (rho A).
+    pub hr: f64,
+    /// Node masses of the two end rows (body + boundary share), kg.
+    pub mt: [f64; 2],
+    /// The boundary shares w ds of the end rows, m.
+    pub share: [f64; 2],
+}
+
+impl FastParams {
+    /// Number of chi entries that carry a strain: n - 1 segments (staggered) or n nodes.
+    fn strains(&self) -> usize {
+        if self.three.is_some() {
+            self.n
+        } else {
+            self.n - 1
+        }
+    }
 }
 
 /// Block offsets of the structure-of-arrays state (one vector of 9 n): `[rx | ry | rz |
@@ -80,9 +108,9 @@ fn store(n: usize, x: &[f64], y: &mut [f64]) {
 }
 
 /// [`Staggered`]'s `max_strain` on this layout (same values, same tie and NaN rules).
-fn max_strain(n: usize, x: &[f64]) -> (f64, usize) {
+fn max_strain(n: usize, strains: usize, x: &[f64]) -> (f64, usize) {
     let mut best = (f64::NEG_INFINITY, 0);
-    for j in 0..n - 1 {
+    for j in 0..strains {
         let (a, b, c) = (x[C * n + j], x[(C + 1) * n + j], x[(C + 2) * n + j]);
         let eps = (a * a + b * b + c * c).sqrt() - 1.0;
         if eps.is_nan() {
@@ -118,6 +146,7 @@ impl<S: super::TetherSystem> StepState<S> for AosState<'_> {
 
 struct SoaState<'a> {
     n: usize,
+    strains: usize,
     s: &'a [f64],
     buf: &'a mut [f64],
     fresh: bool,
@@ -125,7 +154,7 @@ struct SoaState<'a> {
 
 impl<S> StepState<S> for SoaState<'_> {
     fn max_strain(&mut self, _m: &S) -> (f64, usize) {
-        max_strain(self.n, self.s)
+        max_strain(self.n, self.strains, self.s)
     }
     fn state(&mut self) -> &[f64] {
         if !self.fresh {
@@ -193,21 +222,33 @@ const RK4_A: [f64; 3] = [0.5, 0.5, 1.0];
 const RK4_B: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
 
 impl FastRk4 {
-    /// The fused integrator for `model`, or `None` when the model is outside its scope
-    /// (strain-rate damping, slack, or a force other than none / exact point gravity).
+    /// The fused integrator for a staggered `model`, or `None` when the model is outside
+    /// its scope (strain-rate damping, slack, or a force other than none / exact point
+    /// gravity).
     pub fn new<F: ForceModel>(model: &Staggered<F>) -> Option<Self> {
-        let p = model.fast_params()?;
+        Some(Self::with(model.fast_params()?))
+    }
+
+    /// The fused integrator for a collocated continuum `model` with the 3-point stencil
+    /// (the report's scheme, `scenarios/rma.ron`), or `None` outside its scope (5-point
+    /// stencil, damping, bending, slack, reeling, or a force other than none / exact point
+    /// gravity).
+    pub fn new_three<F: ForceModel>(model: &Continuum<F>) -> Option<Self> {
+        Some(Self::with(model.fast_params()?))
+    }
+
+    fn with(p: FastParams) -> Self {
         let n = p.n;
-        Some(Self {
+        Self {
             p,
             y: vec![0.0; 9 * n],
             a: vec![0.0; 9 * n],
             b: vec![0.0; 9 * n],
             acc: vec![0.0; 9 * n],
             kd: vec![0.0; 6 * n],
-            pf: vec![0.0; 3 * (n - 1)],
+            pf: vec![0.0; 3 * n],
             buf: vec![0.0; 9 * n],
-        })
+        }
     }
 
     /// Integrate `y` (node-major, as [`Staggered`]) from 0 to `t_end` with RK4 steps of
@@ -237,7 +278,7 @@ impl FastRk4 {
         let n = self.p.n;
         check_inputs(&Dim(9 * n), cfg, t0, y, t_end)?;
         let mut stats = Stats::default();
-        if observer(t0, &mut AosStateAny(y)).is_break() || t_end == t0 {
+        if observer(t0, &mut AosStateAny(y, self.p.strains())).is_break() || t_end == t0 {
             return Ok((stats, t0));
         }
         let dt = cfg.dt_s;
@@ -247,9 +288,11 @@ impl FastRk4 {
         for k in 0..nsteps {
             let t1 = fixed_step_time(t0, t_end, dt, k + 1, nsteps);
             let h = t1 - t;
-            let finite = match self.p.mu {
-                Some(mu) => self.step::<true>(h, mu),
-                None => self.step::<false>(h, 0.0),
+            let finite = match (self.p.mu, self.p.three.is_some()) {
+                (Some(mu), false) => self.step::<true, false>(h, mu),
+                (None, false) => self.step::<false, false>(h, 0.0),
+                (Some(mu), true) => self.step::<true, true>(h, mu),
+                (None, true) => self.step::<false, true>(h, 0.0),
             };
             stats.rhs_evals += 4;
             if !finite {
@@ -261,6 +304,7 @@ impl FastRk4 {
             stats.steps += 1;
             let mut view = SoaState {
                 n,
+                strains: self.p.strains(),
                 s: &self.y,
                 buf: &mut self.buf,
                 fresh: false,
@@ -275,7 +319,7 @@ impl FastRk4 {
 
     /// One RK4 step of size h from `self.y` into `self.acc`; false when the result is not
     /// finite.
-    fn step<const GRAV: bool>(&mut self, h: f64, mu: f64) -> bool {
+    fn step<const GRAV: bool, const THREE: bool>(&mut self, h: f64, mu: f64) -> bool {
         let ha = RK4_A.map(|a| h * a);
         let hb = RK4_B.map(|b| h * b);
         let Self {
@@ -289,10 +333,10 @@ impl FastRk4 {
             ..
         } = self;
         // k1 at y -> a; k2 at a -> b; k3 at b -> a; k4 at a (no next state: `b` untouched)
-        stage::<GRAV, true, true>(p, mu, y, y, a, acc, kd, pf, ha[0], hb[0]);
-        stage::<GRAV, false, true>(p, mu, a, y, b, acc, kd, pf, ha[1], hb[1]);
-        stage::<GRAV, false, true>(p, mu, b, y, a, acc, kd, pf, ha[2], hb[2]);
-        stage::<GRAV, false, false>(p, mu, a, y, b, acc, kd, pf, 0.0, hb[3]) == 0
+        stage::<GRAV, THREE, true, true>(p, mu, y, y, a, acc, kd, pf, ha[0], hb[0]);
+        stage::<GRAV, THREE, false, true>(p, mu, a, y, b, acc, kd, pf, ha[1], hb[1]);
+        stage::<GRAV, THREE, false, true>(p, mu, b, y, a, acc, kd, pf, ha[2], hb[2]);
+        stage::<GRAV, THREE, false, false>(p, mu, a, y, b, acc, kd, pf, 0.0, hb[3]) == 0
     }
 }
 
@@ -308,13 +352,13 @@ impl crate::integrate::OdeSystem for Dim {
 }
 
 /// The t0 view (node-major already).
-struct AosStateAny<'a>(&'a [f64]);
+struct AosStateAny<'a>(&'a [f64], usize);
 impl<S> StepState<S> for AosStateAny<'_> {
     fn max_strain(&mut self, _m: &S) -> (f64, usize) {
         let n = self.0.len() / 9;
         let mut x = vec![0.0; 9 * n];
         load(n, self.0, &mut x);
-        max_strain(n, &x)
+        max_strain(n, self.1, &x)
     }
     fn state(&mut self) -> &[f64] {
         self.0
@@ -326,7 +370,7 @@ impl<S> StepState<S> for AosStateAny<'_> {
 /// `!OUT` and an entry of `acc` is not finite.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn stage<const GRAV: bool, const FIRST: bool, const OUT: bool>(
+fn stage<const GRAV: bool, const THREE: bool, const FIRST: bool, const OUT: bool>(
     p: &FastParams,
     mu: f64,
     x: &[f64],
@@ -338,7 +382,10 @@ fn stage<const GRAV: bool, const FIRST: bool, const OUT: bool>(
     ha: f64,
     hb: f64,
 ) -> u64 {
-    kernel::<GRAV>(p, mu, x, kd, pf);
+    match (THREE, p.three) {
+        (true, Some(q)) => kernel_three::<GRAV>(p, &q, mu, x, kd, pf),
+        _ => kernel::<GRAV>(p, mu, x, kd, pf),
+    }
     let n = p.n;
     // A fixed end has r' = 0 (not its v): its r entries are redone after the loop, from
     // the combination as it was before.
@@ -469,5 +516,108 @@ fn kernel<const GRAV: bool>(p: &FastParams, mu: f64, x: &[f64], kd: &mut [f64], 
         dvx[i] = d[0];
         dvy[i] = d[1];
         dvz[i] = d[2];
+    }
+}
+
+/// The right-hand side of [`Continuum`]'s 3-point fast path (`rhs_three`) at `x` (block
+/// layout), the same operations in the same order: P = N chi / eta at every node, then
+/// the interior rows (central differences) and the two SBP-SAT boundary rows.
+#[inline(always)]
+fn kernel_three<const GRAV: bool>(
+    p: &FastParams,
+    q: &ThreeParams,
+    mu: f64,
+    x: &[f64],
+    kd: &mut [f64],
+    pf: &mut [f64],
+) {
+    let n = p.n;
+    let ea = p.ea;
+    let (h, hr) = (q.h, q.hr);
+    let blk = |b: usize| &x[b * n..(b + 1) * n];
+    let (dv, dc) = kd[..6 * n].split_at_mut(3 * n);
+    let (px, rest) = pf[..3 * n].split_at_mut(n);
+    let (py, pz) = rest.split_at_mut(n);
+    {
+        let (cx, cy, cz) = (blk(C), &blk(C + 1)[..n], &blk(C + 2)[..n]);
+        let (px, py, pz) = (&mut px[..n], &mut py[..n], &mut pz[..n]);
+        for i in 0..n {
+            let (c0, c1, c2) = (cx[i], cy[i], cz[i]);
+            let eta = (c0 * c0 + c1 * c1 + c2 * c2).sqrt();
+            let nn = ea * (eta - 1.0);
+            let k = nn / eta;
+            px[i] = k * c0;
+            py[i] = k * c1;
+            pz[i] = k * c2;
+        }
+    }
+    let grav = |rx: f64, ry: f64, rz: f64| -> [f64; 3] {
+        if GRAV {
+            point_gravity(mu, [rx, ry, rz])
+        } else {
+            [0.0; 3]
+        }
+    };
+    let (rx, ry, rz) = (blk(R), blk(R + 1), blk(R + 2));
+    let (vx, vy, vz) = (blk(V), blk(V + 1), blk(V + 2));
+    let (dvx, rest) = dv.split_at_mut(n);
+    let (dvy, dvz) = rest.split_at_mut(n);
+    let (dcx, rest) = dc.split_at_mut(n);
+    let (dcy, dcz) = rest.split_at_mut(n);
+    {
+        // interior nodes 1..n-1: slices of length n - 2 (lo = i - 1, mid = i, hi = i + 1)
+        let len = n - 2;
+        let lo = 0..len;
+        let mid = 1..n - 1;
+        let hi = 2..n;
+        let (plx, phx) = (&px[lo.clone()], &px[hi.clone()]);
+        let (ply, phy) = (&py[lo.clone()], &py[hi.clone()]);
+        let (plz, phz) = (&pz[lo.clone()], &pz[hi.clone()]);
+        let (vlx, vhx) = (&vx[lo.clone()], &vx[hi.clone()]);
+        let (vly, vhy) = (&vy[lo.clone()], &vy[hi.clone()]);
+        let (vlz, vhz) = (&vz[lo], &vz[hi]);
+        let (rx, ry, rz) = (&rx[mid.clone()], &ry[mid.clone()], &rz[mid.clone()]);
+        let (ox, oy, oz) = (
+            &mut dvx[mid.clone()],
+            &mut dvy[mid.clone()],
+            &mut dvz[mid.clone()],
+        );
+        let (cx, cy, cz) = (&mut dcx[mid.clone()], &mut dcy[mid.clone()], &mut dcz[mid]);
+        for i in 0..len {
+            let g = grav(rx[i], ry[i], rz[i]);
+            ox[i] = (phx[i] - plx[i]) * hr + g[0];
+            oy[i] = (phy[i] - ply[i]) * hr + g[1];
+            oz[i] = (phz[i] - plz[i]) * hr + g[2];
+            cx[i] = (vhx[i] - vlx[i]) * h;
+            cy[i] = (vhy[i] - vly[i]) * h;
+            cz[i] = (vhz[i] - vlz[i]) * h;
+        }
+    }
+    // Boundary rows: one-sided D (SBP), the end bodies as SAT rows.
+    for (e, i, j, sign) in [(0usize, 0usize, 1usize, 1.0), (1, n - 1, n - 2, -1.0)] {
+        let g = grav(rx[i], ry[i], rz[i]);
+        let (mt, share) = (q.mt[e], q.share[e]);
+        let inv = p.inv_ds * sign;
+        let pi = [px[i], py[i], pz[i]];
+        let pj = [px[j], py[j], pz[j]];
+        let vi = [vx[i], vy[i], vz[i]];
+        let vj = [vx[j], vy[j], vz[j]];
+        let mut d = [0.0; 3];
+        let mut c = [0.0; 3];
+        for k in 0..3 {
+            c[k] = (vj[k] - vi[k]) * inv;
+            let dp = (pj[k] - pi[k]) * inv;
+            d[k] = if p.fixed[e] {
+                0.0
+            } else {
+                (share * dp + sign * pi[k]) / mt + g[k]
+            };
+        }
+        dvx[i] = d[0];
+        dvy[i] = d[1];
+        dvz[i] = d[2];
+        dcx[i] = c[0];
+        dcy[i] = c[1];
+        dcz[i] = c[2];
     }
 }

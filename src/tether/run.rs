@@ -257,21 +257,19 @@ pub fn run(
     check(s)?;
     let p = params(s);
     match (&s.environment, s.model.formulation) {
-        (Environment::FreeSpace, TetherModel::Continuum) => run_with_model(
-            s,
-            Continuum::new(&p, s.model.stencil, NoForce),
-            monitor,
-            sink,
-        ),
+        (Environment::FreeSpace, TetherModel::Continuum) => {
+            let m = Continuum::new(&p, s.model.stencil, NoForce);
+            let fast = FastRk4::new_three(&m);
+            run_fast(s, m, fast, monitor, sink)
+        }
         (Environment::FreeSpace, TetherModel::BeadSpring) => {
             run_with_model(s, BeadSpring::new(&p, NoForce), monitor, sink)
         }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::Continuum) => run_with_model(
-            s,
-            Continuum::new(&p, s.model.stencil, PointGravity { mu: *mu_m3_s2 }),
-            monitor,
-            sink,
-        ),
+        (Environment::PointEarth { mu_m3_s2 }, TetherModel::Continuum) => {
+            let m = Continuum::new(&p, s.model.stencil, PointGravity { mu: *mu_m3_s2 });
+            let fast = FastRk4::new_three(&m);
+            run_fast(s, m, fast, monitor, sink)
+        }
         (Environment::PointEarth { mu_m3_s2 }, TetherModel::BeadSpring) => run_with_model(
             s,
             BeadSpring::new(&p, PointGravity { mu: *mu_m3_s2 }),
@@ -279,14 +277,15 @@ pub fn run(
             sink,
         ),
         (Environment::FreeSpace, TetherModel::ContinuumStaggered) => {
-            run_staggered(s, Staggered::new(&p, NoForce), monitor, sink)
+            let m = Staggered::new(&p, NoForce);
+            let fast = FastRk4::new(&m);
+            run_fast(s, m, fast, monitor, sink)
         }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => run_staggered(
-            s,
-            Staggered::new(&p, PointGravity { mu: *mu_m3_s2 }),
-            monitor,
-            sink,
-        ),
+        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => {
+            let m = Staggered::new(&p, PointGravity { mu: *mu_m3_s2 });
+            let fast = FastRk4::new(&m);
+            run_fast(s, m, fast, monitor, sink)
+        }
         (Environment::FreeSpace, TetherModel::ContinuumRigidRelative) => {
             let inner = Continuum::new(&p, s.model.stencil, NoForce);
             let lay = initial_state(s, inner.node_masses())?;
@@ -469,13 +468,18 @@ pub fn run_with_model<S: TetherSystem>(
 }
 
 /// True when [`run`] integrates the scenario on the fused fixed-step RK4 path
-/// ([`FastRk4`]) instead of the generic one: formulation `ContinuumStaggered`, method
-/// `Rk4`, environment `FreeSpace` or `PointEarth`, no strain-rate damping, no slack (no
-/// bending or reeling, which the staggered model refuses anyway). The results are the same
-/// bits as the generic path's (`tests/tether_fast.rs`); [`run_with_model`] always takes the
-/// generic path.
+/// ([`FastRk4`]) instead of the generic one: formulation `ContinuumStaggered`, or
+/// `Continuum` with the 3-point stencil; method `Rk4`; environment `FreeSpace` or
+/// `PointEarth`; no strain-rate damping, no slack, no bending, no reeling. The results are
+/// the same bits as the generic path's (`tests/tether_fast.rs`); [`run_with_model`] always
+/// takes the generic path.
 pub fn uses_fast_path(s: &TetherScenario) -> bool {
-    s.model.formulation == TetherModel::ContinuumStaggered
+    let model = match s.model.formulation {
+        TetherModel::ContinuumStaggered => true,
+        TetherModel::Continuum => s.model.stencil == Stencil::Three,
+        TetherModel::BeadSpring | TetherModel::ContinuumRigidRelative => false,
+    };
+    model
         && s.integrator.method == Method::Rk4
         && s.tether.strain_rate_damping_s == 0.0
         && !s.tether.slack
@@ -483,19 +487,16 @@ pub fn uses_fast_path(s: &TetherScenario) -> bool {
         && s.reeling.is_none()
 }
 
-/// The staggered arms of [`run`]: the fused RK4 path when the scenario qualifies
-/// ([`uses_fast_path`]), else the generic one.
-fn run_staggered<F: ForceModel>(
+/// The staggered and continuum arms of [`run`]: the fused RK4 path when the scenario
+/// qualifies ([`uses_fast_path`]) and the model agrees (`fast`), else the generic one.
+fn run_fast<S: TetherSystem>(
     s: &TetherScenario,
-    mut model: Staggered<F>,
+    mut model: S,
+    fast: Option<FastRk4>,
     monitor: &dyn Monitor,
     sink: &mut dyn FnMut(&Sample),
 ) -> Result<RunSummary, TetherError> {
-    let fast = if uses_fast_path(s) {
-        FastRk4::new(&model)
-    } else {
-        None
-    };
+    let fast = fast.filter(|_| uses_fast_path(s));
     let Some(mut fast) = fast else {
         return run_with_model(s, model, monitor, sink);
     };

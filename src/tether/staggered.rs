@@ -110,6 +110,7 @@ impl<F: ForceModel> Staggered<F> {
             inv_m: self.inv_m.clone(),
             mu: grav,
             fixed: self.fixed,
+            three: None,
         })
     }
 
