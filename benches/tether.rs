@@ -343,57 +343,84 @@ fn min_times(k: usize, mut f: impl FnMut() -> u64) -> (f64, f64, u64) {
     (w, c, r)
 }
 
-/// Generic RK4 (`integrate` on `Staggered`) against the fused path (`FastRk4`) on the RMA
-/// configuration with the staggered scheme, side by side in one run: minimum over 15
-/// trials of a tenth of the orbit each, wall and thread CPU time, scaled to the orbit's
-/// RHS count; then one full orbit of each for the bit comparison.
+/// Generic RK4 (`integrate` on the model) against the fused path (`FastRk4`) on the RMA
+/// configuration, for the staggered scheme and the report's 3-point scheme (rma.ron as
+/// shipped), side by side in one run: minimum over 15 trials of a tenth of the orbit each,
+/// thread CPU time and wall time, scaled to the orbit's RHS count; then one full orbit of
+/// each for the bit comparison.
 fn fast_table(rma: &TetherScenario) {
-    let mut s = rma.clone();
-    s.model.formulation = TetherModel::ContinuumStaggered;
-    let n = s.model.nodes;
-    let mu = match s.environment {
+    let n = rma.model.nodes;
+    let mu = match rma.environment {
         mxer::tether::Environment::PointEarth { mu_m3_s2 } => mu_m3_s2,
         _ => 0.0,
     };
-    let mut stag = Staggered::new(&params(&s), PointGravity { mu });
-    let lay = initial_state(&s, stag.node_masses()).expect("layout");
-    let y0 = stag.state_from(&lay);
-    let mut fast = FastRk4::new(&stag).expect("RMA qualifies for the fast path");
-    let cfg = s.integrator.clone();
-    let part = s.duration_s / 10.0;
+    let g = PointGravity { mu };
+    let cfg = rma.integrator.clone();
+    let part = rma.duration_s / 10.0;
     let load0 = loadavg();
-    let generic = min_times(15, || {
-        let mut y = y0.clone();
-        let r = integrate(&mut stag, &cfg, 0.0, &mut y, part, &mut |_, _| {
-            ControlFlow::Continue(())
+    let mut rows = Vec::new();
+    let mut bits = Vec::new();
+    let mut r_orbit = 0;
+    for scheme in ["staggered", "3-point"] {
+        let mut s = rma.clone();
+        if scheme == "staggered" {
+            s.model.formulation = TetherModel::ContinuumStaggered;
+        }
+        let p = params(&s);
+        let (mut sys, mut fast, y0): (Box<dyn OdeSystem>, FastRk4, Vec<f64>) =
+            if scheme == "staggered" {
+                let m = Staggered::new(&p, g);
+                let lay = initial_state(&s, m.node_masses()).expect("layout");
+                let y0 = m.state_from(&lay);
+                let f = FastRk4::new(&m).expect("qualifies");
+                (Box::new(m), f, y0)
+            } else {
+                let m = Continuum::new(&p, Stencil::Three, g);
+                let lay = initial_state(&s, m.node_masses()).expect("layout");
+                let y0 = m.state_from(&lay);
+                let f = FastRk4::new_three(&m).expect("qualifies");
+                (Box::new(m), f, y0)
+            };
+        let generic = min_times(15, || {
+            let mut y = y0.clone();
+            let r = integrate(sys.as_mut(), &cfg, 0.0, &mut y, part, &mut |_, _| {
+                ControlFlow::Continue(())
+            });
+            std::hint::black_box(&y);
+            r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
         });
-        std::hint::black_box(&y);
-        r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
-    });
-    let fused = min_times(15, || {
-        let mut y = y0.clone();
-        let r = fast.propagate(&mut y, cfg.dt_s, part);
-        std::hint::black_box(&y);
-        r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
-    });
+        let fused = min_times(15, || {
+            let mut y = y0.clone();
+            let r = fast.propagate(&mut y, cfg.dt_s, part);
+            std::hint::black_box(&y);
+            r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
+        });
+        let (_, ro, yg) = time_rk4(sys.as_mut(), &y0, &cfg, s.duration_s, 1);
+        r_orbit = ro;
+        let mut yf = y0.clone();
+        fast.propagate(&mut yf, cfg.dt_s, s.duration_s)
+            .expect("fast");
+        let dmax = yg
+            .iter()
+            .zip(&yf)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        rows.push((format!("{scheme}: generic RK4 (integrate + rhs)"), generic));
+        rows.push((format!("{scheme}: fused fast path (FastRk4)"), fused));
+        bits.push((scheme, generic, fused, yg == yf, dmax));
+    }
     let load1 = loadavg();
-    let (_, r_orbit, yg) = time_rk4(&mut stag, &y0, &cfg, s.duration_s, 1);
-    let mut yf = y0.clone();
-    fast.propagate(&mut yf, cfg.dt_s, s.duration_s)
-        .expect("fast");
     let per = |w: f64, r: u64| w / (r as f64 * n as f64) * 1e9;
     let orbit = |w: f64, r: u64| per(w, r) * 1e-9 * (r_orbit as f64 * n as f64);
     println!(
-        "\n## Staggered RMA (n = {n}, RK4, dt = {} s, {r_orbit} RHS per orbit): generic vs fused fast path",
+        "\n## RMA (n = {n}, RK4, dt = {} s, {r_orbit} RHS per orbit): generic vs fused fast path",
         cfg.dt_s
     );
     println!("load average (1, 5, 15 min) before {load0}, after {load1}; 2 cores shared");
     println!("| path | orbit s (CPU) | ns/node-RHS (CPU) | orbit s (wall) | ns/node-RHS (wall) | orbit <= 0.1 s (CPU) | <= 2 ns (CPU) |");
     println!("|---|---|---|---|---|---|---|");
-    for (name, (w, c, r)) in [
-        ("generic RK4 (integrate + Staggered::rhs)", generic),
-        ("fused fast path (FastRk4, SoA)", fused),
-    ] {
+    for (name, (w, c, r)) in &rows {
+        let (w, c, r) = (*w, *c, *r);
         println!(
             "| {name} | {:.3} | {:.2} | {:.3} | {:.2} | {} | {} |",
             orbit(c, r),
@@ -404,17 +431,14 @@ fn fast_table(rma: &TetherScenario) {
             if per(c, r) <= 2.0 { "met" } else { "not met" }
         );
     }
-    let dmax = yg
-        .iter()
-        .zip(&yf)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    println!(
-        "ratio generic / fast: {:.2}x (CPU), {:.2}x (wall); after one orbit: {} (max |dy| = {dmax:e})",
-        per(generic.1, generic.2) / per(fused.1, fused.2),
-        per(generic.0, generic.2) / per(fused.0, fused.2),
-        if yg == yf { "the same bits" } else { "DIFFERENT" },
-    );
+    for (scheme, generic, fused, same, dmax) in bits {
+        println!(
+            "{scheme}: ratio generic / fast {:.2}x (CPU), {:.2}x (wall); after one orbit: {} (max |dy| = {dmax:e})",
+            per(generic.1, generic.2) / per(fused.1, fused.2),
+            per(generic.0, generic.2) / per(fused.0, fused.2),
+            if same { "the same bits" } else { "DIFFERENT" },
+        );
+    }
 }
 
 fn kernel_table(rma: &TetherScenario) {
