@@ -1,36 +1,44 @@
-//! Fused fixed-step RK4 for the staggered r-v-chi tether (issue 9 "Speed", the kernel
-//! bullet): the Monte Carlo configuration, at campaign speed.
+//! Fused fixed-step RK4 for the staggered r-v-chi tether and the report's 3-point
+//! collocated continuum (issue 9 "Speed", the kernel bullet): the RMA / Monte Carlo
+//! configuration, at campaign speed.
 //!
 //! Same method, same model, same floating-point operations as the generic path
-//! (`integrate` with [`Method::Rk4`](crate::integrate::Method) on a [`Staggered`]); only the
-//! memory layout and the order of the loops change:
-//! - structure of arrays: `rx, ry, rz, vx, vy, vz` (n nodes) and `cx, cy, cz` (n - 1
-//!   segments) as separate contiguous vectors, so every hot loop is a plain index loop over
-//!   slices of one length (no bounds checks, no strided interleave, no per-node branch; the
-//!   two end nodes are handled outside the loops);
-//! - RK4 stages fused with the right-hand side: each stage evaluates f at the stage state
-//!   and, in the same loop, writes the next stage state `y + (h a) k` and adds `(h b) k` to
-//!   the running combination; the stage derivatives `k` are never stored (the generic core
-//!   makes 4 copies and 7 axpy passes over 9n per step besides the 4 rhs calls);
+//! (`integrate` with [`Method::Rk4`](crate::integrate::Method) on a [`Staggered`] or a
+//! 3-point [`Continuum`]); only the memory layout and the order of the loops change:
+//! - structure of arrays: one vector of 9 n in blocks `rx, ry, rz, vx, vy, vz, cx, cy, cz`
+//!   (n each), so every hot loop is a plain index loop over slices of one length (no bounds
+//!   checks, no strided interleave, no per-node branch; the two end nodes are handled
+//!   outside the loops);
+//! - RK4 stages fused with the right-hand side: each stage runs the kernel's two passes
+//!   (segments or nodes: P = N chi / eta; then dv and chi_dot into a 6 n scratch), then two
+//!   update loops of four streams each write the next stage state `y + (h a) k` and add
+//!   `(h b) k` to the running combination; k for r is the stage state's v block itself, the
+//!   stage derivatives are not kept (the generic core makes 4 copies and 7 axpy passes over
+//!   9n per step besides the 4 rhs calls). A first version fused the updates into the
+//!   kernel loops themselves: 31 streams per loop spilled the address registers and it was
+//!   1.2x the generic path where this one is 1.4-1.6x (portable build) and 2.4-2.6x
+//!   (`target-cpu=native`, AVX-512);
 //! - the finite check of the generic driver is folded into the last stage (an integer OR of
 //!   `x * 0`, which is NaN exactly when x is not finite).
 //!
 //! Bit identity with the generic path: per element the generic core computes the stage
 //! state as `y + (h a_i) k` and the step as `(((y + (h b_1) k_1) + (h b_2) k_2) + (h b_3)
-//! k_3) + (h b_4) k_4`, and the kernel computes `P_j`, `chi_dot_j`, `dv_i` and point gravity
-//! in a fixed order ([`Staggered`]'s `rhs`, [`point_gravity`]). This path performs exactly
-//! those operations in that order on the same operands (Rust does not reassociate or
-//! contract floating point; packed `sqrtpd`/`divpd` are correctly rounded like the scalar
-//! ones), so the results are the same bits on one build; `tests/tether_fast.rs` checks it
-//! on the RMA-like staggered orbit and on case 5b. Bit identity is per build: a build with
-//! another `target-cpu` may differ in round-off (e.g. if FMA contraction were enabled, which
-//! rustc does not do).
+//! k_3) + (h b_4) k_4`, and the kernel computes `P`, `chi_dot`, `dv` and point gravity in a
+//! fixed order ([`Staggered`]'s `rhs`, [`Continuum`]'s `rhs_three`, [`point_gravity`]).
+//! This path performs exactly those operations in that order on the same operands (Rust
+//! does not reassociate or contract floating point; packed `sqrtpd`/`divpd` are correctly
+//! rounded like the scalar ones), so the results are the same bits on one build;
+//! `tests/tether_fast.rs` checks it on the RMA orbit and case 5b on both schemes. Bit
+//! identity is promised per build, not across instruction sets.
 //!
-//! Selection rule ([`super::run`]): a scenario runs here when its formulation is
-//! `ContinuumStaggered`, its method `Rk4`, its environment `FreeSpace` or `PointEarth`, and
-//! it has no strain-rate damping and no slack (bending and reeling are refused for the
-//! staggered model anyway). Everything else, and `run_with_model`, uses the generic path,
-//! which stays the reference.
+//! Selection rule ([`super::uses_fast_path`], applied by [`super::run`]): a scenario runs
+//! here when its formulation is `ContinuumStaggered`, or `Continuum` with the 3-point
+//! stencil; its method `Rk4`; its environment `FreeSpace` or `PointEarth`; and it has no
+//! strain-rate damping, slack, bending or reeling. Everything else, and `run_with_model`,
+//! uses the generic path, which stays the reference.
+
+// Index loops over slices of one length are the point here (they vectorise).
+#![allow(clippy::needless_range_loop)]
 
 use std::ops::ControlFlow;
 
