@@ -8,12 +8,13 @@ use serde::{Deserialize, Serialize};
 
 use super::bead::BeadSpring;
 use super::continuum::{Continuum, TetherParams};
+use super::fast::{AosState, StepState};
 use super::init::{initial_state, InitialLayout};
 use super::scenario::{Environment, Stencil, TetherModel, TetherScenario};
 use super::staggered::Staggered;
 pub use super::system::TensionLocation;
 use super::system::TetherSystem;
-use super::{ForceModel, NoForce, PointGravity, RigidRelative, TetherError};
+use super::{FastRk4, ForceModel, NoForce, PointGravity, RigidRelative, TetherError};
 use crate::integrate::{integrate, IntegrateError, Method, Stats};
 use crate::monitor::Monitor;
 use crate::validate::{Checker, Validate};
@@ -256,21 +257,19 @@ pub fn run(
     check(s)?;
     let p = params(s);
     match (&s.environment, s.model.formulation) {
-        (Environment::FreeSpace, TetherModel::Continuum) => run_with_model(
-            s,
-            Continuum::new(&p, s.model.stencil, NoForce),
-            monitor,
-            sink,
-        ),
+        (Environment::FreeSpace, TetherModel::Continuum) => {
+            let m = Continuum::new(&p, s.model.stencil, NoForce);
+            let fast = FastRk4::new_three(&m);
+            run_fast(s, m, fast, monitor, sink)
+        }
         (Environment::FreeSpace, TetherModel::BeadSpring) => {
             run_with_model(s, BeadSpring::new(&p, NoForce), monitor, sink)
         }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::Continuum) => run_with_model(
-            s,
-            Continuum::new(&p, s.model.stencil, PointGravity { mu: *mu_m3_s2 }),
-            monitor,
-            sink,
-        ),
+        (Environment::PointEarth { mu_m3_s2 }, TetherModel::Continuum) => {
+            let m = Continuum::new(&p, s.model.stencil, PointGravity { mu: *mu_m3_s2 });
+            let fast = FastRk4::new_three(&m);
+            run_fast(s, m, fast, monitor, sink)
+        }
         (Environment::PointEarth { mu_m3_s2 }, TetherModel::BeadSpring) => run_with_model(
             s,
             BeadSpring::new(&p, PointGravity { mu: *mu_m3_s2 }),
@@ -278,14 +277,15 @@ pub fn run(
             sink,
         ),
         (Environment::FreeSpace, TetherModel::ContinuumStaggered) => {
-            run_with_model(s, Staggered::new(&p, NoForce), monitor, sink)
+            let m = Staggered::new(&p, NoForce);
+            let fast = FastRk4::new(&m);
+            run_fast(s, m, fast, monitor, sink)
         }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => run_with_model(
-            s,
-            Staggered::new(&p, PointGravity { mu: *mu_m3_s2 }),
-            monitor,
-            sink,
-        ),
+        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => {
+            let m = Staggered::new(&p, PointGravity { mu: *mu_m3_s2 });
+            let fast = FastRk4::new(&m);
+            run_fast(s, m, fast, monitor, sink)
+        }
         (Environment::FreeSpace, TetherModel::ContinuumRigidRelative) => {
             let inner = Continuum::new(&p, s.model.stencil, NoForce);
             let lay = initial_state(s, inner.node_masses())?;
@@ -467,6 +467,49 @@ pub fn run_with_model<S: TetherSystem>(
     run_from_state(s, &mut model, &mut y, monitor, sink, &layout)
 }
 
+/// True when [`run`] integrates the scenario on the fused fixed-step RK4 path
+/// ([`FastRk4`]) instead of the generic one: formulation `ContinuumStaggered`, or
+/// `Continuum` with the 3-point stencil; method `Rk4`; environment `FreeSpace` or
+/// `PointEarth`; no strain-rate damping, no slack, no bending, no reeling. The results are
+/// the same bits as the generic path's (`tests/tether_fast.rs`); [`run_with_model`] always
+/// takes the generic path.
+pub fn uses_fast_path(s: &TetherScenario) -> bool {
+    let model = match s.model.formulation {
+        TetherModel::ContinuumStaggered => true,
+        TetherModel::Continuum => s.model.stencil == Stencil::Three,
+        TetherModel::BeadSpring | TetherModel::ContinuumRigidRelative => false,
+    };
+    model
+        && s.integrator.method == Method::Rk4
+        && s.tether.strain_rate_damping_s == 0.0
+        && !s.tether.slack
+        && s.tether.area_moment_m4 == 0.0
+        && s.reeling.is_none()
+}
+
+/// The staggered and continuum arms of [`run`]: the fused RK4 path when the scenario
+/// qualifies ([`uses_fast_path`]) and the model agrees (`fast`), else the generic one.
+fn run_fast<S: TetherSystem>(
+    s: &TetherScenario,
+    mut model: S,
+    fast: Option<FastRk4>,
+    monitor: &dyn Monitor,
+    sink: &mut dyn FnMut(&Sample),
+) -> Result<RunSummary, TetherError> {
+    let fast = fast.filter(|_| uses_fast_path(s));
+    let Some(mut fast) = fast else {
+        return run_with_model(s, model, monitor, sink);
+    };
+    check(s)?;
+    let layout = initial_state(s, model.node_masses())?;
+    let mut y = model.state_from(&layout);
+    let cfg = &s.integrator;
+    run_driven(s, &mut model, &mut y, monitor, sink, &mut |_m, y, obs| {
+        fast.integrate(cfg, 0.0, y, s.duration_s, obs)
+    })
+}
+
+/// The generic path: `integrate` with the scenario's integrator.
 pub(crate) fn run_from_state<S: TetherSystem>(
     s: &TetherScenario,
     model: &mut S,
@@ -474,6 +517,28 @@ pub(crate) fn run_from_state<S: TetherSystem>(
     monitor: &dyn Monitor,
     sink: &mut dyn FnMut(&Sample),
     _layout: &InitialLayout,
+) -> Result<RunSummary, TetherError> {
+    run_driven(s, model, y, monitor, sink, &mut |m, y, obs| {
+        integrate(m, &s.integrator, 0.0, y, s.duration_s, &mut |t, yy| {
+            obs(t, &mut AosState(yy))
+        })
+    })
+}
+
+/// Observer of a driver: time and the state after a step.
+type StepObserver<'a, S> = dyn FnMut(f64, &mut dyn StepState<S>) -> ControlFlow<()> + 'a;
+/// A driver: integrate `y` of the model to the scenario's end, calling the observer.
+type Driver<'a, S> = dyn FnMut(&mut S, &mut [f64], &mut StepObserver<'_, S>) -> Result<(Stats, f64), IntegrateError>
+    + 'a;
+
+/// The run loop around a driver (generic or fused): guards, samples, drifts, summary.
+fn run_driven<S: TetherSystem>(
+    s: &TetherScenario,
+    model: &mut S,
+    y: &mut [f64],
+    monitor: &dyn Monitor,
+    sink: &mut dyn FnMut(&Sample),
+    driver: &mut Driver<'_, S>,
 ) -> Result<RunSummary, TetherError> {
     let cfl = cfl_estimate(s);
     let mut warnings = Vec::new();
@@ -503,12 +568,12 @@ pub(crate) fn run_from_state<S: TetherSystem>(
     let max_strain = s.max_strain;
     let dt_note = cfl.note.clone();
     let exceeds = cfl.exceeds;
-    let mut obs = |t: f64, yy: &[f64]| -> ControlFlow<()> {
+    let mut obs = |t: f64, view: &mut dyn StepState<S>| -> ControlFlow<()> {
         steps += 1;
         last_t = t;
         let due = t >= next_sample - 1e-9 * s.sample_interval_s;
         if due || steps.is_multiple_of(8) {
-            let (eps, node) = diag_model.max_strain(yy);
+            let (eps, node) = view.max_strain(&diag_model);
             if !eps.is_finite() || eps.abs() > max_strain {
                 let cause = if !eps.is_finite() {
                     "the state became non-finite".to_string()
@@ -538,6 +603,7 @@ pub(crate) fn run_from_state<S: TetherSystem>(
             }
         }
         if due {
+            let yy = view.state();
             diag_model.set_time(t);
             let d = diagnostics(&diag_model, yy);
             e_drift = e_drift.max((d.energy_j - init.energy_j).abs() / e_scale);
@@ -561,7 +627,7 @@ pub(crate) fn run_from_state<S: TetherSystem>(
         }
         ControlFlow::Continue(())
     };
-    let res = integrate(model, &s.integrator, 0.0, y, dur, &mut obs);
+    let res = driver(model, y, &mut obs);
     if let Some(f) = failure {
         return Err(f);
     }
