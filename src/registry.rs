@@ -203,7 +203,14 @@ pub fn run_args() -> Vec<(clap::Arg, Vec<WorkbenchId>)> {
     for &w in WorkbenchId::ALL {
         for a in w.run_args() {
             match out.iter_mut().find(|(b, _)| b.get_id() == a.get_id()) {
-                Some((_, ws)) => ws.push(w),
+                Some((b, ws)) => {
+                    // one flag, several meanings: the help says each one
+                    if let (Some(h0), Some(h1)) = (b.get_help(), a.get_help()) {
+                        let joined = format!("{h0}; {h1}");
+                        *b = b.clone().help(joined);
+                    }
+                    ws.push(w);
+                }
                 None => out.push((a, vec![w])),
             }
         }
