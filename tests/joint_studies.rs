@@ -227,3 +227,32 @@ fn out_of_reach_is_a_result() {
     let pose = Pose::from_angles(170.0_f64.to_radians(), 0.0, 3.3).unwrap();
     assert!(kinematics::inverse(&g, &pose, None).is_err());
 }
+
+/// The load sweep carries its poses (actuator angles) and the worst moment direction, so
+/// the recorder draws them without solving kinematics: FK of the stored angles gives the
+/// sweep's tilt and azimuth, and the direction is a unit vector perpendicular to the
+/// pointing (the report's moment case, A 4.7.1).
+#[test]
+fn load_samples_carry_their_pose_and_moment_direction() {
+    let s = load("joint_solar_array.ron");
+    let r = mxer::joint::run(&s, &NoMonitor);
+    let l = r.loads.expect("the solar-array scenario has a load sweep");
+    let g = s.geometry.geometry();
+    let mut checked = 0;
+    for x in l.samples.iter().filter(|x| x.reachable) {
+        let pose = kinematics::forward(&g, &x.actuator_rad).expect("FK of the stored angles");
+        let p = pose.pointing();
+        let want =
+            kinematics::pointing_from_angles(l.tilt_deg.to_radians(), x.azimuth_deg.to_radians());
+        assert!(
+            (p - want).norm() < 1e-9,
+            "az {}: pointing {p:?} vs {want:?}",
+            x.azimuth_deg
+        );
+        let d = nalgebra::Vector3::from(x.worst_moment_dir);
+        assert!((d.norm() - 1.0).abs() < 1e-12);
+        assert!(d.dot(&p).abs() < 1e-12);
+        checked += 1;
+    }
+    assert!(checked > 10, "only {checked} reachable samples");
+}

@@ -117,6 +117,10 @@ pub struct LoadSample {
     /// Worst base and distal bearing bending moments (lbf·in).
     pub base_moment_lbf_in: [f64; 3],
     pub distal_moment_lbf_in: [f64; 3],
+    /// The actuator angles of the pose (rad; scale-free, so the same in any length unit).
+    pub actuator_rad: [f64; 3],
+    /// Unit vector of the worst moment direction in the base frame (⊥ the pointing).
+    pub worst_moment_dir: [f64; 3],
 }
 
 /// The sweep and its worst cases.
@@ -184,6 +188,8 @@ pub fn worst_case(
         joint_force_lbf: [0.0; 3],
         base_moment_lbf_in: [0.0; 3],
         distal_moment_lbf_in: [0.0; 3],
+        actuator_rad: *theta,
+        worst_moment_dir: [0.0; 3],
     };
     let mut worst = -1.0;
     for k in 0..360 {
@@ -213,6 +219,8 @@ pub fn worst_case(
             worst = big;
             sample.torque_at_worst_lbf_in = tq;
             sample.worst_direction_deg = k as f64;
+            let d = e1 * cc + e2 * sc;
+            sample.worst_moment_dir = [d.x, d.y, d.z];
         }
     }
     // Reduced map against the full chain at χ = 0.
@@ -266,6 +274,8 @@ pub fn sweep(g: &Geometry, l: &LoadSpec, plunge_nominal: f64, unit: LengthUnit) 
                     joint_force_lbf: [f64::NAN; 3],
                     base_moment_lbf_in: [f64::NAN; 3],
                     distal_moment_lbf_in: [f64::NAN; 3],
+                    actuator_rad: [f64::NAN; 3],
+                    worst_moment_dir: [f64::NAN; 3],
                 });
             }
         }

@@ -235,45 +235,23 @@ pub fn log(r: &mut Recorder, res: &JointResults) -> Result<(), String> {
 
     if let Some(l) = &res.loads {
         let scale = 1.5 * g.base_radius / l.moment_lbf_in.max(1e-300);
-        let mut prev: Option<[f64; 3]> = None;
         for s in &l.samples {
             r.rec
                 .set_time_sequence("load_azimuth_deg", (s.azimuth_deg * 10.0).round() as i64);
             if !s.reachable {
                 continue;
             }
-            let pose = kinematics::Pose::from_angles(
-                l.tilt_deg.to_radians(),
-                s.azimuth_deg.to_radians(),
-                l.plunge,
-            );
-            let solved = pose.and_then(|p| {
-                kinematics::reach(&g, &p, prev.as_ref())
-                    .ok()
-                    .map(|t| (p, t))
-            });
-            if let Some((pose, th)) = solved {
-                prev = Some(th);
-                if let Some(sk) = skeleton(&g, &th) {
-                    log_skeleton(r, "loads/joint", &sk)?;
-                    let p = pose.pointing();
-                    let a = V3::z().cross(&p);
-                    let e1 = if a.norm() < 1e-12 {
-                        V3::x()
-                    } else {
-                        a.normalize()
-                    };
-                    let e2 = p.cross(&e1);
-                    let chi = s.worst_direction_deg.to_radians();
-                    let mv = (e1 * chi.cos() + e2 * chi.sin()) * (l.moment_lbf_in * scale);
-                    r.log(
-                        "loads/joint/moment",
-                        &rerun::Arrows3D::from_vectors([f(&mv)])
-                            .with_origins([f(&sk.centre)])
-                            .with_colors([rerun::Color::from_rgb(255, 60, 200)])
-                            .with_labels([format!("{:.0} lbf·ft", l.moment_lbf_in / 12.0)]),
-                    )?;
-                }
+            // the engine's pose and worst moment direction (no kinematics here)
+            if let Some(sk) = skeleton(&g, &s.actuator_rad) {
+                log_skeleton(r, "loads/joint", &sk)?;
+                let mv = V3::from(s.worst_moment_dir) * (l.moment_lbf_in * scale);
+                r.log(
+                    "loads/joint/moment",
+                    &rerun::Arrows3D::from_vectors([f(&mv)])
+                        .with_origins([f(&sk.centre)])
+                        .with_colors([rerun::Color::from_rgb(255, 60, 200)])
+                        .with_labels([format!("{:.0} lbf·ft", l.moment_lbf_in / 12.0)]),
+                )?;
             }
             for i in 0..3 {
                 r.log(
