@@ -2,42 +2,20 @@
 //! on ticks and stops asking for them when everything is still (idle = no CPU), and the
 //! views draw at 80×24 with and without results.
 
-use std::path::PathBuf;
+mod tui_common;
+use tui_common::*;
 
-use ratatui::backend::TestBackend;
-use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use ratatui::Terminal;
+use ratatui::crossterm::event::KeyCode;
 
 use mxer::registry::WorkbenchId;
 use mxer::tui::app::App;
 use mxer::tui::joint_tab::JointTab;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn app(file: &str) -> App {
     App::new(
         &root().join("scenarios"),
         Some(root().join(format!("scenarios/{file}"))),
     )
-}
-
-fn key(app: &mut App, code: KeyCode) {
-    app.on_key(KeyEvent::new(code, KeyModifiers::NONE));
-}
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
-    term.draw(|f| mxer::tui::draw::draw(f, app)).unwrap();
-    let buf = term.backend().buffer();
-    let mut out = String::new();
-    for y in 0..h {
-        let line: String = (0..w).map(|x| buf[(x, y)].symbol().to_string()).collect();
-        out.push_str(line.trim_end());
-        out.push('\n');
-    }
-    out
 }
 
 fn tab(app: &mut App) -> &mut JointTab {

@@ -2,11 +2,10 @@
 //! TUI screens rendered on ratatui's `TestBackend` at 80×24 and 120×40. Floats in these
 //! outputs are rounded on purpose by the renderers (4 decimals for weights and totals).
 
-use std::path::PathBuf;
+mod tui_common;
+use tui_common::*;
 
-use ratatui::backend::TestBackend;
-use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use ratatui::Terminal;
+use ratatui::crossterm::event::KeyCode;
 
 use mxer::monitor::NoMonitor;
 use mxer::registry::WorkbenchId;
@@ -15,34 +14,6 @@ use mxer::tether::{TetherBench, TetherScenario};
 use mxer::tui::ahp_tab::{AhpTab, AHP_VIEWS};
 use mxer::tui::app::App;
 use mxer::tui::tether_tab::TetherTab;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn settings() -> insta::Settings {
-    let mut s = insta::Settings::clone_current();
-    s.set_snapshot_path(root().join("snapshots"));
-    s.set_prepend_module_to_snapshot(false);
-    s
-}
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
-    term.draw(|f| mxer::tui::draw::draw(f, app)).unwrap();
-    let buf = term.backend().buffer();
-    let mut out = String::new();
-    for y in 0..h {
-        let line: String = (0..w).map(|x| buf[(x, y)].symbol().to_string()).collect();
-        out.push_str(line.trim_end());
-        out.push('\n');
-    }
-    out
-}
-
-fn key(app: &mut App, code: KeyCode) {
-    app.on_key(KeyEvent::new(code, KeyModifiers::NONE));
-}
 
 fn ahp(app: &App) -> &AhpTab {
     app.tab_as::<AhpTab>().expect("the AHP tab")
