@@ -231,13 +231,6 @@ impl CaptureTab {
                 .iter()
                 .filter_map(|(s, e)| self.shown(*s).map(|j| (j, e[k][0], e[k][1])))
                 .collect();
-            let ext = |i: usize| {
-                pts.iter()
-                    .map(|p| if i == 0 { p.1.abs() } else { p.2.abs() })
-                    .fold(1e-3_f64, f64::max)
-                    * 1.15
-            };
-            let (xm, ym) = (ext(0), ext(1));
             let ells: Vec<(usize, Vec<[f64; 2]>, bool)> = self
                 .results
                 .iter()
@@ -261,6 +254,21 @@ impl CaptureTab {
                     v
                 })
                 .collect();
+            // the view holds every point and every ellipse drawn over them
+            let ext = |i: usize| {
+                let from_points = pts
+                    .iter()
+                    .map(|p| if i == 0 { p.1.abs() } else { p.2.abs() });
+                let from_ellipses = ells
+                    .iter()
+                    .flat_map(|(_, o, _)| o.iter().map(move |v| v[i].abs()));
+                from_points
+                    .chain(from_ellipses)
+                    .filter(|v| v.is_finite())
+                    .fold(1e-3_f64, f64::max)
+                    * 1.15
+            };
+            let (xm, ym) = (ext(0), ext(1));
             let title = format!("{} x∈±{:.1} m (tether), y∈±{:.2} m", d.label(), xm, ym);
             let canvas = Canvas::default()
                 .block(Block::bordered().title(title))
