@@ -11,22 +11,14 @@ use std::time::Instant;
 use mxer::monitor::NoMonitor;
 use mxer::quadtrap::shot::{ideal_release, run_shot, ShotDraw, ShotOptions};
 use mxer::quadtrap::{series, QuadTrapScenario, ShotErrors, Study};
-use serde::Deserialize;
 
-#[derive(Deserialize)]
-enum File {
-    QuadTrap(Box<QuadTrapScenario>),
-}
-
+/// A shipped scenario through the library's loader (parse + validation, as `mxer run`).
 fn load(name: &str) -> QuadTrapScenario {
-    use ron::extensions::Extensions;
     let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).expect("scenario file");
-    let opts = ron::Options::default()
-        .with_default_extension(Extensions::UNWRAP_VARIANT_NEWTYPES)
-        .with_default_extension(Extensions::IMPLICIT_SOME);
-    let File::QuadTrap(s) = opts.from_str::<File>(&text).expect("parses");
-    *s
+    match mxer::scenario::load(std::path::Path::new(&path)).expect("scenario loads") {
+        mxer::registry::Scenario::QuadTrap(s) => *s,
+        _ => panic!("{name} is not a quad-trap scenario"),
+    }
 }
 
 fn load_average() -> String {
