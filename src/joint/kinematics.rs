@@ -363,21 +363,20 @@ pub fn inverse_condition3(a: &Matrix3<f64>) -> f64 {
     if !a.iter().all(|x| x.is_finite()) {
         return 0.0;
     }
-    let s = a.singular_values();
-    let (lo, hi) = (s.min(), s.max());
-    if hi > 0.0 {
-        lo / hi
-    } else {
-        0.0
-    }
+    min_over_max(a.singular_values().as_slice())
 }
 
 fn inverse_condition6(a: &Matrix6<f64>) -> f64 {
     if !a.iter().all(|x| x.is_finite()) {
         return 0.0;
     }
-    let s = a.singular_values();
-    let (lo, hi) = (s.min(), s.max());
+    min_over_max(a.singular_values().as_slice())
+}
+
+/// σ_min/σ_max of a set of singular values, 0 when all are 0.
+fn min_over_max(s: &[f64]) -> f64 {
+    let lo = s.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = s.iter().copied().fold(0.0, f64::max);
     if hi > 0.0 {
         lo / hi
     } else {
