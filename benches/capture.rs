@@ -13,8 +13,8 @@ use std::time::Instant;
 
 use mxer::capture::window::{nominal, run_campaign};
 use mxer::capture::CaptureScenario;
+use mxer::catalogue::Scenario;
 use mxer::monitor::NoMonitor;
-use mxer::registry::Scenario;
 
 fn load(name: &str) -> CaptureScenario {
     let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));

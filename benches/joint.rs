@@ -18,11 +18,11 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use mxer::catalogue::Scenario;
 use mxer::joint::kinematics::{self, Pose};
 use mxer::joint::scenario::WorkspaceSpec;
 use mxer::joint::{loads, workspace, JointScenario};
 use mxer::monitor::NoMonitor;
-use mxer::registry::Scenario;
 use mxer::tui::app::App;
 use mxer::tui::joint_tab::JointTab;
 use ratatui::backend::TestBackend;
@@ -159,7 +159,7 @@ fn main() {
 
     // 5. The TUI: operator tick + full render at 120×40.
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let mut app = App::new(
+    let mut app = mxer::app::tui_app(
         &root.join("scenarios"),
         Some(root.join("scenarios/joint_solar_array.ron")),
     );

@@ -17,7 +17,7 @@ use mxer::quadtrap::{series, QuadTrapScenario, ShotErrors, Study};
 fn load(name: &str) -> QuadTrapScenario {
     let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
     match mxer::scenario::load(std::path::Path::new(&path)).expect("scenario loads") {
-        mxer::registry::Scenario::QuadTrap(s) => *s,
+        mxer::catalogue::Scenario::QuadTrap(s) => *s,
         _ => panic!("{name} is not a quad-trap scenario"),
     }
 }

@@ -5,10 +5,11 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
-use mxer::registry;
-use mxer::report::{render, Format};
+use mxer::app;
+use mxer::cli::CliError;
+use mxer::record::RecordOutcome;
+use mxer::report::Format;
 use mxer::scenario;
-use mxer::workbench::{CliError, RecordOutcome};
 
 /// Exit codes: 0 ok, 2 bad input (a scenario or argument the user can fix), 1 internal
 /// failure (including a validation check that failed or an engine error such as NaN).
@@ -56,10 +57,10 @@ enum Command {
 }
 
 /// The command line: the subcommands above, plus each workbench's `run` flags and
-/// subcommands from the registry (main.rs names no workbench).
+/// subcommands from the app module (main.rs names no workbench).
 fn command() -> clap::Command {
     let mut cmd = Cli::command();
-    let extra: Vec<clap::Arg> = registry::run_args()
+    let extra: Vec<clap::Arg> = app::run_args()
         .into_iter()
         .map(|(a, ws)| {
             let who: Vec<&str> = ws.iter().map(|w| w.title()).collect();
@@ -68,7 +69,7 @@ fn command() -> clap::Command {
         })
         .collect();
     cmd = cmd.mut_subcommand("run", |c| c.args(extra));
-    for (c, _) in registry::commands() {
+    for (c, _) in app::commands() {
         cmd = cmd.subcommand(c);
     }
     cmd
@@ -77,11 +78,11 @@ fn command() -> clap::Command {
 fn main() -> ExitCode {
     let matches = command().get_matches();
     if let Some((name, sub)) = matches.subcommand() {
-        if let Some((_, w)) = registry::commands()
+        if let Some((_, w)) = app::commands()
             .into_iter()
             .find(|(c, _)| c.get_name() == name)
         {
-            return match w.command(name, sub) {
+            return match app::command(w, name, sub) {
                 Ok(out) => {
                     print!("{out}");
                     ExitCode::SUCCESS
@@ -110,11 +111,7 @@ fn main() -> ExitCode {
 
 fn exit_with(e: &CliError) -> ExitCode {
     eprintln!("error: {e}");
-    ExitCode::from(if e.bad_input {
-        EXIT_BAD_INPUT
-    } else {
-        EXIT_INTERNAL
-    })
+    ExitCode::from(e.exit_code())
 }
 
 fn load_or_exit(file: &std::path::Path) -> Result<scenario::Scenario, ExitCode> {
@@ -192,7 +189,7 @@ fn run(file: &std::path::Path, format: Format, args: &clap::ArgMatches) -> ExitC
     };
     // A workbench's own flag given for another workbench's scenario: say whose it is.
     let mine = s.workbench();
-    for (a, ws) in registry::run_args() {
+    for (a, ws) in app::run_args() {
         let given = args
             .value_source(a.get_id().as_str())
             .is_some_and(|v| v == clap::parser::ValueSource::CommandLine);
@@ -209,17 +206,17 @@ fn run(file: &std::path::Path, format: Format, args: &clap::ArgMatches) -> ExitC
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     }
-    if let Err(e) = s.before_run(args) {
+    if let Err(e) = app::before_run(&mut s, args) {
         return exit_with(&e);
     }
     let progress = Progress::new();
-    let r = registry::run(&s, &progress);
+    let r = mxer::catalogue::run(&s, &progress);
     progress.clear();
-    match s.after_run(&r, args) {
+    match app::after_run(&s, &r, args) {
         Ok(lines) => lines.iter().for_each(|l| eprintln!("{l}")),
         Err(e) => return exit_with(&e),
     }
-    print!("{}", render(&r, format));
+    print!("{}", app::render(&r, format));
     let failed = r.failed_checks();
     if failed.is_empty() {
         ExitCode::SUCCESS
@@ -243,7 +240,7 @@ fn record(file: &std::path::Path, output: &std::path::Path) -> ExitCode {
         })
     };
     let progress = Progress::new();
-    let run = registry::run_recorded(&s, &progress, output);
+    let run = app::run_recorded(&s, &progress, output);
     progress.clear();
     match run {
         Err(RecordOutcome::Failed { message, bad_input }) => failed(&message, bad_input),
@@ -275,12 +272,21 @@ fn tui(scenario: Option<PathBuf>) -> ExitCode {
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     }
-    match mxer::tui::run(&scenario::default_dir(), scenario) {
+    #[cfg(feature = "tui")]
+    match app::run_tui(&scenario::default_dir(), scenario) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(EXIT_INTERNAL)
         }
+    }
+    #[cfg(not(feature = "tui"))]
+    {
+        eprintln!(
+            "error: this mxer was built without the `tui` feature\n  hint: rebuild with default \
+             features (`cargo run --release`), or run a scenario headless: `mxer run FILE`"
+        );
+        ExitCode::from(EXIT_BAD_INPUT)
     }
 }
 

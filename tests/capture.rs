@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 
 use mxer::capture::{study, CaptureResults, CaptureScenario, Definition};
+use mxer::catalogue::Scenario;
 use mxer::monitor::NoMonitor;
-use mxer::registry::Scenario;
 
 fn quick() -> CaptureScenario {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));

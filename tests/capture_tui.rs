@@ -5,13 +5,12 @@
 mod tui_common;
 use tui_common::*;
 
-use mxer::registry::WorkbenchId;
-use mxer::tui::app::App;
+use mxer::catalogue::WorkbenchId;
 use mxer::tui::capture_tab::{CaptureTab, CAPTURE_VIEWS};
 
 #[test]
 fn tui_capture_views_after_a_campaign() {
-    let mut app = App::new(
+    let mut app = mxer::app::tui_app(
         &root().join("scenarios"),
         Some(root().join("scenarios/capture_quick.ron")),
     );

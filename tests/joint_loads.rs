@@ -7,11 +7,11 @@
 
 use std::path::PathBuf;
 
+use mxer::catalogue::Scenario;
 use mxer::joint::kinematics::{self, Pose, V3};
 use mxer::joint::scenario::{ActuatorSpec, LoadMapSpec};
 use mxer::joint::{loads, thrust, JointScenario};
 use mxer::monitor::NoMonitor;
-use mxer::registry::Scenario;
 use mxer::rng::Rng;
 
 fn load(name: &str) -> JointScenario {

@@ -4,11 +4,11 @@
 
 use std::path::PathBuf;
 
+use mxer::catalogue::Scenario;
 use mxer::joint::kinematics::{self, Pose};
 use mxer::joint::scenario::{SunSpec, WorkspaceSpec};
 use mxer::joint::{tracking, workspace, JointScenario};
 use mxer::monitor::NoMonitor;
-use mxer::registry::Scenario;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -195,7 +195,7 @@ fn shipped_joint_scenarios_run() {
         let s = load(name);
         let r = mxer::joint::run(&s, &NoMonitor);
         assert!(!r.cancelled);
-        assert!(mxer::registry::Results::Joint(Box::new(r.clone()))
+        assert!(mxer::catalogue::Results::Joint(Box::new(r.clone()))
             .failed_checks()
             .is_empty());
         assert!(!r.poses.is_empty());

@@ -7,12 +7,12 @@ use tui_common::*;
 
 use ratatui::crossterm::event::KeyCode;
 
-use mxer::registry::WorkbenchId;
+use mxer::catalogue::WorkbenchId;
 use mxer::tui::app::App;
 use mxer::tui::joint_tab::JointTab;
 
 fn app(file: &str) -> App {
-    App::new(
+    mxer::app::tui_app(
         &root().join("scenarios"),
         Some(root().join(format!("scenarios/{file}"))),
     )
@@ -146,7 +146,7 @@ fn every_view_draws() {
 fn headless_joint_tables() {
     for name in ["joint_demo", "joint_solar_array"] {
         let s = mxer::scenario::load(&root().join(format!("scenarios/{name}.ron"))).unwrap();
-        let r = mxer::registry::run(&s, &mxer::monitor::NoMonitor);
+        let r = mxer::catalogue::run(&s, &mxer::monitor::NoMonitor);
         assert!(r.failed_checks().is_empty());
         let mut st = insta::Settings::clone_current();
         st.set_snapshot_path(root().join("snapshots"));
@@ -154,7 +154,7 @@ fn headless_joint_tables() {
         st.bind(|| {
             insta::assert_snapshot!(
                 format!("run_{name}"),
-                mxer::report::render(&r, mxer::report::Format::Table)
+                mxer::app::render(&r, mxer::report::Format::Table)
             )
         });
     }

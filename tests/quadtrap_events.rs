@@ -150,8 +150,8 @@ fn qt2_series_against_the_report() {
         &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/quadtrap_qt2.ron"),
     )
     .unwrap();
-    let r = mxer::registry::run(&s, &NoMonitor);
-    let mxer::registry::Results::QuadTrap(r) = r else {
+    let r = mxer::catalogue::run(&s, &NoMonitor);
+    let mxer::catalogue::Results::QuadTrap(r) = r else {
         panic!("a quad-trap result")
     };
     let se = r.series.as_ref().expect("a series");

@@ -7,14 +7,15 @@ use tui_common::*;
 
 use ratatui::crossterm::event::KeyCode;
 
+use mxer::app::render;
+use mxer::catalogue::WorkbenchId;
 use mxer::monitor::NoMonitor;
-use mxer::registry::WorkbenchId;
-use mxer::report::{render, Format};
+use mxer::report::Format;
 use mxer::tui::app::App;
 use mxer::tui::quadtrap_tab::{QuadTrapTab, QUADTRAP_VIEWS};
 
 fn app_on(file: &str) -> App {
-    let mut app = App::new(
+    let mut app = mxer::app::tui_app(
         &root().join("scenarios"),
         Some(root().join(format!("scenarios/{file}"))),
     );
@@ -31,7 +32,7 @@ fn headless_quadtrap_tables() {
     for name in ["quadtrap_case1", "quadtrap_design_checks"] {
         let s = mxer::scenario::load(&root().join(format!("scenarios/{name}.ron"))).unwrap();
         assert_eq!(s.workbench(), WorkbenchId::QuadTrap);
-        let r = mxer::registry::run(&s, &NoMonitor);
+        let r = mxer::catalogue::run(&s, &NoMonitor);
         assert!(
             r.failed_checks().is_empty(),
             "{name}: {:?}",

@@ -4,13 +4,14 @@
 
 use std::path::PathBuf;
 
+use mxer::app;
+use mxer::catalogue::Results;
 use mxer::monitor::NoMonitor;
-use mxer::registry::{self, Results};
-use mxer::workbench::RecordOutcome;
+use mxer::record::RecordOutcome;
 
 /// Run `s` recorded to `out`: the results and the entities written.
 fn record(s: &mxer::scenario::Scenario, out: &std::path::Path) -> (Results, usize) {
-    match registry::run_recorded(s, &NoMonitor, out).unwrap() {
+    match app::run_recorded(s, &NoMonitor, out).unwrap() {
         (r, Some(RecordOutcome::Written { entities, .. })) => (r, entities),
         (_, other) => panic!("not recorded: {other:?}"),
     }
@@ -62,7 +63,7 @@ fn bad_output_paths_are_refused_cleanly() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let s = mxer::scenario::load(&root.join("scenarios/ahp_leader_example.ron")).unwrap();
     // Refused before anything runs, as bad input (exit 2).
-    let refused = |out: &std::path::Path| match registry::run_recorded(&s, &NoMonitor, out) {
+    let refused = |out: &std::path::Path| match app::run_recorded(&s, &NoMonitor, out) {
         Err(RecordOutcome::Failed { message, bad_input }) => {
             assert!(bad_input, "{message}");
             message
@@ -129,6 +130,7 @@ fn a_scenario_recorded_twice_gives_the_same_recording() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let dir = std::env::temp_dir().join(format!("mxer-rec-twice-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    let mut covered = std::collections::BTreeSet::new();
     for name in [
         "ahp_capture_trade_study.ron",
         "steady_rotation.ron",
@@ -137,6 +139,7 @@ fn a_scenario_recorded_twice_gives_the_same_recording() {
         "joint_solar_array.ron",
     ] {
         let s = mxer::scenario::load(&root.join("scenarios").join(name)).unwrap();
+        covered.insert(s.workbench().keyword());
         let a = dir.join("a.rrd");
         let b = dir.join("b.rrd");
         record(&s, &a);
@@ -157,5 +160,14 @@ fn a_scenario_recorded_twice_gives_the_same_recording() {
         by.sort();
         assert_eq!(bx, by, "{name}: layout");
     }
+    // Every catalogued workbench has a scenario in the list above.
+    let all: std::collections::BTreeSet<&str> = mxer::catalogue::WorkbenchId::ALL
+        .iter()
+        .map(|w| w.keyword())
+        .collect();
+    assert_eq!(
+        covered, all,
+        "add a scenario of each new workbench to the list"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

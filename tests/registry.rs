@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use mxer::registry::{self, WorkbenchId};
+use mxer::catalogue::WorkbenchId;
 use mxer::tui::keys::KeyMap;
 
 fn root() -> PathBuf {
@@ -37,9 +37,9 @@ fn readme_workbench_table_is_the_registry() {
 
 #[test]
 fn tabs_follow_the_registry_order() {
-    let ids: Vec<WorkbenchId> = registry::tabs().iter().map(|t| t.id()).collect();
+    let ids: Vec<WorkbenchId> = mxer::app::tabs().iter().map(|t| t.id()).collect();
     assert_eq!(ids, WorkbenchId::ALL.to_vec());
-    let app = mxer::tui::App::new(&root().join("scenarios"), None);
+    let app = mxer::app::tui_app(&root().join("scenarios"), None);
     let app_ids: Vec<WorkbenchId> = app.tabs.iter().map(|s| s.tab.id()).collect();
     assert_eq!(app_ids, WorkbenchId::ALL.to_vec());
 }
@@ -47,7 +47,7 @@ fn tabs_follow_the_registry_order() {
 #[test]
 fn tab_keys_do_not_shadow_global_keys_or_each_other() {
     let global = KeyMap::default();
-    for tab in registry::tabs() {
+    for tab in mxer::app::tabs() {
         let keys = tab.keys();
         for (i, k) in keys.iter().enumerate() {
             assert!(

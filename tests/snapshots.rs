@@ -7,9 +7,10 @@ use tui_common::*;
 
 use ratatui::crossterm::event::KeyCode;
 
+use mxer::app::render;
+use mxer::catalogue::WorkbenchId;
 use mxer::monitor::NoMonitor;
-use mxer::registry::WorkbenchId;
-use mxer::report::{render, Format};
+use mxer::report::Format;
 use mxer::tether::{TetherBench, TetherScenario};
 use mxer::tui::ahp_tab::{AhpTab, AHP_VIEWS};
 use mxer::tui::app::App;
@@ -33,7 +34,7 @@ fn tether_scenario(app: &App) -> TetherScenario {
 }
 
 fn study_app() -> App {
-    let mut app = App::new(
+    let mut app = mxer::app::tui_app(
         &root().join("scenarios"),
         Some(root().join("scenarios/ahp_capture_trade_study.ron")),
     );
@@ -45,7 +46,7 @@ fn study_app() -> App {
 fn headless_tables() {
     for name in ["ahp_capture_trade_study", "ahp_leader_example"] {
         let s = mxer::scenario::load(&root().join(format!("scenarios/{name}.ron"))).unwrap();
-        let r = mxer::registry::run(&s, &NoMonitor);
+        let r = mxer::catalogue::run(&s, &NoMonitor);
         settings()
             .bind(|| insta::assert_snapshot!(format!("run_{name}"), render(&r, Format::Table)));
     }
@@ -65,7 +66,7 @@ fn tui_every_ahp_view_at_two_sizes() {
 
 #[test]
 fn tui_overlays_and_navigation() {
-    let mut app = App::new(&root().join("scenarios"), None);
+    let mut app = mxer::app::tui_app(&root().join("scenarios"), None);
     // No scenario given: the picker is open.
     assert!(app.picker.is_some());
     settings().bind(|| insta::assert_snapshot!("tui_picker_80x24", screen(&app, 80, 24)));
@@ -132,7 +133,7 @@ fn tui_keys_drive_the_views() {
 fn readme_lists_every_key_action() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
     let mut lines = mxer::tui::keys::KeyMap::default().help_lines();
-    for tab in mxer::registry::tabs() {
+    for tab in mxer::app::tabs() {
         lines.extend(mxer::tui::keys::tab_help_lines(tab.keys()));
     }
     for (keys, what) in lines {
@@ -157,7 +158,7 @@ fn readme_lists_every_key_action() {
 fn headless_tether_tables() {
     for name in ["steady_rotation", "case1_string"] {
         let s = mxer::scenario::load(&root().join(format!("scenarios/{name}.ron"))).unwrap();
-        let r = mxer::registry::run(&s, &NoMonitor);
+        let r = mxer::catalogue::run(&s, &NoMonitor);
         assert!(
             r.failed_checks().is_empty(),
             "{name}: {:?}",
@@ -169,7 +170,7 @@ fn headless_tether_tables() {
 }
 
 fn tether_app(file: &str) -> App {
-    App::new(
+    mxer::app::tui_app(
         &root().join("scenarios"),
         Some(root().join(format!("scenarios/{file}"))),
     )
@@ -239,7 +240,7 @@ fn tui_tether_keys_change_the_next_run_only() {
 /// A run finishes into the tab that started it, even when the user has moved on.
 #[test]
 fn results_land_in_the_tab_that_ran_them() {
-    let mut app = App::new(
+    let mut app = mxer::app::tui_app(
         &root().join("scenarios"),
         Some(root().join("scenarios/ahp_leader_example.ron")),
     );

@@ -244,8 +244,8 @@ fn endless_runs_are_refused_and_the_cap_can_be_raised() {
 fn rma_json_holds_the_orbit_setup() {
     let path = format!("{}/scenarios/rma.ron", env!("CARGO_MANIFEST_DIR"));
     let s = mxer::scenario::load(std::path::Path::new(&path)).expect("load");
-    let r = mxer::registry::run(&s, &mxer::monitor::NoMonitor);
-    let json = mxer::report::render(&r, mxer::report::Format::Json);
+    let r = mxer::catalogue::run(&s, &mxer::monitor::NoMonitor);
+    let json = mxer::app::render(&r, mxer::report::Format::Json);
     let v: serde_json::Value = serde_json::from_str(&json).expect("json");
     let g = &v["Tether"]["orbit_setup"];
     for k in ["mu_printed", "mu_tables"] {
@@ -265,7 +265,7 @@ fn rma_json_holds_the_orbit_setup() {
         .unwrap();
     assert!((vp - 8977.690593).abs() < 5e-7, "{vp}");
     assert_eq!(g["claims"].as_array().map(|a| a.len()), Some(3));
-    let table = mxer::report::render(&r, mxer::report::Format::Table);
+    let table = mxer::app::render(&r, mxer::report::Format::Table);
     assert!(table.contains("== Orbit set-up"), "{table}");
     assert!(table.contains("8977.690593"));
 }
@@ -305,11 +305,11 @@ fn case5b_with_zero_rotation_rate_is_a_validation_error() {
 fn case5b_table_and_json_hold_the_per_cycle_evidence() {
     let mut s = tether_common::load("case5b.ron");
     s.duration_s = 1400.0;
-    let r = mxer::registry::run(
+    let r = mxer::catalogue::run(
         &mxer::scenario::Scenario::Tether(Box::new(s)),
         &mxer::monitor::NoMonitor,
     );
-    let table = mxer::report::render(&r, mxer::report::Format::Table);
+    let table = mxer::app::render(&r, mxer::report::Format::Table);
     for want in [
         "== Beating (cases 5b/5c): physical exchange",
         "verdict: physical",
@@ -320,7 +320,7 @@ fn case5b_table_and_json_hold_the_per_cycle_evidence() {
     ] {
         assert!(table.contains(want), "table lacks {want:?}:\n{table}");
     }
-    let json = mxer::report::render(&r, mxer::report::Format::Json);
+    let json = mxer::app::render(&r, mxer::report::Format::Json);
     let v: serde_json::Value = serde_json::from_str(&json).expect("json");
     let b = &v["Tether"]["beating"];
     assert_eq!(b["class"], "Physical");

@@ -48,7 +48,7 @@ fn alphabet(app: &App) -> Vec<KeyCode> {
 }
 
 fn monkey(seed: u64, w: u16, h: u16, presses: usize) {
-    let mut app = App::new(&root().join("scenarios"), None);
+    let mut app = mxer::app::tui_app(&root().join("scenarios"), None);
     let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
     let keys = alphabet(&app);
     let mut rng = Rng::seed(seed);

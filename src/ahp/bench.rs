@@ -1,13 +1,13 @@
-//! The AHP trade study as a registered workbench (glue only: the engine is `ahp::run`).
+//! The AHP trade study on the seam (glue only: the engine is `ahp::run`).
 
 use super::{AhpResults, AhpStudy};
+use crate::engine::Engine;
 use crate::monitor::Monitor;
-use crate::workbench::Workbench;
 
 /// The AHP trade-study workbench (report section A 2-3).
 pub struct AhpBench;
 
-impl Workbench for AhpBench {
+impl Engine for AhpBench {
     const TITLE: &'static str = "AHP trade study";
     const SECTION: &'static str = "A 2-3";
     const SUMMARY: &'static str = "AHP trade study of capture concepts";
@@ -35,15 +35,5 @@ impl Workbench for AhpBench {
     }
     fn cancelled(r: &AhpResults) -> bool {
         !r.sensitivity.monte_carlo.complete
-    }
-    fn table(r: &AhpResults) -> String {
-        crate::report::ahp_table(r)
-    }
-    #[cfg(feature = "rerun")]
-    fn recording(
-        s: &AhpStudy,
-        out: &std::path::Path,
-    ) -> Result<Box<dyn crate::workbench::Recording<Self>>, crate::record::RecordError> {
-        crate::record::AhpRecording::create(out, &s.name)
     }
 }

@@ -1,13 +1,13 @@
-//! The spatial joint as a registered workbench (glue only: the engine is `joint::run`).
+//! The spatial joint on the seam (glue only: the engine is `joint::run`).
 
 use super::{JointResults, JointScenario};
+use crate::engine::Engine;
 use crate::monitor::Monitor;
-use crate::workbench::Workbench;
 
 /// The spatial-joint workbench (report section A 4.7).
 pub struct JointBench;
 
-impl Workbench for JointBench {
+impl Engine for JointBench {
     const TITLE: &'static str = "Spatial joint";
     const SECTION: &'static str = "A 4.7";
     const SUMMARY: &'static str = "3-DOF parallel pointing joint (Carpal Wrist): kinematics, workspace, sun tracking, loads, operator tracking";
@@ -53,15 +53,5 @@ impl Workbench for JointBench {
     }
     fn cancelled(r: &JointResults) -> bool {
         r.cancelled
-    }
-    fn table(r: &JointResults) -> String {
-        crate::report::joint_table(r)
-    }
-    #[cfg(feature = "rerun")]
-    fn recording(
-        s: &JointScenario,
-        out: &std::path::Path,
-    ) -> Result<Box<dyn crate::workbench::Recording<Self>>, crate::record::RecordError> {
-        crate::record::joint::JointRecording::create(out, &s.name)
     }
 }

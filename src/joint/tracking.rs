@@ -81,33 +81,12 @@ pub struct TrackingResult {
     pub max_pointing_error_deg: f64,
 }
 
-/// Julian date at 0h UTC of a calendar date (Fliegel-Van Flandern, Gregorian).
+/// Julian date at 0h UTC of a calendar date ([`crate::sun::julian_date`]).
 pub fn julian_date(d: &Date) -> f64 {
-    let (y, m, day) = (d.year as i64, d.month as i64, d.day as i64);
-    let a = (14 - m) / 12;
-    let yy = y + 4800 - a;
-    let mm = m + 12 * a - 3;
-    let jdn = day + (153 * mm + 2) / 5 + 365 * yy + yy / 4 - yy / 100 + yy / 400 - 32045;
-    jdn as f64 - 0.5
+    crate::sun::julian_date(d.year, d.month, d.day)
 }
 
-/// Sun right ascension and declination (rad) by the Astronomical Almanac's low-precision
-/// formulas (good to ≈0.01° over 1950-2050).
-pub fn sun_ra_dec(jd: f64) -> (f64, f64) {
-    let n = jd - 2_451_545.0;
-    let l = (280.460 + 0.985_647_4 * n).to_radians();
-    let g = (357.528 + 0.985_600_3 * n).to_radians();
-    let lambda = l + (1.915 * g.sin() + 0.020 * (2.0 * g).sin()).to_radians();
-    let eps = (23.439 - 0.000_000_4 * n).to_radians();
-    let ra = (eps.cos() * lambda.sin()).atan2(lambda.cos());
-    let dec = (eps.sin() * lambda.sin()).asin();
-    (ra, dec)
-}
-
-/// β angle (rad) from inclination, RAAN and the sun's RA/Dec (rad).
-pub fn beta_angle(incl: f64, raan: f64, ra: f64, dec: f64) -> f64 {
-    (dec.cos() * incl.sin() * (raan - ra).sin() + dec.sin() * incl.cos()).asin()
-}
+pub use crate::sun::{beta_angle, sun_ra_dec};
 
 /// Sun direction in the base frame at orbit angle u from orbit noon.
 pub fn sun_in_base(beta: f64, u: f64) -> V3 {

@@ -1,14 +1,14 @@
-//! The quad-trap engine as a registered workbench (glue only: the engine is [`super::run`]).
+//! The quad-trap engine on the seam (glue only: the engine is [`super::run`]).
 
 use super::{QuadTrapResults, QuadTrapScenario, ShotFrame};
+use crate::engine::{Engine, ResolveError};
 use crate::monitor::Monitor;
-use crate::workbench::Workbench;
 
 /// The quad-trap workbench (report section A 4-5): the prototype capture mechanism, its lab
 /// test series, the design checks and P(capture).
 pub struct QuadTrapBench;
 
-impl Workbench for QuadTrapBench {
+impl Engine for QuadTrapBench {
     const TITLE: &'static str = "Quad trap";
     const SECTION: &'static str = "A 4-5";
     const SUMMARY: &'static str = "quad-trap capture mechanism (multibody with compliant \
@@ -24,6 +24,26 @@ impl Workbench for QuadTrapBench {
     }
     fn description(s: &QuadTrapScenario) -> &str {
         &s.description
+    }
+    /// A capture study's window export(s), read relative to the scenario's folder.
+    fn resolve(s: &mut QuadTrapScenario, dir: &std::path::Path) -> Result<(), ResolveError> {
+        super::scenario::resolve_window_export(s, dir).map_err(|(field, msg)| {
+            let (problem, hint) = match msg.split_once("\n  hint: ") {
+                Some((p, h)) => (p.to_string(), h.to_string()),
+                None => (
+                    msg,
+                    "the path is relative to the scenario file; write an export with `mxer run \
+                     scenarios/capture_quick.ron --window-out F.json`"
+                        .into(),
+                ),
+            };
+            ResolveError {
+                field,
+                problem,
+                hint,
+                expected: "a window export file holding the named window".into(),
+            }
+        })
     }
     fn run(
         s: &QuadTrapScenario,
@@ -48,17 +68,5 @@ impl Workbench for QuadTrapBench {
     }
     fn cancelled(r: &QuadTrapResults) -> bool {
         r.cancelled
-    }
-    fn table(r: &QuadTrapResults) -> String {
-        crate::report::quadtrap_table(r)
-    }
-    #[cfg(feature = "rerun")]
-    fn recording(
-        s: &QuadTrapScenario,
-        out: &std::path::Path,
-    ) -> Result<Box<dyn crate::workbench::Recording<Self>>, crate::record::RecordError> {
-        Ok(Box::new(
-            crate::record::quadtrap::QuadTrapRecording::create(out, s)?,
-        ))
     }
 }

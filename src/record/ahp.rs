@@ -8,8 +8,11 @@
 
 use super::layout::{Node, View};
 use super::Recorder;
+use super::{Record, RecordError, RecordSummary, Recording, RecordingFile};
 use crate::ahp::genealogy::NodeKind;
 use crate::ahp::AhpResults;
+use crate::ahp::{AhpBench, AhpStudy};
+use std::path::{Path, PathBuf};
 
 /// Entity-path-safe form of a name.
 pub fn slug(s: &str) -> String {
@@ -293,4 +296,44 @@ pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
             .with_media_type(rerun::MediaType::markdown()),
     )?;
     Ok(())
+}
+
+/// An AHP recording: the output path is checked at the start (so a bad one is reported
+/// before the run); the file is written at the end, when the results (and so the layout:
+/// the leaders, the criteria) are known. The study streams nothing.
+pub struct AhpRecording {
+    out: PathBuf,
+    name: String,
+}
+
+impl AhpRecording {
+    pub fn create(
+        out: &Path,
+        scenario_name: &str,
+    ) -> Result<Box<dyn Recording<AhpBench>>, RecordError> {
+        RecordingFile::check_path(out)?;
+        Ok(Box::new(AhpRecording {
+            out: out.to_path_buf(),
+            name: scenario_name.to_string(),
+        }))
+    }
+}
+
+impl Recording<AhpBench> for AhpRecording {
+    fn live(&mut self, msg: &std::convert::Infallible) {
+        match *msg {}
+    }
+    fn finish(self: Box<Self>, r: &AhpResults) -> Result<RecordSummary, RecordError> {
+        let mut f = RecordingFile::create(&self.out, &self.name, layout(r))?;
+        match log(&mut f.recorder, r) {
+            Ok(()) => f.finish(),
+            Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
+        }
+    }
+}
+
+impl Record for AhpBench {
+    fn recording(s: &AhpStudy, out: &Path) -> Result<Box<dyn Recording<Self>>, RecordError> {
+        AhpRecording::create(out, &s.name)
+    }
 }

@@ -7,8 +7,11 @@
 
 use super::layout::{Node, View};
 use super::Recorder;
+use super::{Record, RecordError, RecordSummary, Recording, RecordingFile};
 use crate::capture::ellipse::outline;
+use crate::capture::{CaptureBench, CaptureLive, CaptureScenario};
 use crate::capture::{CaptureResults, Definition};
+use std::path::{Path, PathBuf};
 
 /// Colours per variance scaling (100 %, 200 %, 333 %, ...).
 const SCALING_COLOURS: [(u8, u8, u8); 5] = [
@@ -288,4 +291,40 @@ pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(
         )?;
     }
     Ok(())
+}
+
+/// A capture-campaign recording: the path is checked at the start, the file written at
+/// the end in sample-index order (samples finish in any order; see `record/capture.rs`).
+pub struct CaptureRecording {
+    out: PathBuf,
+    name: String,
+    scalings: Vec<f64>,
+}
+
+impl CaptureRecording {
+    pub fn create(out: &Path, s: &CaptureScenario) -> Result<Self, RecordError> {
+        RecordingFile::check_path(out)?;
+        Ok(CaptureRecording {
+            out: out.to_path_buf(),
+            name: s.name.clone(),
+            scalings: s.campaign.variance_scalings_pct.clone(),
+        })
+    }
+}
+
+impl Recording<CaptureBench> for CaptureRecording {
+    fn live(&mut self, _msg: &CaptureLive) {}
+    fn finish(self: Box<Self>, r: &CaptureResults) -> Result<RecordSummary, RecordError> {
+        let mut f = RecordingFile::create(&self.out, &self.name, layout(r))?;
+        match log(&mut f.recorder, r, &self.scalings) {
+            Ok(()) => f.finish(),
+            Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
+        }
+    }
+}
+
+impl Record for CaptureBench {
+    fn recording(s: &CaptureScenario, out: &Path) -> Result<Box<dyn Recording<Self>>, RecordError> {
+        Ok(Box::new(CaptureRecording::create(out, s)?))
+    }
 }

@@ -14,11 +14,11 @@
 use std::path::{Path, PathBuf};
 
 use super::layout::{Node, View};
+use super::{Record, Recording};
 use super::{RecordError, RecordSummary, Recorder, RecordingFile};
 use crate::joint::kinematics::{self, V3};
 use crate::joint::skeleton::{skeleton, Skeleton};
-use crate::joint::{JointBench, JointResults};
-use crate::workbench::Recording;
+use crate::joint::{JointBench, JointResults, JointScenario};
 
 /// At most this many tracking frames are logged.
 pub const MAX_FRAMES: usize = 720;
@@ -721,5 +721,11 @@ impl Recording<JointBench> for JointRecording {
             Ok(()) => f.finish(),
             Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
         }
+    }
+}
+
+impl Record for JointBench {
+    fn recording(s: &JointScenario, out: &Path) -> Result<Box<dyn Recording<Self>>, RecordError> {
+        JointRecording::create(out, &s.name)
     }
 }

@@ -1,465 +1,147 @@
-//! The rerun recorder: turns engine results into rerun entities and writes `.rrd` files.
+//! The recorder adapter: one flow for every workbench ([`run_recorded`], behind `mxer record`
+//! and the TUI's record toggle), the adapter trait [`Record`] that each workbench implements
+//! in its own file here (`record/<workbench>.rs`), and the rerun file itself (`rrd.rs`).
 //!
-//! Recordings are reproducible in content, so `rerun rrd compare a.rrd b.rrd` passes for two
-//! recordings of the same scenario (users compare recordings across versions):
-//! - the recording id comes from the scenario name, and so does the blueprint's store id
-//!   (rerun would draw it at random);
-//! - chunks are cut by explicit flushes every [`FLUSH_EVERY_ROWS`] logged rows and at the
-//!   end, never by the wall clock (rerun's default 200 ms tick makes one run give 1-row
-//!   chunks where another gives 41) nor by rerun's byte count (its row sizes vary from run
-//!   to run, so a 1 MiB threshold cut the same tether run at 592, 597 or 602 rows); see
-//!   [`BATCHING`];
-//! - the `log_time` wall-clock timeline is switched off and no start time is sent, so every
-//!   logged value sits on a timeline this module sets explicitly.
-//!
-//! (rerun's internal row ids still carry creation times, so two files are equal in content,
-//! not byte for byte.)
-//!
-//! Files are written to `OUT.partial` and renamed to `OUT` only when complete, so an
-//! interrupted run never leaves a half file under the final name.
+//! The rerun parts are behind the `rerun` cargo feature (on by default). Without it this
+//! module still compiles: [`Record`] is then implemented for every engine and a requested
+//! recording fails with a message that says how to get one.
 
+use std::path::Path;
+
+use crate::engine::Engine;
+use crate::monitor::Monitor;
+
+#[cfg(feature = "rerun")]
 mod ahp;
+#[cfg(feature = "rerun")]
 mod capture;
+#[cfg(feature = "rerun")]
 pub mod joint;
+#[cfg(feature = "rerun")]
 pub mod layout;
+#[cfg(feature = "rerun")]
 pub mod quadtrap;
+#[cfg(feature = "rerun")]
+mod rrd;
+#[cfg(feature = "rerun")]
 mod tether;
 
-use std::path::{Path, PathBuf};
+#[cfg(feature = "rerun")]
+pub use rrd::*;
+#[cfg(feature = "rerun")]
+pub use tether::TetherRecording;
 
-use rerun::log::ChunkBatcherConfig;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-
-use crate::ahp::{AhpBench, AhpResults};
-use crate::capture::{CaptureBench, CaptureLive, CaptureResults, CaptureScenario};
-use crate::tether::{TetherBench, TetherResults};
-use crate::workbench::Recording;
-
-/// Application id shown in the viewer.
-pub const APP_ID: &str = "mxer";
-
-/// Why a recording could not be written: what, where, and how to fix it.
-#[derive(Debug, thiserror::Error)]
-#[error("{file}: {problem}{}", hint_suffix(hint))]
-pub struct RecordError {
-    pub file: String,
-    pub problem: String,
-    pub hint: String,
-    /// The output path is unusable (a directory, a missing folder): the user can fix it.
-    pub bad_input: bool,
+/// A workbench's recorder: opens a recording of a run of `s` at `out` (written to a
+/// temporary file, renamed when complete). It is fed the live messages while the run goes
+/// and the results at the end. Implemented in `record/<workbench>.rs`.
+#[cfg(feature = "rerun")]
+pub trait Record: Engine {
+    fn recording(s: &Self::Scenario, out: &Path) -> Result<Box<dyn Recording<Self>>, RecordError>;
 }
 
-fn hint_suffix(h: &str) -> String {
-    if h.is_empty() {
-        String::new()
-    } else {
-        format!("\n  hint: {h}")
-    }
+/// Without the `rerun` feature no workbench records (see the module docs).
+#[cfg(not(feature = "rerun"))]
+pub trait Record: Engine {}
+#[cfg(not(feature = "rerun"))]
+impl<T: Engine> Record for T {}
+
+/// An open recording of one run of engine `W`.
+#[cfg(feature = "rerun")]
+pub trait Recording<W: Engine>: Send {
+    /// A live message of the run (log it now, so a cut-short run still leaves a file).
+    fn live(&mut self, msg: &W::Live);
+    /// The run's results: log what remains, flush, and move the file into place.
+    fn finish(self: Box<Self>, r: &W::Results) -> Result<RecordSummary, RecordError>;
 }
 
-/// What was written.
+/// What became of a requested recording.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RecordSummary {
-    pub path: PathBuf,
-    /// Entity paths logged, sorted.
-    pub entities: Vec<String>,
+pub enum RecordOutcome {
+    Written {
+        path: String,
+        /// Entity paths logged.
+        entities: usize,
+    },
+    Failed {
+        message: String,
+        /// The output path is unusable (a directory, a missing folder): exit 2.
+        bad_input: bool,
+    },
 }
 
-/// Collects entity paths as they are logged, for the summary and tests, and flushes every
-/// [`FLUSH_EVERY_ROWS`] rows.
-pub struct Recorder {
-    pub rec: RecordingStream,
-    pub entities: std::collections::BTreeSet<String>,
-    rows: usize,
-}
-
-impl Recorder {
-    fn counted(&mut self, path: &str) {
-        if !self.entities.contains(path) {
-            self.entities.insert(path.to_string());
-        }
-        self.rows += 1;
-        if self.rows.is_multiple_of(FLUSH_EVERY_ROWS) {
-            // In order with the rows on the batcher's command channel: a deterministic cut.
-            let _ = self.rec.flush_async();
+impl std::fmt::Display for RecordOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RecordOutcome::Written { path, .. } => write!(f, "recorded {path}"),
+            RecordOutcome::Failed { message, .. } => write!(f, "recording failed: {message}"),
         }
     }
-    /// Cut the chunks here. Rerun splits one entity's pending rows into one chunk per
-    /// timeline set and per component-type set, and orders those chunks by a hash that
-    /// changes from process to process. So within one flush, an entity must get rows of
-    /// one kind only: call this between an entity's static rows and its timed rows, and
-    /// between two different archetypes logged to the same entity. Otherwise the chunk
-    /// order (and `rerun rrd compare`) differs between two recordings of the same run.
-    pub fn flush(&mut self) {
-        let _ = self.rec.flush_async();
-    }
-    pub fn log<A: ?Sized + rerun::AsComponents>(
-        &mut self,
-        path: &str,
-        arch: &A,
-    ) -> Result<(), String> {
-        self.counted(path);
-        self.rec.log(path, arch).map_err(|e| e.to_string())
-    }
-    pub fn log_static<A: ?Sized + rerun::AsComponents>(
-        &mut self,
-        path: &str,
-        arch: &A,
-    ) -> Result<(), String> {
-        self.counted(path);
-        self.rec.log_static(path, arch).map_err(|e| e.to_string())
-    }
 }
 
-fn partial_path(out: &Path) -> PathBuf {
-    let mut name = out
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(".partial");
-    out.with_file_name(name)
-}
-
-/// A stable recording id from the scenario name (FNV-1a, hex).
-fn recording_id(name: &str) -> String {
-    format!("mxer-{:016x}", crate::campaign::fnv1a(name.as_bytes()))
-}
-
-/// Chunk batching by explicit flushes only: no periodic tick and no size threshold, so the
-/// chunk layout depends on what is logged, not on how fast the machine logs it.
-pub const BATCHING: ChunkBatcherConfig = ChunkBatcherConfig {
-    flush_tick: std::time::Duration::MAX,
-    flush_num_bytes: u64::MAX,
-    flush_num_rows: u64::MAX,
-    ..ChunkBatcherConfig::DEFAULT
-};
-
-/// The recorder flushes after this many logged rows (all entities together), which bounds
-/// the batcher's memory and cuts chunks at the same rows in every run.
-pub const FLUSH_EVERY_ROWS: usize = 4096;
-
-/// An open recording: logs go to `OUT.partial`; [`RecordingFile::finish`] flushes and renames.
-pub struct RecordingFile {
-    pub recorder: Recorder,
-    tmp: PathBuf,
-    out: PathBuf,
-}
-
-impl RecordingFile {
-    /// Refuse an output path the user must fix (a directory, a missing folder) before any
-    /// work is done.
-    pub fn check_path(out: &Path) -> Result<(), RecordError> {
-        let err = |problem: String, hint: &str| RecordError {
-            file: out.display().to_string(),
-            problem,
-            hint: hint.to_string(),
-            bad_input: true,
-        };
-        if out.is_dir() {
-            return Err(err(
-                "is a directory".into(),
-                "give a file name such as run.rrd",
-            ));
-        }
-        if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
-            if !parent.is_dir() {
-                return Err(err(
-                    format!("folder {} does not exist", parent.display()),
-                    "create it first",
-                ));
+/// Run `s` on `W`, recording it to `out` when given: live messages go both to the recording
+/// and to `live`. The one flow behind `mxer record` and the TUI's record toggle. When the
+/// recording cannot be opened, `strict` refuses to run (`Err`, for the CLI: nothing to
+/// show without the file); otherwise the run goes on and the outcome says why there is no
+/// file (the TUI).
+pub fn run_recorded<W: Record>(
+    s: &W::Scenario,
+    monitor: &dyn Monitor,
+    out: Option<&Path>,
+    strict: bool,
+    live: &mut dyn FnMut(&W::Live),
+) -> Result<(W::Results, Option<RecordOutcome>), RecordOutcome> {
+    #[cfg(feature = "rerun")]
+    {
+        let mut rec = None;
+        let mut outcome = None;
+        if let Some(out) = out {
+            match W::recording(s, out) {
+                Ok(r) => rec = Some(r),
+                Err(e) => {
+                    let failed = RecordOutcome::Failed {
+                        message: e.to_string(),
+                        bad_input: e.bad_input,
+                    };
+                    if strict {
+                        return Err(failed);
+                    }
+                    outcome = Some(failed);
+                }
             }
         }
-        Ok(())
-    }
-
-    /// Open `out.partial`, send the recording's name and its `layout`.
-    pub fn create(
-        out: &Path,
-        scenario_name: &str,
-        layout: layout::Node,
-    ) -> Result<Self, RecordError> {
-        Self::check_path(out)?;
-        let file = out.display().to_string();
-        let err = |problem: String, hint: &str| RecordError {
-            file: file.clone(),
-            problem,
-            hint: hint.to_string(),
-            bad_input: true,
-        };
-        let tmp = partial_path(out);
-        let id = recording_id(scenario_name);
-        let rec = RecordingStreamBuilder::new(APP_ID)
-            .recording_id(id.clone())
-            .send_properties(false)
-            .batcher_config(BATCHING)
-            .save(&tmp)
-            .map_err(|e| {
-                err(
-                    format!("cannot create the recording: {e}"),
-                    "check that the folder is writable",
-                )
-            })?;
-        rec.set_log_time_enabled(false);
-        rec.set_log_tick_enabled(false);
-        // The name without the wall-clock start time the builder's properties would carry:
-        // the viewer shows the recording as the scenario, not `<unknown>`.
-        if let Err(e) = rec
-            .send_recording_name(scenario_name)
-            .map_err(|e| e.to_string())
-            .and_then(|()| layout::send(&rec, &layout, &id))
-        {
-            drop(rec);
-            let _ = std::fs::remove_file(&tmp);
-            return Err(RecordError {
-                bad_input: false,
-                ..err(format!("cannot write the layout: {e}"), "")
+        let results = W::run(s, monitor, &mut |m: &W::Live| {
+            if let Some(r) = rec.as_mut() {
+                r.live(m);
+            }
+            live(m);
+        });
+        if let Some(r) = rec {
+            outcome = Some(match r.finish(&results) {
+                Ok(sum) => RecordOutcome::Written {
+                    path: sum.path.display().to_string(),
+                    entities: sum.entities.len(),
+                },
+                Err(e) => RecordOutcome::Failed {
+                    message: e.to_string(),
+                    bad_input: e.bad_input,
+                },
             });
         }
-        Ok(RecordingFile {
-            recorder: Recorder {
-                rec,
-                entities: Default::default(),
-                rows: 0,
-            },
-            tmp,
-            out: out.to_path_buf(),
-        })
+        Ok((results, outcome))
     }
-
-    fn error(&self, problem: String) -> RecordError {
-        RecordError {
-            file: self.out.display().to_string(),
-            problem,
-            hint: String::new(),
-            bad_input: false,
-        }
-    }
-
-    /// Abandon the recording: the partial file is removed.
-    pub fn abandon(self, problem: String) -> RecordError {
-        let e = self.error(problem);
-        drop(self.recorder);
-        let _ = std::fs::remove_file(&self.tmp);
-        e
-    }
-
-    /// Flush, close and move the file to its final name.
-    pub fn finish(self) -> Result<RecordSummary, RecordError> {
-        if let Err(e) = self.recorder.rec.flush_blocking() {
-            return Err(self.abandon(format!("flushing failed: {e}")));
-        }
-        let entities: Vec<String> = self.recorder.entities.iter().cloned().collect();
-        let (tmp, out) = (self.tmp.clone(), self.out.clone());
-        drop(self.recorder);
-        if let Err(e) = std::fs::rename(&tmp, &out) {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(RecordError {
-                file: out.display().to_string(),
-                problem: format!("cannot move the finished recording into place: {e}"),
-                hint: "check that the folder is writable".into(),
-                bad_input: false,
-            });
-        }
-        Ok(RecordSummary {
-            path: out,
-            entities,
-        })
-    }
-}
-
-/// An AHP recording: the output path is checked at the start (so a bad one is reported
-/// before the run); the file is written at the end, when the results (and so the layout:
-/// the leaders, the criteria) are known. The study streams nothing.
-pub struct AhpRecording {
-    out: PathBuf,
-    name: String,
-}
-
-impl AhpRecording {
-    pub fn create(
-        out: &Path,
-        scenario_name: &str,
-    ) -> Result<Box<dyn Recording<AhpBench>>, RecordError> {
-        RecordingFile::check_path(out)?;
-        Ok(Box::new(AhpRecording {
-            out: out.to_path_buf(),
-            name: scenario_name.to_string(),
-        }))
-    }
-}
-
-impl Recording<AhpBench> for AhpRecording {
-    fn live(&mut self, msg: &std::convert::Infallible) {
-        match *msg {}
-    }
-    fn finish(self: Box<Self>, r: &AhpResults) -> Result<RecordSummary, RecordError> {
-        let mut f = RecordingFile::create(&self.out, &self.name, ahp::layout(r))?;
-        match ahp::log(&mut f.recorder, r) {
-            Ok(()) => f.finish(),
-            Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
-        }
-    }
-}
-
-/// A capture-campaign recording: the path is checked at the start, the file written at
-/// the end in sample-index order (samples finish in any order; see `record/capture.rs`).
-pub struct CaptureRecording {
-    out: PathBuf,
-    name: String,
-    scalings: Vec<f64>,
-}
-
-impl CaptureRecording {
-    pub fn create(out: &Path, s: &CaptureScenario) -> Result<Self, RecordError> {
-        RecordingFile::check_path(out)?;
-        Ok(CaptureRecording {
-            out: out.to_path_buf(),
-            name: s.name.clone(),
-            scalings: s.campaign.variance_scalings_pct.clone(),
-        })
-    }
-}
-
-impl Recording<CaptureBench> for CaptureRecording {
-    fn live(&mut self, _msg: &CaptureLive) {}
-    fn finish(self: Box<Self>, r: &CaptureResults) -> Result<RecordSummary, RecordError> {
-        let mut f = RecordingFile::create(&self.out, &self.name, capture::layout(r))?;
-        match capture::log(&mut f.recorder, r, &self.scalings) {
-            Ok(()) => f.finish(),
-            Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
-        }
-    }
-}
-
-/// A tether recording that is fed while the run goes (TUI record toggle, `mxer record`).
-pub struct TetherRecording {
-    file: RecordingFile,
-    log: tether::TetherLog,
-    failed: Option<String>,
-}
-
-impl TetherRecording {
-    pub fn create(out: &Path, s: &crate::tether::TetherScenario) -> Result<Self, RecordError> {
-        let mut file = RecordingFile::create(out, &s.name, tether::layout())?;
-        let expected = (s.duration_s / s.sample_interval_s).ceil().max(0.0) as usize + 1;
-        match tether::TetherLog::new(&mut file.recorder, expected) {
-            Ok(log) => Ok(TetherRecording {
-                file,
-                log,
-                failed: None,
-            }),
-            Err(e) => Err(file.abandon(e)),
-        }
-    }
-
-    /// Log one sample (errors are kept and reported by `finish`).
-    pub fn sample(&mut self, s: &crate::tether::Sample) {
-        if self.failed.is_none() {
-            if let Err(e) = self.log.sample(&mut self.file.recorder, s) {
-                self.failed = Some(e);
+    #[cfg(not(feature = "rerun"))]
+    {
+        let failed = out.map(|_| RecordOutcome::Failed {
+            message: "this mxer was built without the `rerun` feature; rebuild with default \
+                      features"
+                .into(),
+            bad_input: true,
+        });
+        if strict {
+            if let Some(f) = failed {
+                return Err(f);
             }
         }
+        Ok((W::run(s, monitor, live), failed))
     }
-
-    pub fn finish(mut self) -> Result<RecordSummary, RecordError> {
-        if let Some(e) = self.failed.take() {
-            return Err(self.file.abandon(format!("logging failed: {e}")));
-        }
-        match self.log.finish(&mut self.file.recorder) {
-            Ok(()) => self.file.finish(),
-            Err(e) => Err(self.file.abandon(format!("logging failed: {e}"))),
-        }
-    }
-}
-
-impl Recording<TetherBench> for TetherRecording {
-    fn live(&mut self, s: &crate::tether::Sample) {
-        self.sample(s);
-    }
-    fn finish(self: Box<Self>, _r: &TetherResults) -> Result<RecordSummary, RecordError> {
-        TetherRecording::finish(*self)
-    }
-}
-
-/// What a recording holds, decoded back from the file (tests, `mxer` checks).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct RrdContents {
-    /// Entity paths of the recording (not the blueprint), sorted.
-    pub entities: Vec<String>,
-    /// Timeline name → its distinct time points, sorted.
-    pub timelines: std::collections::BTreeMap<String, Vec<i64>>,
-    /// Whether a blueprint (default layout) was found.
-    pub has_blueprint: bool,
-    /// The recording's chunks in file order, each as one line of text: entity, row count,
-    /// static or timed, time points per timeline, and every component's values. Row and
-    /// chunk ids (which carry creation times) are left out, so two recordings of the same
-    /// run give equal lists exactly when `rerun rrd compare` accepts them.
-    pub chunks: Vec<String>,
-    /// The same for the blueprint (layout) chunks.
-    pub blueprint_chunks: Vec<String>,
-}
-
-/// One chunk as comparable text (see [`RrdContents::chunks`]).
-fn chunk_digest(chunk: &rerun::log::Chunk) -> String {
-    let mut timelines: Vec<String> = chunk
-        .timelines()
-        .iter()
-        .map(|(name, col)| format!("{name}={:?}", col.times_raw()))
-        .collect();
-    timelines.sort();
-    let mut comps: Vec<String> = chunk
-        .components()
-        .0
-        .values()
-        .map(|c| format!("{}={:?}", c.descriptor.component, c.list_array))
-        .collect();
-    comps.sort();
-    format!(
-        "{} rows={} static={} [{}] {{{}}}",
-        chunk.entity_path(),
-        chunk.num_rows(),
-        chunk.is_static(),
-        timelines.join(" "),
-        comps.join(" ")
-    )
-}
-
-/// Decode an `.rrd` file with rerun's own decoder.
-pub fn read_rrd(path: &Path) -> Result<RrdContents, String> {
-    use std::collections::{BTreeMap, BTreeSet};
-    let f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut entities = BTreeSet::new();
-    let mut timelines: BTreeMap<String, BTreeSet<i64>> = BTreeMap::new();
-    let mut has_blueprint = false;
-    let mut chunks = Vec::new();
-    let mut blueprint_chunks = Vec::new();
-    for msg in re_log_encoding::DecoderApp::decode_lazy(std::io::BufReader::new(f)) {
-        let msg = msg.map_err(|e| format!("{}: cannot decode: {e}", path.display()))?;
-        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg {
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| e.to_string())?;
-            if !store.is_recording() {
-                has_blueprint = true;
-                blueprint_chunks.push(chunk_digest(&chunk));
-                continue;
-            }
-            chunks.push(chunk_digest(&chunk));
-            entities.insert(chunk.entity_path().to_string());
-            for (name, col) in chunk.timelines() {
-                timelines
-                    .entry(name.to_string())
-                    .or_default()
-                    .extend(col.times_raw().iter().copied());
-            }
-        }
-    }
-    Ok(RrdContents {
-        entities: entities.into_iter().collect(),
-        timelines: timelines
-            .into_iter()
-            .map(|(k, v)| (k, v.into_iter().collect()))
-            .collect(),
-        has_blueprint,
-        chunks,
-        blueprint_chunks,
-    })
 }

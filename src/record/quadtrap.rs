@@ -8,11 +8,12 @@
 //! traces; the table of the run as a text document; an acceptance map as points.
 
 use super::layout::{Node, View};
+use super::{Record, Recording};
 use super::{RecordError, RecordSummary, Recorder, RecordingFile};
 use crate::quadtrap::acceptance::AcceptanceMap;
 use crate::quadtrap::sensors::CHANNELS;
 use crate::quadtrap::{QuadTrapBench, QuadTrapResults, QuadTrapScenario, ShotFrame, Study};
-use crate::workbench::Recording;
+use std::path::Path;
 
 /// Newtons to metres for the contact-force arrows (1 mm per N: a 100 N hit draws 10 cm).
 const FORCE_SCALE_M_PER_N: f32 = 1e-3;
@@ -342,5 +343,14 @@ impl Recording<QuadTrapBench> for QuadTrapRecording {
             Ok(()) => self.file.finish(),
             Err(e) => Err(self.file.abandon(format!("logging failed: {e}"))),
         }
+    }
+}
+
+impl Record for QuadTrapBench {
+    fn recording(
+        s: &QuadTrapScenario,
+        out: &Path,
+    ) -> Result<Box<dyn Recording<Self>>, RecordError> {
+        Ok(Box::new(QuadTrapRecording::create(out, s)?))
     }
 }

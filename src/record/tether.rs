@@ -7,8 +7,11 @@
 
 use super::layout::{Node, View};
 use super::Recorder;
+use super::{Record, RecordError, RecordSummary, Recording, RecordingFile};
 use crate::tether::Sample;
 use crate::tether::SeriesRow;
+use crate::tether::{TetherBench, TetherResults, TetherScenario};
+use std::path::Path;
 
 /// At most this many time points are logged; samples in between are skipped.
 pub const MAX_TIME_POINTS: usize = 2000;
@@ -187,5 +190,64 @@ impl TetherLog {
             r.log_static("orbit/track", &rerun::LineStrips3D::new([pts]))?;
         }
         Ok(())
+    }
+}
+
+/// A tether recording that is fed while the run goes (TUI record toggle, `mxer record`).
+pub struct TetherRecording {
+    file: RecordingFile,
+    log: TetherLog,
+    failed: Option<String>,
+}
+
+impl TetherRecording {
+    pub fn create(out: &Path, s: &crate::tether::TetherScenario) -> Result<Self, RecordError> {
+        let mut file = RecordingFile::create(out, &s.name, layout())?;
+        let expected = (s.duration_s / s.sample_interval_s).ceil().max(0.0) as usize + 1;
+        match TetherLog::new(&mut file.recorder, expected) {
+            Ok(log) => Ok(TetherRecording {
+                file,
+                log,
+                failed: None,
+            }),
+            Err(e) => Err(file.abandon(e)),
+        }
+    }
+
+    /// Log one sample (errors are kept and reported by `finish`).
+    pub fn sample(&mut self, s: &crate::tether::Sample) {
+        if self.failed.is_none() {
+            if let Err(e) = self.log.sample(&mut self.file.recorder, s) {
+                self.failed = Some(e);
+            }
+        }
+    }
+
+    pub fn finish(mut self) -> Result<RecordSummary, RecordError> {
+        if let Some(e) = self.failed.take() {
+            return Err(self.file.abandon(format!("logging failed: {e}")));
+        }
+        match self.log.finish(&mut self.file.recorder) {
+            Ok(()) => self.file.finish(),
+            Err(e) => Err(self.file.abandon(format!("logging failed: {e}"))),
+        }
+    }
+}
+
+impl Recording<TetherBench> for TetherRecording {
+    fn live(&mut self, s: &crate::tether::Sample) {
+        self.sample(s);
+    }
+    fn finish(self: Box<Self>, _r: &TetherResults) -> Result<RecordSummary, RecordError> {
+        TetherRecording::finish(*self)
+    }
+}
+
+impl Record for TetherBench {
+    fn recording(s: &TetherScenario, out: &Path) -> Result<Box<dyn Recording<Self>>, RecordError> {
+        Ok(Box::new(TetherRecording::create(
+            out,
+            &crate::tether::base_run(s),
+        )?))
     }
 }

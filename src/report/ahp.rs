@@ -348,3 +348,9 @@ pub fn ahp_table(r: &AhpResults) -> String {
     }
     o
 }
+
+impl super::Table for crate::ahp::AhpBench {
+    fn table(r: &crate::ahp::AhpResults) -> String {
+        ahp_table(r)
+    }
+}

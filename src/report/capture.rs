@@ -465,3 +465,9 @@ fn axes_cell(a: &crate::capture::window::AxesAtN) -> String {
         a.sd_minor_ci95_m[1]
     )
 }
+
+impl super::Table for crate::capture::CaptureBench {
+    fn table(r: &crate::capture::CaptureResults) -> String {
+        capture_table(r)
+    }
+}

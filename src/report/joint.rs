@@ -412,3 +412,9 @@ pub fn joint_table(r: &JointResults) -> String {
     }
     o
 }
+
+impl super::Table for crate::joint::JointBench {
+    fn table(r: &crate::joint::JointResults) -> String {
+        joint_table(r)
+    }
+}

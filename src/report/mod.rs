@@ -1,4 +1,5 @@
-//! Text renderings of [`Results`]: a human table and JSON. Numbers are rounded on purpose
+//! Text renderings of results: a human table (the adapter trait [`Table`], implemented in
+//! each workbench's own file here) and JSON (the catalogue's [`Results`], serialised). Numbers are rounded on purpose
 //! (weights 4 decimals, totals 4, probabilities 3) so snapshots are stable across
 //! platforms; JSON carries full precision.
 
@@ -8,7 +9,8 @@ pub mod joint;
 pub mod quadtrap;
 pub mod tether;
 
-use crate::registry::Results;
+use crate::catalogue::{Member, Results};
+use crate::engine::Engine;
 
 pub use ahp::{ahp_table, fmt_opt};
 pub use capture::capture_table;
@@ -23,15 +25,25 @@ pub enum Format {
     Json,
 }
 
-/// Render results as text in `format`.
-pub fn render(r: &Results, format: Format) -> String {
+/// A workbench's human table (`mxer run --format table`), rounded deliberately so
+/// snapshots are stable. Implemented in `report/<workbench>.rs`.
+pub trait Table: Engine {
+    fn table(r: &Self::Results) -> String;
+}
+
+/// The results as pretty JSON (full precision), with a trailing newline.
+pub fn json(r: &Results) -> String {
+    let mut s =
+        serde_json::to_string_pretty(r).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    s.push('\n');
+    s
+}
+
+/// Render one workbench's results in `format` (for an adapter that holds typed results,
+/// e.g. `mxer merge`); `crate::app::render` does the same for any [`Results`].
+pub fn render_one<W: Table + Member>(r: W::Results, format: Format) -> String {
     match format {
-        Format::Table => r.table(),
-        Format::Json => {
-            let mut s = serde_json::to_string_pretty(r)
-                .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-            s.push('\n');
-            s
-        }
+        Format::Table => W::table(&r),
+        Format::Json => json(&W::wrap_results(r)),
     }
 }

@@ -716,3 +716,9 @@ pub fn sensitivity(o: &mut String, s: &SensitivityResults) {
         );
     }
 }
+
+impl super::Table for crate::quadtrap::QuadTrapBench {
+    fn table(r: &crate::quadtrap::QuadTrapResults) -> String {
+        quadtrap_table(r)
+    }
+}

@@ -364,3 +364,9 @@ pub fn tether_table(r: &TetherResults) -> String {
     }
     o
 }
+
+impl super::Table for crate::tether::TetherBench {
+    fn table(r: &crate::tether::TetherResults) -> String {
+        tether_table(r)
+    }
+}

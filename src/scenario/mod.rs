@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 /// Re-exported from the core module [`crate::validate`] (engines import it from there).
 pub use crate::validate::{Checker, Validate, Violation};
 
-pub use crate::registry::{Scenario, WorkbenchId};
+pub use crate::catalogue::{Scenario, WorkbenchId};
 
 /// Files larger than this are refused before parsing (4 MiB; the largest shipped is ~30 kB).
 pub const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
@@ -284,33 +284,20 @@ pub fn load(path: &Path) -> Result<Scenario, LoadError> {
     })?;
     let mut s = parse(&text, &file)?;
     // Files a scenario names (a quad-trap capture study's window export), relative to the
-    // scenario file's directory: read here, so the engines stay pure.
-    if let Scenario::QuadTrap(q) = &mut s {
-        let dir = path.parent().unwrap_or(Path::new("."));
-        crate::quadtrap::scenario::resolve_window_export(q, dir).map_err(|(field, msg)| {
-            let (problem, hint) = match msg.split_once("\n  hint: ") {
-                Some((p, h)) => (p.to_string(), h.to_string()),
-                None => (
-                    msg,
-                    "the path is relative to the scenario file; write an export with `mxer run \
-                     scenarios/capture_quick.ron --window-out F.json`"
-                        .into(),
-                ),
-            };
-            LoadError::Invalid {
-                file: file.clone(),
-                violations: vec![(
-                    locate::locate(&text, &field),
-                    Violation {
-                        path: field,
-                        problem,
-                        expected: "a window export file holding the named window".into(),
-                        hint,
-                    },
-                )],
-            }
-        })?;
-    }
+    // scenario file's directory: read here, through the engine's hook, so `run` stays pure.
+    let dir = path.parent().unwrap_or(Path::new("."));
+    s.resolve(dir).map_err(|e| LoadError::Invalid {
+        file: file.clone(),
+        violations: vec![(
+            locate::locate(&text, &e.field),
+            Violation {
+                path: e.field,
+                problem: e.problem,
+                expected: e.expected,
+                hint: e.hint,
+            },
+        )],
+    })?;
     Ok(s)
 }
 

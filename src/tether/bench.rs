@@ -1,14 +1,13 @@
-//! The tether engine as a registered workbench (glue only: the engine is
-//! [`super::run_scenario`]).
+//! The tether engine on the seam (glue only: the engine is [`super::run_scenario`]).
 
 use super::{Sample, TetherResults, TetherScenario};
+use crate::engine::Engine;
 use crate::monitor::Monitor;
-use crate::workbench::{CliError, Workbench};
 
 /// The tether-propagation workbench (report section B).
 pub struct TetherBench;
 
-impl Workbench for TetherBench {
+impl Engine for TetherBench {
     const TITLE: &'static str = "Tether";
     const SECTION: &'static str = "B";
     const SUMMARY: &'static str = "tether propagation (continuum and bead-spring tethers, \
@@ -46,51 +45,5 @@ impl Workbench for TetherBench {
     }
     fn cancelled(t: &TetherResults) -> bool {
         t.summary.as_ref().is_some_and(|s| s.cancelled)
-    }
-    fn table(t: &TetherResults) -> String {
-        crate::report::tether_table(t)
-    }
-    #[cfg(feature = "rerun")]
-    fn recording(
-        s: &TetherScenario,
-        out: &std::path::Path,
-    ) -> Result<Box<dyn crate::workbench::Recording<Self>>, crate::record::RecordError> {
-        Ok(Box::new(crate::record::TetherRecording::create(
-            out,
-            &super::base_run(s),
-        )?))
-    }
-    fn run_args() -> Vec<clap::Arg> {
-        vec![clap::Arg::new("csv")
-            .long("csv")
-            .value_name("FILE")
-            .value_parser(clap::value_parser!(std::path::PathBuf))
-            .help("Tether scenarios: also write the decimated diagnostics time series as CSV")]
-    }
-    fn after_run(
-        _s: &TetherScenario,
-        t: &TetherResults,
-        args: &clap::ArgMatches,
-    ) -> Result<Vec<String>, CliError> {
-        let Some(path) = args.get_one::<std::path::PathBuf>("csv") else {
-            return Ok(Vec::new());
-        };
-        let fail = |e: &dyn std::fmt::Display| {
-            CliError::bad_input(format!(
-                "{}: cannot write the CSV: {e}\n  hint: check the folder exists and is writable",
-                path.display()
-            ))
-        };
-        // Header and rows from `SeriesRow`'s Serialize impl; floats as shortest round-trip.
-        let mut w = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
-        for row in &t.series {
-            w.serialize(row).map_err(|e| fail(&e))?;
-        }
-        w.flush().map_err(|e| fail(&e))?;
-        Ok(vec![format!(
-            "wrote {} rows to {}",
-            t.series.len(),
-            path.display()
-        )])
     }
 }

@@ -16,12 +16,14 @@ use std::any::Any;
 
 use ratatui::crossterm::event::KeyCode;
 
-use super::tab::{done_status, Cmd, Ctx, Entry, JobOut, JobSpec, Tab, TabFor, TabKey, TabView};
+use super::tab::{
+    done_status, Cmd, Ctx, Entry, JobOut, JobRefused, JobSpec, Tab, TabFor, TabKey, TabView,
+};
 use crate::ahp::audit::{self, Severity};
 use crate::ahp::genealogy::NodeKind;
 use crate::ahp::matrix::PriorityMethod;
 use crate::ahp::{AhpBench, AhpResults};
-use crate::registry::{Member, Results, Scenario, WorkbenchId};
+use crate::catalogue::{Member, Results, Scenario, WorkbenchId};
 
 /// The AHP tab's views, in order.
 pub const AHP_VIEWS: [&str; 6] = [
@@ -139,8 +141,10 @@ impl Tab for AhpTab {
             self.sort = SortKey::Method(study.priority_method);
         }
     }
-    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String> {
-        let study = AhpBench::scenario(s).ok_or("not an AHP scenario")?.clone();
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, JobRefused> {
+        let study = AhpBench::scenario(s)
+            .ok_or(JobRefused::WrongWorkbench { expected: "AHP" })?
+            .clone();
         Ok(super::tab::standard_job::<AhpBench>(
             study,
             entry,

@@ -1,7 +1,7 @@
 //! TUI state and key handling, with no terminal in it, so it can be driven and rendered in
 //! tests (ratatui `TestBackend`). The app keeps what is global (the picker, help, the
 //! running job, the status line, the record toggle) and one [`Tab`] per workbench, in
-//! registry order; it knows no workbench by name.
+//! catalogue order (handed in by `crate::app`); it knows no workbench by name.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -11,8 +11,8 @@ use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::keys::{Action, KeyMap};
 use super::tab::{Cmd, Ctx, Entry, JobSpec, RunningInfo, Tab, TabView};
+use crate::catalogue::WorkbenchId;
 use crate::jobs::{Job, JobEvent};
-use crate::registry::WorkbenchId;
 use crate::scenario;
 
 pub use super::tab::JobOut;
@@ -83,7 +83,9 @@ pub struct App {
 
 impl App {
     /// An app over the scenarios of `dir`, plus `extra` (a file named on the command line).
-    pub fn new(dir: &Path, extra: Option<PathBuf>) -> App {
+    /// The app over the scenarios in `dir` (optionally starting on `extra`) with `tabs`, one
+    /// per workbench in catalogue order (`crate::app::tabs`).
+    pub fn new(dir: &Path, extra: Option<PathBuf>, tabs: Vec<Box<dyn Tab>>) -> App {
         let mut entries: Vec<Entry> = scenario::list_dir(dir)
             .unwrap_or_default()
             .into_iter()
@@ -103,7 +105,7 @@ impl App {
         } else {
             "press ? for help, o to pick a scenario".to_string()
         };
-        let tabs = crate::registry::tabs()
+        let tabs = tabs
             .into_iter()
             .map(|tab| Slot {
                 view: TabView::default(),
@@ -254,7 +256,7 @@ impl App {
         let spec = tab.run_job(&scenario, i, &ctx);
         match spec {
             Ok(spec) => self.start_job(slot, spec, false),
-            Err(msg) => self.status = msg,
+            Err(why) => self.status = why.to_string(),
         }
     }
 

@@ -17,11 +17,12 @@ use ratatui::Frame;
 
 use super::draw::polyline;
 use super::tab::{
-    done_status, standard_job, Cmd, Ctx, JobOut, JobSpec, RunningInfo, Tab, TabFor, TabKey, TabView,
+    done_status, standard_job, Cmd, Ctx, JobOut, JobRefused, JobSpec, RunningInfo, Tab, TabFor,
+    TabKey, TabView,
 };
 use crate::capture::ellipse::outline;
 use crate::capture::{CaptureBench, CaptureLive, CaptureResults, Definition};
-use crate::registry::{Member, Results, Scenario, WorkbenchId};
+use crate::catalogue::{Member, Results, Scenario, WorkbenchId};
 
 pub const CAPTURE_VIEWS: [&str; 6] = [
     "Windows",
@@ -98,9 +99,11 @@ impl Tab for CaptureTab {
             self.scalings = s.campaign.variance_scalings_pct.clone();
         }
     }
-    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String> {
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, JobRefused> {
         let sc = CaptureBench::scenario(s)
-            .ok_or("not a capture scenario")?
+            .ok_or(JobRefused::WrongWorkbench {
+                expected: "capture",
+            })?
             .clone();
         self.scalings = sc.campaign.variance_scalings_pct.clone();
         self.total = sc.campaign.samples * self.scalings.len();

@@ -19,12 +19,14 @@ use ratatui::widgets::canvas::{Canvas, Line as CLine, Points};
 use ratatui::widgets::{Axis, Block, Cell, Chart, Dataset, GraphType, Paragraph, Row, Table, Wrap};
 use ratatui::Frame;
 
-use super::tab::{done_status, Cmd, Ctx, JobOut, JobSpec, Tab, TabFor, TabKey, TabView};
+use super::tab::{
+    done_status, Cmd, Ctx, JobOut, JobRefused, JobSpec, Tab, TabFor, TabKey, TabView,
+};
+use crate::catalogue::{Member, Results, Scenario, WorkbenchId};
 use crate::joint::kinematics::V3;
 use crate::joint::operator::{Axis as JAxis, Operator};
 use crate::joint::skeleton::skeleton;
 use crate::joint::{JointBench, JointResults, JointScenario};
-use crate::registry::{Member, Results, Scenario, WorkbenchId};
 
 /// The joint tab's views, in order.
 pub const JOINT_VIEWS: [&str; 6] = ["Joint", "Poses", "Workspace", "Tracking", "Loads", "Thrust"];
@@ -126,9 +128,9 @@ impl Tab for JointTab {
             .scenario::<JointBench>()
             .and_then(operator_for);
     }
-    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String> {
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, JobRefused> {
         let sc = JointBench::scenario(s)
-            .ok_or("not a joint scenario")?
+            .ok_or(JobRefused::WrongWorkbench { expected: "joint" })?
             .clone();
         if self.operator.is_none() {
             self.operator = operator_for(&sc);

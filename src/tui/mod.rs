@@ -26,6 +26,21 @@ use ratatui::crossterm::event::{self, Event, KeyEventKind};
 
 pub use app::App;
 
+/// Why the terminal UI stopped with an error.
+#[derive(Debug, thiserror::Error)]
+pub enum TuiError {
+    #[error(
+        "cannot open the terminal UI ({source})\n  hint: use `mxer run FILE` for a headless run"
+    )]
+    Open { source: std::io::Error },
+    #[error("cannot start the input thread ({source})")]
+    InputThread { source: std::io::Error },
+    #[error("drawing failed ({source})")]
+    Draw { source: std::io::Error },
+    #[error("terminal input closed ({cause})")]
+    InputClosed { cause: String },
+}
+
 enum Msg {
     Input(Event),
     Wake,
@@ -33,17 +48,19 @@ enum Msg {
 }
 
 /// Open the TUI over the scenarios in `dir`, optionally starting on `initial`.
-pub fn run(dir: &Path, initial: Option<PathBuf>) -> Result<(), String> {
-    let mut app = App::new(dir, initial);
-    let mut terminal = ratatui::try_init().map_err(|e| {
-        format!("cannot open the terminal UI ({e}); use `mxer run FILE` for a headless run")
-    })?;
+pub fn run(
+    dir: &Path,
+    initial: Option<PathBuf>,
+    tabs: Vec<Box<dyn tab::Tab>>,
+) -> Result<(), TuiError> {
+    let mut app = App::new(dir, initial, tabs);
+    let mut terminal = ratatui::try_init().map_err(|source| TuiError::Open { source })?;
     let result = event_loop(&mut terminal, &mut app);
     ratatui::restore();
     result
 }
 
-fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> Result<(), String> {
+fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> Result<(), TuiError> {
     let (tx, rx) = channel::<Msg>();
     let input_tx = tx.clone();
     std::thread::Builder::new()
@@ -61,7 +78,7 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> Result<
                 }
             }
         })
-        .map_err(|e| format!("cannot start the input thread: {e}"))?;
+        .map_err(|source| TuiError::InputThread { source })?;
     let wake_tx = std::sync::Mutex::new(tx);
     let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(move || {
         if let Ok(t) = wake_tx.lock() {
@@ -79,7 +96,7 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> Result<
         if dirty && (app.running.is_none() || last_draw.elapsed() >= FRAME) {
             terminal
                 .draw(|f| draw::draw(f, app))
-                .map_err(|e| format!("drawing failed: {e}"))?;
+                .map_err(|source| TuiError::Draw { source })?;
             last_draw = Instant::now();
             dirty = false;
         }
@@ -126,7 +143,7 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> Result<
                 Msg::Input(Event::Resize(..)) => dirty = true,
                 Msg::Input(_) => {}
                 Msg::Wake => dirty |= app.poll_job(),
-                Msg::InputClosed(e) => return Err(format!("terminal input closed: {e}")),
+                Msg::InputClosed(cause) => return Err(TuiError::InputClosed { cause }),
             }
         }
         if app.running.is_some() {

@@ -19,16 +19,16 @@ use ratatui::widgets::{Axis, Block, Chart, Dataset, Gauge, GraphType, Paragraph,
 use ratatui::Frame;
 
 use super::tab::{
-    done_status, standard_job, Cmd, Ctx, JobOut, JobSpec, Tab, TabFor, TabKey, TabView,
+    done_status, standard_job, Cmd, Ctx, JobOut, JobRefused, JobSpec, Tab, TabFor, TabKey, TabView,
 };
+use crate::catalogue::{Member, Results, Scenario, WorkbenchId};
+use crate::engine::Engine;
 use crate::quadtrap::sensors::CHANNELS;
 use crate::quadtrap::{
     shot, QuadTrapBench, QuadTrapResults, QuadTrapScenario, ShotFrame, ShotResult, Study, Trigger,
 };
-use crate::registry::{Member, Results, Scenario, WorkbenchId};
 use crate::report::quadtrap as text;
 use crate::report::sig;
-use crate::workbench::Workbench;
 
 /// The quad-trap tab's views, in order.
 pub const QUADTRAP_VIEWS: [&str; 7] = [
@@ -155,9 +155,11 @@ impl Tab for QuadTrapTab {
         self.frame = 0;
         self.playing = false;
     }
-    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String> {
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, JobRefused> {
         let sc = QuadTrapBench::scenario(s)
-            .ok_or("not a quad-trap scenario")?
+            .ok_or(JobRefused::WrongWorkbench {
+                expected: "quad-trap",
+            })?
             .clone();
         let (tx, rx) = channel();
         self.rx = Some(rx);

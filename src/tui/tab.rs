@@ -5,7 +5,7 @@
 //! knows no workbench by name.
 //!
 //! A tab file implements [`Tab`] for its tab type and [`TabFor`] for its workbench type;
-//! the registry then lists it (`crate::registry::tabs`).
+//! the app module then lists it (`crate::app::tabs`).
 
 use std::any::Any;
 use std::path::PathBuf;
@@ -16,9 +16,9 @@ use ratatui::crossterm::event::KeyCode;
 use ratatui::layout::Rect;
 use ratatui::Frame;
 
+use crate::catalogue::{Member, Results, Scenario, WorkbenchId};
 use crate::monitor::Monitor;
-use crate::registry::{Member, Results, Scenario, WorkbenchId};
-use crate::workbench::RecordOutcome;
+use crate::record::RecordOutcome;
 
 /// A scenario file known to the picker.
 pub struct Entry {
@@ -41,6 +41,17 @@ impl Entry {
     pub fn workbench(&self) -> Option<WorkbenchId> {
         self.loaded.as_ref().ok().map(Scenario::workbench)
     }
+}
+
+/// Why a tab did not start a job; shown as the status line.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum JobRefused {
+    /// The app handed the tab a scenario of another workbench (an internal slip).
+    #[error("internal error: not a {expected} scenario")]
+    WrongWorkbench { expected: &'static str },
+    /// The tab's changed settings do not validate.
+    #[error("the changed settings are invalid: {violation} ({hint})")]
+    InvalidSettings { violation: String, hint: String },
 }
 
 /// A tab-local key binding: shown in the help overlay's tab column and in the README.
@@ -164,7 +175,7 @@ pub trait Tab: Any {
     fn on_select(&mut self, _entry: usize, _v: &mut TabView, _ctx: &Ctx) {}
     /// The job that runs the current entry's scenario `s` (after the tab's own overrides).
     /// `Err` is shown as the status (e.g. "the changed settings are invalid: ...").
-    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String>;
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, JobRefused>;
     /// A tab-local key was pressed.
     fn on_key(&mut self, _id: u16, _v: &mut TabView, _ctx: &Ctx) -> Cmd {
         Cmd::None
@@ -216,7 +227,7 @@ pub trait TabFor {
 /// The usual job of a tab: run `s` on its workbench, recording it when the toggle is on,
 /// with every live message handed to `forward` on the worker thread (to stream into the
 /// tab's channel, to pace, to pause).
-pub fn standard_job<W: Member>(
+pub fn standard_job<W: Member + crate::record::Record>(
     s: W::Scenario,
     entry: usize,
     record: Option<PathBuf>,
@@ -224,7 +235,7 @@ pub fn standard_job<W: Member>(
 ) -> JobSpec {
     JobSpec {
         work: Box::new(move |m: &dyn Monitor| {
-            let run = crate::workbench::run_recorded::<W>(
+            let run = crate::record::run_recorded::<W>(
                 &s,
                 m,
                 record.as_deref(),

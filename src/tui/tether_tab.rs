@@ -22,12 +22,12 @@ use std::time::{Duration, Instant};
 use ratatui::crossterm::event::KeyCode;
 
 use super::tab::{
-    done_status, standard_job, Cmd, Ctx, Entry, JobOut, JobSpec, RunningInfo, Tab, TabFor, TabKey,
-    TabView,
+    done_status, standard_job, Cmd, Ctx, Entry, JobOut, JobRefused, JobSpec, RunningInfo, Tab,
+    TabFor, TabKey, TabView,
 };
+use crate::catalogue::{Member, Results, Scenario, WorkbenchId};
 use crate::integrate::Method;
 use crate::monitor::Monitor;
-use crate::registry::{Member, Results, Scenario, WorkbenchId};
 use crate::report::{check_line, sig};
 use crate::tether::{
     self, CaseReport, EndBody, Environment, InitialShape, Rule, Sample, SeriesRow, TetherBench,
@@ -308,13 +308,17 @@ impl Tab for TetherTab {
             v.set_sel(3, pos); // the validation table opens on this case
         }
     }
-    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, String> {
-        let file = TetherBench::scenario(s).ok_or("not a tether scenario")?;
+    fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, JobRefused> {
+        let file =
+            TetherBench::scenario(s).ok_or(JobRefused::WrongWorkbench { expected: "tether" })?;
         let t = self.overrides.apply(file);
         let mut c = Checker::new();
         t.validate(&mut c);
         if let Some(v) = c.violations.first() {
-            return Err(format!("the changed settings are invalid: {v} (undo with the opposite key, or o + Enter reloads the file)"));
+            return Err(JobRefused::InvalidSettings {
+                violation: v.to_string(),
+                hint: "undo with the opposite key, or o + Enter reloads the file".into(),
+            });
         }
         let (tx, rx) = channel();
         self.live = Live {

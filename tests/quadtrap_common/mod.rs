@@ -44,7 +44,7 @@ pub fn parse(text: &str) -> Result<QuadTrapScenario, String> {
 pub fn load(file: &str) -> QuadTrapScenario {
     let path = format!("{}/scenarios/{file}", env!("CARGO_MANIFEST_DIR"));
     match mxer::scenario::load(std::path::Path::new(&path)) {
-        Ok(mxer::registry::Scenario::QuadTrap(s)) => *s,
+        Ok(mxer::catalogue::Scenario::QuadTrap(s)) => *s,
         Ok(_) => panic!("{path}: not a quad-trap scenario"),
         Err(e) => panic!("{path}: {e}"),
     }

@@ -1,0 +1,305 @@
+//! The command line of the capture workbench: `--shard i/N`, `--shard-out`, `--csv`,
+//! `--window-out` on `mxer run`, and `mxer merge` for shard files. File writing lives here,
+//! not in the engine.
+
+use super::{Cli, CliError};
+use crate::capture::{CaptureBench, CaptureResults, CaptureScenario};
+
+impl Cli for CaptureBench {
+    fn run_args() -> Vec<clap::Arg> {
+        vec![
+            clap::Arg::new("shard")
+                .long("shard")
+                .value_name("i/N")
+                .help("Capture campaigns: run only shard i of N (a contiguous block of sample indices, 0 <= i < N) and write it with --shard-out"),
+            clap::Arg::new("shard_out")
+                .long("shard-out")
+                .value_name("FILE")
+                .value_parser(clap::value_parser!(std::path::PathBuf))
+                .help("Capture campaigns: write the run's samples as a shard file for `mxer merge` (default with --shard: <name>.shard-i-of-N.ron)"),
+            clap::Arg::new("csv")
+                .long("csv")
+                .value_name("FILE")
+                .value_parser(clap::value_parser!(std::path::PathBuf))
+                .help("Capture campaigns: also write the samples (deviations and the EOP/CAP/ORB errors) as CSV"),
+            clap::Arg::new("window_out")
+                .long("window-out")
+                .value_name("FILE")
+                .value_parser(clap::value_parser!(std::path::PathBuf))
+                .help("Capture campaigns: write the windows (samples, both ellipses, definition, variance scaling, campaign hash) as JSON, the file the quad trap reads for P(capture)"),
+        ]
+    }
+    fn before_run(s: &mut CaptureScenario, args: &clap::ArgMatches) -> Result<(), CliError> {
+        if let Some(text) = args.get_one::<String>("shard") {
+            let sh = crate::campaign::Shard::parse(text)
+                .map_err(|e| CliError::bad_input(format!("--shard: {e}")))?;
+            let total = s.total_samples();
+            if sh.count > total {
+                return Err(CliError::bad_input(format!(
+                    "--shard {sh}: the campaign has {total} samples, so at most {total} shards\n  hint: use fewer shards"
+                )));
+            }
+            s.shard = Some(sh);
+        }
+        Ok(())
+    }
+    fn after_run(
+        s: &CaptureScenario,
+        r: &CaptureResults,
+        args: &clap::ArgMatches,
+    ) -> Result<Vec<String>, CliError> {
+        let mut lines = Vec::new();
+        let out = args
+            .get_one::<std::path::PathBuf>("shard_out")
+            .cloned()
+            .or_else(|| {
+                s.shard.map(|sh| {
+                    std::path::PathBuf::from(format!(
+                        "{}.shard-{}-of-{}.ron",
+                        s.name, sh.index, sh.count
+                    ))
+                })
+            });
+        if let Some(path) = out {
+            if r.campaign.as_ref().is_some_and(|c| !c.complete) {
+                return Err(CliError::internal(format!(
+                    "{}: not written: the shard was cancelled before it finished",
+                    path.display()
+                )));
+            }
+            let f = crate::capture::shard::shard_file(s, r).ok_or_else(|| {
+                CliError::internal(format!(
+                    "{}: not written: the run produced no samples ({})",
+                    path.display(),
+                    r.error.clone().unwrap_or_default()
+                ))
+            })?;
+            let text = crate::capture::shard::to_text(&f).map_err(CliError::internal)?;
+            write_atomically(&path, text.as_bytes())?;
+            lines.push(format!(
+                "wrote shard {} ({} samples, indices {}..{}) to {}",
+                f.shard,
+                f.campaign.samples.len(),
+                f.campaign.range.start,
+                f.campaign.range.end,
+                path.display()
+            ));
+        }
+        if let Some(path) = args.get_one::<std::path::PathBuf>("csv") {
+            let n = write_csv(path, r)?;
+            lines.push(format!("wrote {n} rows to {}", path.display()));
+        }
+        if let Some(path) = args.get_one::<std::path::PathBuf>("window_out") {
+            lines.push(write_window(path, s, r)?);
+        }
+        Ok(lines)
+    }
+    fn commands() -> Vec<clap::Command> {
+        vec![clap::Command::new("merge")
+            .about("Merge capture-campaign shard files into the whole campaign's windows")
+            .arg(
+                clap::Arg::new("files")
+                    .value_name("FILES")
+                    .num_args(1..)
+                    .required(true)
+                    .value_parser(clap::value_parser!(std::path::PathBuf))
+                    .help(
+                        "shard files written by `mxer run CAMPAIGN --shard i/N --shard-out FILE`",
+                    ),
+            )
+            .arg(
+                clap::Arg::new("format")
+                    .long("format")
+                    .value_parser(["table", "json"])
+                    .default_value("table")
+                    .help("output format"),
+            )
+            .arg(
+                clap::Arg::new("csv")
+                    .long("csv")
+                    .value_name("FILE")
+                    .value_parser(clap::value_parser!(std::path::PathBuf))
+                    .help("also write the merged samples as CSV"),
+            )
+            .arg(
+                clap::Arg::new("window_out")
+                    .long("window-out")
+                    .value_name("FILE")
+                    .value_parser(clap::value_parser!(std::path::PathBuf))
+                    .help(
+                        "also write the merged windows as JSON (the quad trap's P(capture) input)",
+                    ),
+            )]
+    }
+    fn command(name: &str, args: &clap::ArgMatches) -> Result<String, CliError> {
+        if name != "merge" {
+            return Err(CliError::internal(format!("unknown command {name}")));
+        }
+        let mut parts = Vec::new();
+        for p in args
+            .get_many::<std::path::PathBuf>("files")
+            .into_iter()
+            .flatten()
+        {
+            let file = p.display().to_string();
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                CliError::bad_input(format!("{file}: cannot read ({e})\n  hint: check the path"))
+            })?;
+            let f = crate::capture::shard::from_text(&text, &file).map_err(CliError::bad_input)?;
+            parts.push((file, f));
+        }
+        let scenario = parts.first().map(|(_, f)| f.scenario.clone());
+        let r = crate::capture::shard::merge_files(parts).map_err(CliError::bad_input)?;
+        if let Some(path) = args.get_one::<std::path::PathBuf>("csv") {
+            write_csv(path, &r)?;
+        }
+        if let (Some(path), Some(sc)) =
+            (args.get_one::<std::path::PathBuf>("window_out"), &scenario)
+        {
+            write_window(path, sc, &r)?;
+        }
+        let format = match args.get_one::<String>("format").map(String::as_str) {
+            Some("json") => crate::report::Format::Json,
+            _ => crate::report::Format::Table,
+        };
+        Ok(crate::report::render_one::<Self>(r, format))
+    }
+}
+
+/// Write the window export of a finished campaign (refused for a cancelled or partial one:
+/// a window of some samples would pass for the whole campaign's).
+fn write_window(
+    path: &std::path::Path,
+    s: &CaptureScenario,
+    r: &CaptureResults,
+) -> Result<String, CliError> {
+    let not = |why: &str| CliError::internal(format!("{}: not written: {why}", path.display()));
+    let camp = r.campaign.as_ref().ok_or_else(|| {
+        not(&format!(
+            "the run produced no samples ({})",
+            r.error.clone().unwrap_or_default()
+        ))
+    })?;
+    if !camp.complete || camp.range != (0..camp.total) {
+        return Err(not(
+            "the campaign is incomplete (cancelled or one shard)\n  hint: merge the shards with `mxer merge FILES --window-out FILE`",
+        ));
+    }
+    let e = crate::capture::export::WindowExport::of(s, r).ok_or_else(|| not("no nominal run"))?;
+    let text = crate::capture::export::to_json(&e).map_err(CliError::internal)?;
+    write_atomically(path, text.as_bytes())?;
+    Ok(format!(
+        "wrote {} windows (campaign {}) to {}",
+        e.windows.len(),
+        e.campaign_hash,
+        path.display()
+    ))
+}
+
+/// Write `bytes` to `path` through `path.partial` and a rename, so an existing file is
+/// never replaced by a partial one.
+fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    let tmp = std::path::PathBuf::from(tmp);
+    let fail = |e: &dyn std::fmt::Display| {
+        CliError::bad_input(format!(
+            "{}: cannot write ({e})\n  hint: check the folder exists and is writable",
+            path.display()
+        ))
+    };
+    std::fs::write(&tmp, bytes).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(&e)
+    })?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(&e)
+    })
+}
+
+/// One CSV row per sample.
+#[derive(serde::Serialize)]
+struct CsvRow {
+    index: usize,
+    scaling_pct: f64,
+    failed: String,
+    d_capture_mass: f64,
+    d_ballast_mass: f64,
+    d_length: f64,
+    d_area: f64,
+    d_modulus: f64,
+    d_moment_of_inertia: f64,
+    d_mass_per_length: f64,
+    eop_x_m: f64,
+    eop_y_m: f64,
+    cap_t_s: f64,
+    cap_x_m: f64,
+    cap_y_m: f64,
+    orb_t_s: f64,
+    orb_x_m: f64,
+    orb_y_m: f64,
+}
+
+fn write_csv(path: &std::path::Path, r: &CaptureResults) -> Result<usize, CliError> {
+    let fail = |e: &dyn std::fmt::Display| {
+        CliError::bad_input(format!(
+            "{}: cannot write the CSV: {e}\n  hint: check the folder exists and is writable",
+            path.display()
+        ))
+    };
+    let mut w = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
+    let mut n = 0;
+    for smp in r.campaign.iter().flat_map(|c| c.samples.iter()) {
+        let row = match &smp.outcome {
+            Ok(o) => {
+                let d = o.deviations;
+                let e = o.errors;
+                CsvRow {
+                    index: smp.index,
+                    scaling_pct: o.scaling_pct,
+                    failed: String::new(),
+                    d_capture_mass: d[0],
+                    d_ballast_mass: d[1],
+                    d_length: d[2],
+                    d_area: d[3],
+                    d_modulus: d[4],
+                    d_moment_of_inertia: d[5],
+                    d_mass_per_length: d[6],
+                    eop_x_m: e[0].x_m,
+                    eop_y_m: e[0].y_m,
+                    cap_t_s: e[1].t_s,
+                    cap_x_m: e[1].x_m,
+                    cap_y_m: e[1].y_m,
+                    orb_t_s: e[2].t_s,
+                    orb_x_m: e[2].x_m,
+                    orb_y_m: e[2].y_m,
+                }
+            }
+            Err(why) => CsvRow {
+                index: smp.index,
+                scaling_pct: f64::NAN,
+                failed: why.clone(),
+                d_capture_mass: f64::NAN,
+                d_ballast_mass: f64::NAN,
+                d_length: f64::NAN,
+                d_area: f64::NAN,
+                d_modulus: f64::NAN,
+                d_moment_of_inertia: f64::NAN,
+                d_mass_per_length: f64::NAN,
+                eop_x_m: f64::NAN,
+                eop_y_m: f64::NAN,
+                cap_t_s: f64::NAN,
+                cap_x_m: f64::NAN,
+                cap_y_m: f64::NAN,
+                orb_t_s: f64::NAN,
+                orb_x_m: f64::NAN,
+                orb_y_m: f64::NAN,
+            },
+        };
+        w.serialize(row).map_err(|e| fail(&e))?;
+        n += 1;
+    }
+    w.flush().map_err(|e| fail(&e))?;
+    Ok(n)
+}
