@@ -13,8 +13,8 @@ use std::time::Instant;
 
 use mxer::integrate::{integrate, IntegratorConfig, Method, OdeSystem};
 use mxer::tether::{
-    initial_state, Continuum, EndBody, FastRk4, ForceModel, ForcePoint, PointGravity, Staggered,
-    Stencil, TetherModel, TetherParams, TetherScenario, TetherSystem,
+    initial_state, Carrier, Continuum, EndBody, FastRk4, ForceModel, ForcePoint, PointGravity,
+    Staggered, Stencil, TetherModel, TetherParams, TetherScenario, TetherSystem,
 };
 
 /// Load and validate `scenarios/<name>` with the library's loader (as `mxer run` does).
@@ -146,13 +146,17 @@ impl OdeSystem for LegacyThree {
         let rho_a = self.rho_a;
         let gm = self.g;
         let grav = |s: &[f64]| -> [f64; 3] {
-            gm.acceleration(&ForcePoint {
-                t_s: t,
-                r: [s[0], s[1], s[2]],
-                v: [s[3], s[4], s[5]],
-                tangent: [s[6], s[7], s[8]],
-                mass_scale: rho_a,
-            })
+            gm.acceleration(
+                &(),
+                &ForcePoint {
+                    t_s: t,
+                    node: 0,
+                    r: [s[0], s[1], s[2]],
+                    v: [s[3], s[4], s[5]],
+                    chi: [s[6], s[7], s[8]],
+                    carrier: Carrier::material(rho_a, 1.0),
+                },
+            )
         };
         let p = &self.p;
         for i in 1..n - 1 {

@@ -20,8 +20,8 @@ use crate::integrate::{integrate_dense, IntegrateError, IntegratorConfig, Method
 use crate::monitor::Monitor;
 use crate::tether::{
     initial_state, BeadSpring, Continuum, EndBody, Environment, FastRk4, InitialShape,
-    InitialState, ModelConfig, OrbitSpec, PointGravity, Staggered, Stencil, TetherModel,
-    TetherParams, TetherProperties, TetherScenario, TetherSystem, DEFAULT_MAX_STEPS,
+    InitialState, ModelConfig, OrbitSpec, Staggered, Stencil, TetherModel, TetherParams,
+    TetherProperties, TetherScenario, TetherSystem, DEFAULT_MAX_STEPS,
 };
 
 /// Physical parameters of one sample (after the dispersions).
@@ -209,7 +209,7 @@ pub const CANCELLED: &str = "cancelled";
 pub fn fly(plan: &FlightPlan, p: &SampleParams, monitor: &dyn Monitor) -> Result<Flight, String> {
     let ts = tether_scenario(plan, p);
     let tp = TetherParams::from_scenario(&ts);
-    let g = PointGravity { mu: plan.mu_m3_s2 };
+    let g = ts.environment.force();
     match plan.formulation {
         TetherModel::ContinuumStaggered => {
             let m = Staggered::new(&tp, g);
@@ -611,7 +611,7 @@ pub fn portrait(
         TetherParams::from_scenario(&ts),
         TetherParams::from_scenario(&heavy),
     );
-    let g = PointGravity { mu: plan.mu_m3_s2 };
+    let g = ts.environment.force();
     let args = (
         t_capture_s,
         payload_v_m_s,

@@ -11,10 +11,11 @@
 //! exactly in continuous time, so its energy drift measures the integrator alone.
 
 use super::continuum::TetherParams;
+use super::force::{Carrier, Eval, StateView};
 use super::init::InitialLayout;
 use super::scenario::EndBody;
 use super::system::{TensionLocation, TetherSystem};
-use super::{ForceModel, ForcePoint};
+use super::ForceModel;
 use crate::integrate::OdeSystem;
 
 /// Lumped node masses of a tether of `p.nodes` nodes: half a segment at each end, a whole
@@ -40,6 +41,25 @@ pub(crate) fn lumped_masses(p: &TetherParams) -> (Vec<f64>, Vec<f64>, [bool; 2])
     (masses, inv_m, fixed)
 }
 
+/// What each lumped node carries ([`lumped_masses`]'s split): half a segment of tether at
+/// each end with the end body, a whole one inside with any design-node mass as its body.
+pub(crate) fn lumped_carriers(p: &TetherParams) -> Vec<Carrier> {
+    let n = p.nodes;
+    let ds = p.length_m / (n - 1) as f64;
+    let mut c = vec![Carrier::material(p.rho_a, ds); n];
+    for (i, e) in [(0, &p.end_0), (n - 1, &p.end_1)] {
+        let body = match e {
+            EndBody::Mass(m) => *m,
+            EndBody::Fixed => 0.0,
+        };
+        c[i] = Carrier::body_on(body, p.rho_a, 0.5 * ds);
+    }
+    for &(i, m) in &p.design_nodes {
+        c[i].body_kg += m;
+    }
+    c
+}
+
 /// Bead-and-spring tether (see the module docs).
 #[derive(Clone, Debug)]
 pub struct BeadSpring<F: ForceModel> {
@@ -54,6 +74,7 @@ pub struct BeadSpring<F: ForceModel> {
     force: F,
     masses: Vec<f64>,
     inv_m: Vec<f64>,
+    carriers: Vec<Carrier>,
     seg: Vec<[f64; 3]>,
 }
 
@@ -75,6 +96,7 @@ impl<F: ForceModel> BeadSpring<F> {
             force,
             masses,
             inv_m,
+            carriers: lumped_carriers(p),
             seg: vec![[0.0; 3]; n - 1],
         }
     }
@@ -106,7 +128,9 @@ impl<F: ForceModel> OdeSystem for BeadSpring<F> {
             let k = nn * inv_l;
             self.seg[j] = [k * d[0], k * d[1], k * d[2]];
         }
-        let zero = self.force.is_zero();
+        let view = StateView::beads(t, y, &self.carriers, self.ds);
+        let ev = Eval::new(&self.force, &view);
+        let zero = ev.is_zero();
         for i in 0..n {
             let s = &y[6 * i..6 * i + 6];
             let mut f = [0.0; 3];
@@ -121,13 +145,7 @@ impl<F: ForceModel> OdeSystem for BeadSpring<F> {
             let im = self.inv_m[i];
             let mut a = [f[0] * im, f[1] * im, f[2] * im];
             if !zero {
-                let g = self.force.acceleration(&ForcePoint {
-                    t_s: t,
-                    r: [s[0], s[1], s[2]],
-                    v: [s[3], s[4], s[5]],
-                    tangent: [0.0; 3],
-                    mass_scale: self.masses[i],
-                });
+                let g = ev.at(&view, i);
                 a = [a[0] + g[0], a[1] + g[1], a[2] + g[2]];
             }
             let d = &mut dy[6 * i..6 * i + 6];
@@ -163,6 +181,9 @@ impl<F: ForceModel> TetherSystem for BeadSpring<F> {
     }
     fn node_masses(&self) -> &[f64] {
         &self.masses
+    }
+    fn carriers(&self) -> &[Carrier] {
+        &self.carriers
     }
     fn force(&self) -> &F {
         &self.force

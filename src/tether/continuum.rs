@@ -28,12 +28,13 @@
 //! mass is a free end, N = 0: P at that node is set to 0 and the node obeys the PDE with the
 //! one-sided D. `Fixed` ends have v = 0 and dv/dt = 0.
 
+use super::fast::{fast_force, NotFast};
+use super::force::{Carrier, Eval, StateView};
 use super::init::InitialLayout;
 use super::scenario::{EndBody, Stencil};
 use super::stencil::apply;
 use super::system::{TensionLocation, TetherSystem};
 use super::ForceModel;
-use super::{point_gravity, ForcePoint};
 use crate::integrate::OdeSystem;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,6 +82,10 @@ pub struct Continuum<F: ForceModel> {
     ends: [End; 2],
     force: F,
     masses: Vec<f64>,
+    /// What each node carries (tether length w ds at rho A, the end body), for the forces.
+    carriers: Vec<Carrier>,
+    /// The same at the time of the last reeling right-hand side (ds changes with t).
+    reel_carriers: Vec<Carrier>,
     /// The tether's SBP boundary share w ds of each end node, m (times rho A: its mass).
     share: [f64; 2],
     p: Vec<[f64; 3]>,
@@ -131,6 +136,15 @@ impl<F: ForceModel> Continuum<F> {
             End::Mass(m) => (masses[i] - m) * (1.0 / p.rho_a),
             _ => masses[i] * (1.0 / p.rho_a),
         });
+        let mut carriers: Vec<Carrier> = (0..n)
+            .map(|i| Carrier::material(p.rho_a, ds * stencil.weight(i, n)))
+            .collect();
+        for (k, i) in [(0, 0), (1, n - 1)] {
+            carriers[i] = match ends[k] {
+                End::Mass(m) => Carrier::body_on(m, p.rho_a, share[k]),
+                _ => Carrier::material(p.rho_a, share[k]),
+            };
+        }
         Self {
             n,
             length: p.length_m,
@@ -146,6 +160,8 @@ impl<F: ForceModel> Continuum<F> {
             ends,
             force,
             masses,
+            reel_carriers: carriers.clone(),
+            carriers,
             share,
             p: vec![[0.0; 3]; n],
             m: vec![[0.0; 3]; n],
@@ -233,22 +249,16 @@ impl<F: ForceModel> Continuum<F> {
             let m = &mut self.m;
             apply(st, n, inv_ds, |i| p[i], |i, d| m[i] = d);
         }
+        let mut carriers = std::mem::take(&mut self.reel_carriers);
+        self.reel_carriers_at(t, &mut carriers);
+        let view = StateView::collocated(t, y, &carriers);
+        let ev = Eval::new(&self.force, &view);
         for i in 0..n {
             let xi = i as f64 / (n - 1) as f64;
             let c = r0 - xi * lr;
             let k = 9 * i;
             let s = &y[k..k + 9];
-            let g = if self.force.is_zero() {
-                [0.0; 3]
-            } else {
-                self.force.acceleration(&ForcePoint {
-                    t_s: t,
-                    r: [s[0], s[1], s[2]],
-                    v: [s[3], s[4], s[5]],
-                    tangent: [s[6], s[7], s[8]],
-                    mass_scale: self.rho_a,
-                })
-            };
+            let g = ev.at(&view, i);
             for q in 0..3 {
                 dy[k + q] = s[3 + q] - c * s[6 + q];
                 dy[k + 3 + q] = self.m[i][q] * self.inv_rho_a + g[q] - c * self.tmp_a[i][q];
@@ -270,17 +280,7 @@ impl<F: ForceModel> Continuum<F> {
                     let share = self.stencil.weight(i, n) * ds * self.rho_a;
                     let mt = self.end_mass_at(kb, t) + share;
                     let s = &y[k..k + 9];
-                    let g = if self.force.is_zero() {
-                        [0.0; 3]
-                    } else {
-                        self.force.acceleration(&ForcePoint {
-                            t_s: t,
-                            r: [s[0], s[1], s[2]],
-                            v: [s[3], s[4], s[5]],
-                            tangent: [0.0; 3],
-                            mass_scale: mt,
-                        })
-                    };
+                    let g = ev.at(&view, i);
                     let p = self.p[i];
                     for q in 0..3 {
                         let recoil = -sign * self.rho_a * rate * rate * s[6 + q];
@@ -290,6 +290,23 @@ impl<F: ForceModel> Continuum<F> {
                         dy[k + 3 + q] = ab + rate * dy[k + 6 + q];
                     }
                 }
+            }
+        }
+        self.reel_carriers = carriers;
+    }
+
+    /// The nodes' carriers at time `t` while reeling: w ds(t) of tether each, the end
+    /// bodies with the mass they have at t.
+    fn reel_carriers_at(&self, t: f64, out: &mut [Carrier]) {
+        let n = self.n;
+        let ds = self.length_at(t) / (n - 1) as f64;
+        for (i, cr) in out.iter_mut().enumerate() {
+            *cr = Carrier::material(self.rho_a, self.stencil.weight(i, n) * ds);
+        }
+        for (kb, i) in [(0usize, 0usize), (1, n - 1)] {
+            if let End::Free | End::Mass(_) = self.ends[kb] {
+                let share = out[i].length_m;
+                out[i] = Carrier::body_on(self.end_mass_at(kb, t), self.rho_a, share);
             }
         }
     }
@@ -321,24 +338,23 @@ impl<F: ForceModel> Continuum<F> {
 
     /// What the fused fixed-step RK4 path ([`super::fast`]) needs: `None` unless the
     /// model takes [`Continuum::rhs_three`]'s route without damping, slack or bending (and
-    /// no reeling), with a force that is zero or exactly point gravity.
-    pub(crate) fn fast_params(&self) -> Option<super::fast::FastParams> {
-        let mu = if self.force.is_zero() {
-            None
-        } else {
-            Some(self.force.point_mass_mu()?)
-        };
-        if self.reeling
-            || self.stencil != Stencil::Three
-            || self.ei != 0.0
-            || self.ea_c != 0.0
-            || self.slack
-            || self.n < 3
-        {
-            return None;
+    /// no reeling), with a force that is zero or exactly point gravity; the error names
+    /// the first thing it cannot carry.
+    pub(crate) fn fast_params(&self) -> Result<super::fast::FastParams, NotFast> {
+        let mu = fast_force(&self.force)?;
+        let why = [
+            (self.reeling, NotFast::Reeling),
+            (self.stencil != Stencil::Three, NotFast::FivePointStencil),
+            (self.ei != 0.0, NotFast::Bending),
+            (self.ea_c != 0.0, NotFast::Damping),
+            (self.slack, NotFast::Slack),
+            (self.n < 3, NotFast::FewNodes),
+        ];
+        if let Some((_, w)) = why.into_iter().find(|(b, _)| *b) {
+            return Err(w);
         }
         let h = 0.5 * self.inv_ds;
-        Some(super::fast::FastParams {
+        Ok(super::fast::FastParams {
             n: self.n,
             inv_ds: self.inv_ds,
             ea: self.ea,
@@ -376,31 +392,14 @@ impl<F: ForceModel> Continuum<F> {
         }
         let h = 0.5 * self.inv_ds;
         let hr = h * self.inv_rho_a;
-        let zero = self.force.is_zero();
-        let point_mu = self.force.point_mass_mu();
-        let rho_a = self.rho_a;
-        let force = &self.force;
-        let grav = |s: &[f64]| -> [f64; 3] {
-            if zero {
-                [0.0; 3]
-            } else if let Some(mu) = point_mu {
-                point_gravity(mu, [s[0], s[1], s[2]])
-            } else {
-                force.acceleration(&ForcePoint {
-                    t_s: t,
-                    r: [s[0], s[1], s[2]],
-                    v: [s[3], s[4], s[5]],
-                    tangent: [s[6], s[7], s[8]],
-                    mass_scale: rho_a,
-                })
-            }
-        };
+        let view = StateView::collocated(t, y, &self.carriers);
+        let ev = Eval::new(&self.force, &view);
         let p = &self.p[..n];
         for i in 1..n - 1 {
             let w = &y[9 * (i - 1)..9 * (i + 2)];
             let d = &mut dy[9 * i..9 * i + 9];
             let (pm, pp) = (p[i - 1], p[i + 1]);
-            let g = grav(&w[9..18]);
+            let g = ev.at(&view, i);
             d[0] = w[12];
             d[1] = w[13];
             d[2] = w[14];
@@ -417,7 +416,7 @@ impl<F: ForceModel> Continuum<F> {
             (self.ends[1], n - 1, n - 2, -1.0),
         ] {
             let (k, kj) = (9 * i, 9 * j);
-            let g = grav(&y[k..k + 9]);
+            let g = ev.at(&view, i);
             let mt = self.masses[i];
             let share = self.share[usize::from(i != 0)];
             let inv = self.inv_ds * sign;
@@ -549,16 +548,11 @@ impl<F: ForceModel> Continuum<F> {
                 }
             }
         }
-        if !self.force.is_zero() {
-            let rho_a = self.rho_a;
-            for (d, s) in dy.chunks_exact_mut(9).zip(y.chunks_exact(9)) {
-                let g = self.force.acceleration(&ForcePoint {
-                    t_s: t,
-                    r: [s[0], s[1], s[2]],
-                    v: [s[3], s[4], s[5]],
-                    tangent: [s[6], s[7], s[8]],
-                    mass_scale: rho_a,
-                });
+        let view = StateView::collocated(t, y, &self.carriers);
+        let ev = Eval::new(&self.force, &view);
+        if !ev.is_zero() {
+            for (i, d) in dy.chunks_exact_mut(9).enumerate() {
+                let g = ev.at(&view, i);
                 d[3] += g[0];
                 d[4] += g[1];
                 d[5] += g[2];
@@ -626,6 +620,9 @@ impl<F: ForceModel> TetherSystem for Continuum<F> {
                 self.masses[i] += self.end_mass_at(k, t);
             }
         }
+        let mut carriers = std::mem::take(&mut self.carriers);
+        self.reel_carriers_at(t, &mut carriers);
+        self.carriers = carriers;
     }
     fn length_now(&self) -> f64 {
         self.ds * (self.n - 1) as f64
@@ -648,6 +645,9 @@ impl<F: ForceModel> TetherSystem for Continuum<F> {
     }
     fn node_masses(&self) -> &[f64] {
         &self.masses
+    }
+    fn carriers(&self) -> &[Carrier] {
+        &self.carriers
     }
     fn force(&self) -> &F {
         &self.force
@@ -749,5 +749,21 @@ impl<F: ForceModel> TetherSystem for Continuum<F> {
             }
         }
         best
+    }
+}
+
+impl super::FastRk4 {
+    /// The fused integrator for a collocated continuum `model` with the 3-point stencil
+    /// (the report's scheme, `scenarios/rma.ron`), or `None` outside its scope (5-point
+    /// stencil, damping, bending, slack, reeling, or a force other than none / exact point
+    /// gravity); [`super::FastRk4::try_new_three`] says which.
+    pub fn new_three<F: ForceModel>(model: &Continuum<F>) -> Option<Self> {
+        Self::try_new_three(model).ok()
+    }
+
+    /// As [`super::FastRk4::new_three`], with the reason when the model is outside the
+    /// fused path.
+    pub fn try_new_three<F: ForceModel>(model: &Continuum<F>) -> Result<Self, NotFast> {
+        Ok(Self::with(model.fast_params()?))
     }
 }

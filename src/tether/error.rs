@@ -18,6 +18,10 @@ pub enum TetherError {
     /// continuum formulation).
     #[error("unsupported: {what} ({hint})")]
     Unsupported { what: String, hint: String },
+    /// The monitor cancelled a study before it had what its result needs (a run that is
+    /// cancelled returns its summary instead, with `cancelled: true`).
+    #[error("{what} cancelled ({hint})")]
+    Cancelled { what: String, hint: String },
     /// A state or derivative became NaN/inf.
     #[error(
         "the tether state became NaN/infinite near t = {t_s} s at node {node}; likely \

@@ -3,8 +3,8 @@
 //! configuration, at campaign speed.
 //!
 //! Same method, same model, same floating-point operations as the generic path
-//! (`integrate` with [`Method::Rk4`](crate::integrate::Method) on a [`Staggered`] or a
-//! 3-point [`Continuum`]); only the memory layout and the order of the loops change:
+//! (`integrate` with [`Method::Rk4`](crate::integrate::Method) on a [`Staggered`](super::Staggered) or a
+//! 3-point [`Continuum`](super::Continuum)); only the memory layout and the order of the loops change:
 //! - structure of arrays: one vector of 9 n in blocks `rx, ry, rz, vx, vy, vz, cx, cy, cz`
 //!   (n each), so every hot loop is a plain index loop over slices of one length (no bounds
 //!   checks, no strided interleave, no per-node branch; the two end nodes are handled
@@ -24,34 +24,87 @@
 //! Bit identity with the generic path: per element the generic core computes the stage
 //! state as `y + (h a_i) k` and the step as `(((y + (h b_1) k_1) + (h b_2) k_2) + (h b_3)
 //! k_3) + (h b_4) k_4`, and the kernel computes `P`, `chi_dot`, `dv` and point gravity in a
-//! fixed order ([`Staggered`]'s `rhs`, [`Continuum`]'s `rhs_three`, [`point_gravity`]).
+//! fixed order ([`Staggered`](super::Staggered)'s `rhs`, [`Continuum`](super::Continuum)'s `rhs_three`, [`point_gravity`]).
 //! This path performs exactly those operations in that order on the same operands (Rust
 //! does not reassociate or contract floating point; packed `sqrtpd`/`divpd` are correctly
 //! rounded like the scalar ones), so the results are the same bits on one build;
 //! `tests/tether_fast.rs` checks it on the RMA orbit and case 5b on both schemes. Bit
 //! identity is promised per build, not across instruction sets.
 //!
-//! Selection rule ([`super::uses_fast_path`], applied by [`super::run`]): a scenario runs
+//! Selection rule ([`super::fast_path`], applied by [`super::run`]): a scenario runs
 //! here when its formulation is `ContinuumStaggered`, or `Continuum` with the 3-point
-//! stencil; its method `Rk4`; its environment `FreeSpace` or `PointEarth`; and it has no
-//! strain-rate damping, slack, bending or reeling. Everything else, and `run_with_model`,
-//! uses the generic path, which stays the reference.
+//! stencil; its method `Rk4`; its force one the kernels carry (its
+//! [`ForceModel::parts`](super::ForceModel::parts): none, or exactly point gravity); and it
+//! has no strain-rate damping, slack, bending or reeling. Everything else, and
+//! `run_with_model`, uses the generic path, which stays the reference; [`NotFast`] names
+//! the reason.
 
 // Index loops over slices of one length are the point here (they vectorise).
 #![allow(clippy::needless_range_loop)]
 
 use std::ops::ControlFlow;
 
-use super::continuum::Continuum;
-use super::point_gravity;
-use super::staggered::Staggered;
-use super::ForceModel;
+use super::force::{point_gravity, ForceModel};
 use crate::integrate::{
     check_inputs, fixed_step_count, fixed_step_time, IntegrateError, IntegratorConfig, Method,
     Stats,
 };
 
-/// Model data the fused path needs (from [`Staggered::fast_params`]).
+/// Why a run does not take the fused path: the first thing the kernels cannot carry
+/// ([`super::fast_path`], [`FastRk4::try_new`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum NotFast {
+    /// The formulation has no fused kernel (bead-spring, rigid-relative).
+    Formulation,
+    /// The collocated continuum with the 5-point stencil.
+    FivePointStencil,
+    /// The integrator is not fixed-step RK4.
+    Method,
+    /// Strain-rate damping.
+    Damping,
+    /// Slack (N >= 0).
+    Slack,
+    /// Bending.
+    Bending,
+    /// Reeling.
+    Reeling,
+    /// Fewer than 3 nodes.
+    FewNodes,
+    /// A part of the force other than point gravity (its name, from
+    /// [`ForceModel::parts`]).
+    Force(&'static str),
+}
+
+impl std::fmt::Display for NotFast {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NotFast::Formulation => write!(f, "the formulation has no fused kernel"),
+            NotFast::FivePointStencil => write!(f, "the 5-point stencil"),
+            NotFast::Method => write!(f, "the method is not fixed-step RK4"),
+            NotFast::Damping => write!(f, "strain-rate damping"),
+            NotFast::Slack => write!(f, "slack"),
+            NotFast::Bending => write!(f, "bending"),
+            NotFast::Reeling => write!(f, "reeling"),
+            NotFast::FewNodes => write!(f, "fewer than 3 nodes"),
+            NotFast::Force(part) => {
+                write!(f, "the force has a part the kernels cannot carry: {part}")
+            }
+        }
+    }
+}
+
+/// What the fused kernels carry of `force`: `Ok(None)` no force, `Ok(Some(mu))` exactly
+/// point gravity, else the part they cannot carry.
+pub(crate) fn fast_force<F: ForceModel>(force: &F) -> Result<Option<f64>, NotFast> {
+    let parts = force.parts();
+    match parts.other {
+        Some(name) => Err(NotFast::Force(name)),
+        None => Ok(parts.point_gravity_mu),
+    }
+}
+
+/// Model data the fused path needs (from `Staggered::fast_params` or
+/// `Continuum::fast_params`).
 #[derive(Clone, Debug)]
 pub(crate) struct FastParams {
     pub n: usize,
@@ -61,12 +114,12 @@ pub(crate) struct FastParams {
     /// `Some(mu)` for point gravity, `None` for no force.
     pub mu: Option<f64>,
     pub fixed: [bool; 2],
-    /// `Some` for the collocated 3-point continuum ([`Continuum`]), `None` for the
+    /// `Some` for the collocated 3-point continuum ([`Continuum`](super::Continuum)), `None` for the
     /// staggered scheme.
     pub three: Option<ThreeParams>,
 }
 
-/// The 3-point collocated continuum's constants (see [`Continuum`]'s `rhs_three`).
+/// The 3-point collocated continuum's constants (see [`Continuum`](super::Continuum)'s `rhs_three`).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ThreeParams {
     /// 1 / (2 ds).
@@ -97,7 +150,7 @@ const R: usize = 0;
 const V: usize = 3;
 const C: usize = 6;
 
-/// From the node-major layout of [`Staggered`] (`[r, v, chi]` per node, stride 9).
+/// From the node-major layout of [`Staggered`](super::Staggered) (`[r, v, chi]` per node, stride 9).
 fn load(n: usize, y: &[f64], x: &mut [f64]) {
     for (i, s) in y.chunks_exact(9).take(n).enumerate() {
         for (q, v) in s.iter().enumerate() {
@@ -115,7 +168,7 @@ fn store(n: usize, x: &[f64], y: &mut [f64]) {
     }
 }
 
-/// [`Staggered`]'s `max_strain` on this layout (same values, same tie and NaN rules).
+/// [`Staggered`](super::Staggered)'s `max_strain` on this layout (same values, same tie and NaN rules).
 fn max_strain(n: usize, strains: usize, x: &[f64]) -> (f64, usize) {
     let mut best = (f64::NEG_INFINITY, 0);
     for j in 0..strains {
@@ -208,7 +261,7 @@ fn update<const FIRST: bool, const OUT: bool>(
     bad
 }
 
-/// Fused fixed-step RK4 integrator of a [`Staggered`] tether (see the module docs).
+/// Fused fixed-step RK4 integrator of a [`Staggered`](super::Staggered) tether (see the module docs).
 #[derive(Clone, Debug)]
 pub struct FastRk4 {
     p: FastParams,
@@ -230,22 +283,11 @@ const RK4_A: [f64; 3] = [0.5, 0.5, 1.0];
 const RK4_B: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
 
 impl FastRk4 {
-    /// The fused integrator for a staggered `model`, or `None` when the model is outside
-    /// its scope (strain-rate damping, slack, or a force other than none / exact point
-    /// gravity).
-    pub fn new<F: ForceModel>(model: &Staggered<F>) -> Option<Self> {
-        Some(Self::with(model.fast_params()?))
-    }
+    // The constructors from a model (`new`, `try_new` for the staggered scheme,
+    // `new_three`, `try_new_three` for the collocated one) sit beside the models'
+    // `fast_params` in `staggered.rs` and `continuum.rs`, so this file depends on neither.
 
-    /// The fused integrator for a collocated continuum `model` with the 3-point stencil
-    /// (the report's scheme, `scenarios/rma.ron`), or `None` outside its scope (5-point
-    /// stencil, damping, bending, slack, reeling, or a force other than none / exact point
-    /// gravity).
-    pub fn new_three<F: ForceModel>(model: &Continuum<F>) -> Option<Self> {
-        Some(Self::with(model.fast_params()?))
-    }
-
-    fn with(p: FastParams) -> Self {
+    pub(crate) fn with(p: FastParams) -> Self {
         let n = p.n;
         Self {
             p,
@@ -259,7 +301,7 @@ impl FastRk4 {
         }
     }
 
-    /// Integrate `y` (node-major, as [`Staggered`]) from 0 to `t_end` with RK4 steps of
+    /// Integrate `y` (node-major, as [`Staggered`](super::Staggered)) from 0 to `t_end` with RK4 steps of
     /// `dt` on the generic driver's grid, no observer. Returns the work counters and the
     /// time reached; the same bits as `integrate(model, Rk4, ...)`.
     pub fn propagate(
@@ -446,7 +488,7 @@ fn stage<const GRAV: bool, const THREE: bool, const FIRST: bool, const OUT: bool
     bad
 }
 
-/// The right-hand side of [`Staggered`] at `x` (block layout): dv into `kd[..3n]`,
+/// The right-hand side of [`Staggered`](super::Staggered) at `x` (block layout): dv into `kd[..3n]`,
 /// chi_dot into `kd[3n..6n]` (its entry n - 1 stays 0), the segment forces into `pf`.
 #[inline(always)]
 fn kernel<const GRAV: bool>(p: &FastParams, mu: f64, x: &[f64], kd: &mut [f64], pf: &mut [f64]) {
@@ -527,7 +569,7 @@ fn kernel<const GRAV: bool>(p: &FastParams, mu: f64, x: &[f64], kd: &mut [f64], 
     }
 }
 
-/// The right-hand side of [`Continuum`]'s 3-point fast path (`rhs_three`) at `x` (block
+/// The right-hand side of [`Continuum`](super::Continuum)'s 3-point fast path (`rhs_three`) at `x` (block
 /// layout), the same operations in the same order: P = N chi / eta at every node, then
 /// the interior rows (central differences) and the two SBP-SAT boundary rows.
 #[inline(always)]

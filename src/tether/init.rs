@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::kepler::KeplerOrbit;
-use super::scenario::{EndBody, Environment, InitialShape, TetherScenario};
+use super::scenario::{EndBody, InitialShape, TetherScenario};
 use super::TetherError;
 
 /// Node positions, velocities and tangents chi = dr/ds of an initial state.
@@ -140,10 +140,9 @@ pub fn initial_state(sc: &TetherScenario, masses: &[f64]) -> Result<InitialLayou
     };
     let mt: f64 = masses.iter().sum();
     let xc: f64 = x.iter().zip(masses).map(|(a, m)| a * m).sum::<f64>() / mt;
-    let (cm, v_cm, orbit) = match (&sc.environment, &sc.initial.orbit) {
-        (Environment::PointEarth { mu_m3_s2 }, Some(o)) => {
-            let k =
-                KeplerOrbit::from_perigee_apogee(o.perigee_radius_m, o.apogee_radius_m, *mu_m3_s2)?;
+    let (cm, v_cm, orbit) = match (sc.environment.central_mu(), &sc.initial.orbit) {
+        (Some(mu), Some(o)) => {
+            let k = KeplerOrbit::from_perigee_apogee(o.perigee_radius_m, o.apogee_radius_m, mu)?;
             (
                 [k.perigee_radius_m, 0.0, 0.0],
                 [0.0, k.perigee_speed_m_s, 0.0],

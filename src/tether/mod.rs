@@ -61,6 +61,7 @@
 //!   is a *prograde* rotation, so the scenario files carry +0.013881192.
 
 mod bead;
+mod beating;
 mod bench;
 mod cases;
 mod continuum;
@@ -82,15 +83,16 @@ mod system;
 pub use crate::check::{CheckLine, Figure, Rule};
 pub use crate::closed_form::longitudinal_period;
 pub use bead::BeadSpring;
+pub use beating::{beating_study, BeatingClass, BeatingRun, BeatingVerdict, Cycle, SwingDip};
 pub use bench::TetherBench;
-pub use cases::{
-    beating_study, validate_case, BeatingClass, BeatingRun, BeatingVerdict, CaseReport, Cycle,
-    SwingDip,
-};
+pub use cases::{validate_case, CaseReport};
 pub use continuum::{Continuum, TetherParams};
 pub use error::TetherError;
-pub use fast::FastRk4;
-pub use force::{point_gravity, ForceModel, ForcePoint, NoForce, PointGravity, EARTH_RADIUS_M};
+pub use fast::{FastRk4, NotFast};
+pub use force::{
+    point_gravity, point_gravity_difference, Carrier, EnvironmentForce, ForceModel, ForcePoint,
+    NoForce, Parts, PointGravity, StateView, Sum, EARTH_RADIUS_M,
+};
 pub use init::{initial_state, steady_rotation_profile, InitialLayout, SteadyProfile};
 pub use kepler::{
     circular_speed_and_period, payload_radius_for_rate, KeplerOrbit, MU_EARTH_REPORT,
@@ -102,10 +104,10 @@ pub use orbit::{
 };
 pub use relative::RigidRelative;
 pub use results::{base_run, run_scenario, run_tether, validate_into, SeriesRow, TetherResults};
-pub use rigid::RigidTether;
+pub use rigid::{rigid_state, RigidTether};
 pub use run::{
-    cfl_estimate, diagnostics, run, run_with_model, uses_fast_path, CflEstimate, Diagnostics,
-    OrbitElements, RunSummary, Sample,
+    cfl_estimate, diagnostics, fast_path, run, run_with_model, uses_fast_path, CflEstimate,
+    Diagnostics, OrbitElements, RunSummary, Sample,
 };
 pub use scenario::{
     DesignNode, EndBody, Environment, InitialShape, InitialState, ModelConfig, OrbitSpec, Reeling,

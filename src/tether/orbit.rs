@@ -28,7 +28,7 @@ use super::kepler::{
     circular_speed_and_period, payload_radius_for_rate, KeplerOrbit, MU_EARTH_REPORT,
     MU_EARTH_TABLES,
 };
-use super::scenario::{EndBody, Environment, TetherScenario};
+use super::scenario::{EndBody, TetherScenario};
 use super::TetherError;
 use crate::validate::Violation;
 
@@ -235,7 +235,7 @@ pub struct OrbitSetup {
 /// The orbit set-up of a scenario in orbit (`PointEarth` with an orbit, massive ends, a
 /// non-zero spin rate); `None` for anything else. Pure: builds the initial state only.
 pub fn orbit_setup(s: &TetherScenario) -> Option<Result<OrbitSetup, TetherError>> {
-    let (Environment::PointEarth { mu_m3_s2 }, Some(o)) = (&s.environment, &s.initial.orbit) else {
+    let (Some(mu), Some(o)) = (s.environment.central_mu(), &s.initial.orbit) else {
         return None;
     };
     let (EndBody::Mass(m0), EndBody::Mass(m1)) = (&s.end_0, &s.end_1) else {
@@ -247,7 +247,7 @@ pub fn orbit_setup(s: &TetherScenario) -> Option<Result<OrbitSetup, TetherError>
     }
     Some(orbit_setup_inner(
         s,
-        *mu_m3_s2,
+        mu,
         o.perigee_radius_m,
         o.apogee_radius_m,
         *m0,

@@ -15,17 +15,17 @@
 //! [`RigidTether`]'s equations. Extra per-node state (chi of the continuum) is passed
 //! through unchanged. The rigid states couple to every node, so the Jacobian is not banded.
 
+use super::force::Carrier;
 use super::init::InitialLayout;
-use super::rigid::RigidTether;
+use super::rigid::{rigid_state, RigidTether};
 use super::system::{TensionLocation, TetherSystem};
-use super::PointGravity;
 use crate::integrate::OdeSystem;
 
 /// A tether model `S` carried relative to an equivalent rigid tether (see module docs).
 #[derive(Clone, Debug)]
 pub struct RigidRelative<S: TetherSystem> {
     inner: S,
-    rigid: RigidTether,
+    rigid: RigidTether<S::Force>,
     dof: usize,
     buf_y: Vec<f64>,
     buf_dy: Vec<f64>,
@@ -36,8 +36,9 @@ const R: usize = 8;
 
 impl<S: TetherSystem> RigidRelative<S> {
     /// Wrap `inner`; the rigid reference uses `inner`'s node masses at the axial stations of
-    /// `layout` (measured along the initial axis from the CM) and the same gravity.
-    pub fn new(inner: S, layout: &InitialLayout, gravity: Option<PointGravity>) -> Self {
+    /// `layout` (measured along the initial axis from the CM), the same carriers and the
+    /// same force (`inner`'s).
+    pub fn new(inner: S, layout: &InitialLayout) -> Self {
         let n = inner.nodes();
         let axis = unit(sub(layout.r[n - 1], layout.r[0]));
         let xi = layout
@@ -45,7 +46,12 @@ impl<S: TetherSystem> RigidRelative<S> {
             .iter()
             .map(|r| dot(sub(*r, layout.cm), axis))
             .collect();
-        let rigid = RigidTether::new(inner.node_masses().to_vec(), xi, gravity);
+        let rigid = RigidTether::new(
+            inner.node_masses().to_vec(),
+            xi,
+            inner.carriers().to_vec(),
+            inner.force().clone(),
+        );
         let dof = inner.dof_per_node();
         let dim = inner.dim();
         Self {
@@ -155,6 +161,9 @@ impl<S: TetherSystem> TetherSystem for RigidRelative<S> {
     fn node_masses(&self) -> &[f64] {
         self.inner.node_masses()
     }
+    fn carriers(&self) -> &[Carrier] {
+        self.inner.carriers()
+    }
     fn force(&self) -> &S::Force {
         self.inner.force()
     }
@@ -175,16 +184,7 @@ impl<S: TetherSystem> TetherSystem for RigidRelative<S> {
             hz += m * x * dot(sub(*v, l.v_cm), perp);
             iz += m * x * x;
         }
-        let yr = [
-            l.cm[0],
-            l.cm[1],
-            l.cm[2],
-            l.v_cm[0],
-            l.v_cm[1],
-            l.v_cm[2],
-            theta,
-            hz / iz,
-        ];
+        let yr = rigid_state(l.cm, l.v_cm, theta, hz / iz);
         let inertial = self.inner.state_from(l);
         let mut y = vec![0.0; R + inertial.len()];
         y[..R].copy_from_slice(&yr);

@@ -1,26 +1,37 @@
 //! Rigid-tether reference: the "equivalent rigid tether" of section 1.4 (same end masses and
-//! tether mass, here the same node masses at the same axial stations), planar, in
-//! point-mass gravity. State `[r_c(3), v_c(3), theta, theta_dot]`: CM and the inertial angle
+//! tether mass, here the same node masses at the same axial stations), planar, under
+//! any [`ForceModel`] (the tether's own: each point mass gets its node's [`Carrier`], the
+//! unit axis as chi and the rigid velocity). State `[r_c(3), v_c(3), theta, theta_dot]`: CM and the inertial angle
 //! of the axis u = (cos theta, sin theta, 0). Eqs. 4-16's rigid-body part:
 //! M a_c = sum m_k g(r_c + xi_k u),  I theta'' = sum xi_k (u x m_k g_k) . z,  I = sum m_k xi_k^2.
 //! Used for the RMA's "tip kinematics against the rigid tether" check.
 
-use super::PointGravity;
+use super::force::{Carrier, Eval, StateView};
+use super::ForceModel;
 use crate::integrate::OdeSystem;
+
+/// The rigid tether's state `[r_c, v_c, theta, theta_dot]` from the CM position and
+/// velocity, the axis angle and the rotation rate.
+pub fn rigid_state(cm: [f64; 3], v_cm: [f64; 3], theta: f64, rate: f64) -> [f64; 8] {
+    [cm[0], cm[1], cm[2], v_cm[0], v_cm[1], v_cm[2], theta, rate]
+}
 
 /// Planar rigid tether (see the module docs).
 #[derive(Clone, Debug)]
-pub struct RigidTether {
+pub struct RigidTether<F: ForceModel> {
     masses: Vec<f64>,
     xi: Vec<f64>,
     total: f64,
     inertia: f64,
-    gravity: Option<PointGravity>,
+    carriers: Vec<Carrier>,
+    force: F,
 }
 
-impl RigidTether {
-    /// Point masses `masses` at axial stations `xi` (any origin: shifted to the CM here).
-    pub fn new(masses: Vec<f64>, xi: Vec<f64>, gravity: Option<PointGravity>) -> Self {
+impl<F: ForceModel> RigidTether<F> {
+    /// Point masses `masses` at axial stations `xi` (any origin: shifted to the CM here),
+    /// each made of `carriers[k]` (what the force sees; a tether model's
+    /// [`super::TetherSystem::carriers`]), under `force`.
+    pub fn new(masses: Vec<f64>, xi: Vec<f64>, carriers: Vec<Carrier>, force: F) -> Self {
         let total: f64 = masses.iter().sum();
         let xc = xi.iter().zip(&masses).map(|(x, m)| x * m).sum::<f64>() / total;
         let xi: Vec<f64> = xi.iter().map(|x| x - xc).collect();
@@ -30,7 +41,8 @@ impl RigidTether {
             xi,
             total,
             inertia,
-            gravity,
+            carriers,
+            force,
         }
     }
 
@@ -56,11 +68,11 @@ impl RigidTether {
     }
 }
 
-impl OdeSystem for RigidTether {
+impl<F: ForceModel> OdeSystem for RigidTether<F> {
     fn dim(&self) -> usize {
         8
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         dy[0] = y[3];
         dy[1] = y[4];
         dy[2] = y[5];
@@ -68,9 +80,11 @@ impl OdeSystem for RigidTether {
         let (s, c) = y[6].sin_cos();
         let mut f = [0.0; 3];
         let mut tau = 0.0;
-        if let Some(g) = self.gravity {
-            for (m, x) in self.masses.iter().zip(&self.xi) {
-                let a = g.accel(&[y[0] + x * c, y[1] + x * s, y[2]]);
+        let view = StateView::rigid(t, y, &self.carriers, &self.xi);
+        let ev = Eval::new(&self.force, &view);
+        if !ev.is_zero() {
+            for (k, (m, x)) in self.masses.iter().zip(&self.xi).enumerate() {
+                let a = ev.at(&view, k);
                 f[0] += m * a[0];
                 f[1] += m * a[1];
                 f[2] += m * a[2];

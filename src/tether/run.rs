@@ -8,13 +8,13 @@ use serde::{Deserialize, Serialize};
 
 use super::bead::BeadSpring;
 use super::continuum::{Continuum, TetherParams};
-use super::fast::{AosState, StepState};
+use super::fast::{fast_force, AosState, NotFast, StepState};
 use super::init::{initial_state, InitialLayout};
-use super::scenario::{Environment, Stencil, TetherModel, TetherScenario};
+use super::scenario::{Stencil, TetherModel, TetherScenario};
 use super::staggered::Staggered;
 pub use super::system::TensionLocation;
 use super::system::TetherSystem;
-use super::{FastRk4, ForceModel, NoForce, PointGravity, RigidRelative, TetherError};
+use super::{FastRk4, ForceModel, RigidRelative, TetherError};
 use crate::integrate::{integrate, IntegrateError, Method, Stats};
 use crate::monitor::Monitor;
 use crate::validate::{Checker, Validate};
@@ -256,46 +256,24 @@ pub fn run(
 ) -> Result<RunSummary, TetherError> {
     check(s)?;
     let p = params(s);
-    match (&s.environment, s.model.formulation) {
-        (Environment::FreeSpace, TetherModel::Continuum) => {
-            let m = Continuum::new(&p, s.model.stencil, NoForce);
-            let fast = FastRk4::new_three(&m);
+    // The force is built once from the environment; each formulation takes it as it is.
+    let force = s.environment.force();
+    match s.model.formulation {
+        TetherModel::Continuum => {
+            let m = Continuum::new(&p, s.model.stencil, force);
+            let fast = FastRk4::try_new_three(&m);
             run_fast(s, m, fast, monitor, sink)
         }
-        (Environment::FreeSpace, TetherModel::BeadSpring) => {
-            run_with_model(s, BeadSpring::new(&p, NoForce), monitor, sink)
-        }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::Continuum) => {
-            let m = Continuum::new(&p, s.model.stencil, PointGravity { mu: *mu_m3_s2 });
-            let fast = FastRk4::new_three(&m);
+        TetherModel::ContinuumStaggered => {
+            let m = Staggered::new(&p, force);
+            let fast = FastRk4::try_new(&m);
             run_fast(s, m, fast, monitor, sink)
         }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::BeadSpring) => run_with_model(
-            s,
-            BeadSpring::new(&p, PointGravity { mu: *mu_m3_s2 }),
-            monitor,
-            sink,
-        ),
-        (Environment::FreeSpace, TetherModel::ContinuumStaggered) => {
-            let m = Staggered::new(&p, NoForce);
-            let fast = FastRk4::new(&m);
-            run_fast(s, m, fast, monitor, sink)
-        }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumStaggered) => {
-            let m = Staggered::new(&p, PointGravity { mu: *mu_m3_s2 });
-            let fast = FastRk4::new(&m);
-            run_fast(s, m, fast, monitor, sink)
-        }
-        (Environment::FreeSpace, TetherModel::ContinuumRigidRelative) => {
-            let inner = Continuum::new(&p, s.model.stencil, NoForce);
+        TetherModel::BeadSpring => run_with_model(s, BeadSpring::new(&p, force), monitor, sink),
+        TetherModel::ContinuumRigidRelative => {
+            let inner = Continuum::new(&p, s.model.stencil, force);
             let lay = initial_state(s, inner.node_masses())?;
-            run_with_model(s, RigidRelative::new(inner, &lay, None), monitor, sink)
-        }
-        (Environment::PointEarth { mu_m3_s2 }, TetherModel::ContinuumRigidRelative) => {
-            let g = PointGravity { mu: *mu_m3_s2 };
-            let inner = Continuum::new(&p, s.model.stencil, g);
-            let lay = initial_state(s, inner.node_masses())?;
-            run_with_model(s, RigidRelative::new(inner, &lay, Some(g)), monitor, sink)
+            run_with_model(s, RigidRelative::new(inner, &lay), monitor, sink)
         }
     }
 }
@@ -467,24 +445,39 @@ pub fn run_with_model<S: TetherSystem>(
     run_from_state(s, &mut model, &mut y, monitor, sink, &layout)
 }
 
-/// True when [`run`] integrates the scenario on the fused fixed-step RK4 path
-/// ([`FastRk4`]) instead of the generic one: formulation `ContinuumStaggered`, or
-/// `Continuum` with the 3-point stencil; method `Rk4`; environment `FreeSpace` or
-/// `PointEarth`; no strain-rate damping, no slack, no bending, no reeling. The results are
-/// the same bits as the generic path's (`tests/tether_fast.rs`); [`run_with_model`] always
-/// takes the generic path.
+/// Whether [`run`] integrates the scenario on the fused fixed-step RK4 path
+/// ([`FastRk4`]) instead of the generic one, and if not, the first reason why: formulation
+/// `ContinuumStaggered`, or `Continuum` with the 3-point stencil; method `Rk4`; a force the
+/// kernels carry (the environment's [`ForceModel::parts`]: none or exactly point gravity);
+/// no strain-rate damping, no slack, no bending, no reeling. The results are the same bits
+/// as the generic path's (`tests/tether_fast.rs`); [`run_with_model`] always takes the
+/// generic path.
+pub fn fast_path(s: &TetherScenario) -> Result<(), NotFast> {
+    match s.model.formulation {
+        TetherModel::ContinuumStaggered => {}
+        TetherModel::Continuum if s.model.stencil == Stencil::Three => {}
+        TetherModel::Continuum => return Err(NotFast::FivePointStencil),
+        TetherModel::BeadSpring | TetherModel::ContinuumRigidRelative => {
+            return Err(NotFast::Formulation)
+        }
+    }
+    fast_force(&s.environment.force())?;
+    let why = [
+        (s.integrator.method != Method::Rk4, NotFast::Method),
+        (s.tether.strain_rate_damping_s != 0.0, NotFast::Damping),
+        (s.tether.slack, NotFast::Slack),
+        (s.tether.area_moment_m4 != 0.0, NotFast::Bending),
+        (s.reeling.is_some(), NotFast::Reeling),
+    ];
+    match why.into_iter().find(|(b, _)| *b) {
+        Some((_, w)) => Err(w),
+        None => Ok(()),
+    }
+}
+
+/// True when [`run`] takes the fused path ([`fast_path`] says why not).
 pub fn uses_fast_path(s: &TetherScenario) -> bool {
-    let model = match s.model.formulation {
-        TetherModel::ContinuumStaggered => true,
-        TetherModel::Continuum => s.model.stencil == Stencil::Three,
-        TetherModel::BeadSpring | TetherModel::ContinuumRigidRelative => false,
-    };
-    model
-        && s.integrator.method == Method::Rk4
-        && s.tether.strain_rate_damping_s == 0.0
-        && !s.tether.slack
-        && s.tether.area_moment_m4 == 0.0
-        && s.reeling.is_none()
+    fast_path(s).is_ok()
 }
 
 /// The staggered and continuum arms of [`run`]: the fused RK4 path when the scenario
@@ -492,11 +485,11 @@ pub fn uses_fast_path(s: &TetherScenario) -> bool {
 fn run_fast<S: TetherSystem>(
     s: &TetherScenario,
     mut model: S,
-    fast: Option<FastRk4>,
+    fast: Result<FastRk4, NotFast>,
     monitor: &dyn Monitor,
     sink: &mut dyn FnMut(&Sample),
 ) -> Result<RunSummary, TetherError> {
-    let fast = fast.filter(|_| uses_fast_path(s));
+    let fast = fast.ok().filter(|_| uses_fast_path(s));
     let Some(mut fast) = fast else {
         return run_with_model(s, model, monitor, sink);
     };
@@ -531,6 +524,109 @@ type StepObserver<'a, S> = dyn FnMut(f64, &mut dyn StepState<S>) -> ControlFlow<
 type Driver<'a, S> = dyn FnMut(&mut S, &mut [f64], &mut StepObserver<'_, S>) -> Result<(Stats, f64), IntegrateError>
     + 'a;
 
+/// The drifts and length range over the samples of a run.
+struct Drifts {
+    init_energy_j: f64,
+    init_h: [f64; 3],
+    e_scale: f64,
+    h0: f64,
+    energy: f64,
+    angular_momentum: f64,
+    lmin: f64,
+    lmax: f64,
+}
+
+impl Drifts {
+    fn new(init: &Diagnostics, e_scale: f64) -> Self {
+        Self {
+            init_energy_j: init.energy_j,
+            init_h: init.angular_momentum_kg_m2_s,
+            e_scale,
+            h0: norm(init.angular_momentum_kg_m2_s).max(f64::MIN_POSITIVE),
+            energy: 0.0,
+            angular_momentum: 0.0,
+            lmin: f64::INFINITY,
+            lmax: f64::NEG_INFINITY,
+        }
+    }
+    /// Take one sample's diagnostics into the drifts (and, with `lengths`, the range).
+    fn record(&mut self, d: &Diagnostics, lengths: bool) {
+        self.energy = self
+            .energy
+            .max((d.energy_j - self.init_energy_j).abs() / self.e_scale);
+        let dh = sub(d.angular_momentum_kg_m2_s, self.init_h);
+        self.angular_momentum = self.angular_momentum.max(norm(dh) / self.h0);
+        if lengths {
+            self.lmin = self.lmin.min(d.stretched_length_m);
+            self.lmax = self.lmax.max(d.stretched_length_m);
+        }
+    }
+}
+
+/// The strain guard of the run loop: `Some` error when the largest strain `eps` (at
+/// `node`, time `t`) is not finite or above the scenario's limit, with its likely cause.
+fn strain_guard(
+    t: f64,
+    eps: f64,
+    node: usize,
+    limit: f64,
+    cfl: &CflEstimate,
+) -> Option<TetherError> {
+    if eps.is_finite() && eps.abs() <= limit {
+        return None;
+    }
+    let cause = if !eps.is_finite() {
+        "the state became non-finite".to_string()
+    } else if cfl.exceeds {
+        format!("numerical instability: {}", cfl.note)
+    } else {
+        "physical runaway or too large a step; check stiffness, masses and the \
+         initial state, or reduce dt_s"
+            .to_string()
+    };
+    Some(if eps.is_finite() {
+        TetherError::RunawayStrain {
+            t_s: t,
+            node,
+            strain: eps,
+            limit,
+            cause,
+        }
+    } else {
+        TetherError::NonFinite {
+            t_s: t,
+            node,
+            cause,
+        }
+    })
+}
+
+/// The error of a driver that failed: a non-finite step becomes [`TetherError::NonFinite`]
+/// with the largest strain of the last good state `y`, anything else the integrator's.
+fn driver_error<S: TetherSystem>(
+    e: IntegrateError,
+    m: &S,
+    y: &[f64],
+    cfl: &CflEstimate,
+) -> TetherError {
+    match e {
+        IntegrateError::NonFinite { t } => {
+            let (eps, node) = m.max_strain(y);
+            let cause = if cfl.exceeds {
+                format!("numerical instability: {}", cfl.note)
+            } else {
+                format!("blow-up (largest strain {eps:e} at node {node} at the last good state)")
+            };
+            TetherError::NonFinite {
+                t_s: t,
+                node,
+                cause,
+            }
+        }
+        e => TetherError::Integrator(e),
+    }
+}
+
 /// The run loop around a driver (generic or fused): guards, samples, drifts, summary.
 fn run_driven<S: TetherSystem>(
     s: &TetherScenario,
@@ -550,55 +646,22 @@ fn run_driven<S: TetherSystem>(
     }
     let mut diag_model = model.clone();
     let init = diagnostics(&diag_model, y);
-    let e_scale = energy_scale(&diag_model, y, &init);
-    let h0 = norm(init.angular_momentum_kg_m2_s).max(f64::MIN_POSITIVE);
+    let mut drifts = Drifts::new(&init, energy_scale(&diag_model, y, &init));
     let mut tbuf = Vec::with_capacity(model.nodes());
     let mut next_sample = 0.0;
     let mut samples = 0usize;
     let mut steps = 0u64;
     let mut cancelled = false;
     let mut failure: Option<TetherError> = None;
-    let mut e_drift: f64 = 0.0;
-    let mut h_drift: f64 = 0.0;
-    let mut lmin = f64::INFINITY;
-    let mut lmax = f64::NEG_INFINITY;
-    let mut last_t = 0.0;
     let mut last_sampled_t = f64::NAN;
     let dur = s.duration_s;
-    let max_strain = s.max_strain;
-    let dt_note = cfl.note.clone();
-    let exceeds = cfl.exceeds;
     let mut obs = |t: f64, view: &mut dyn StepState<S>| -> ControlFlow<()> {
         steps += 1;
-        last_t = t;
         let due = t >= next_sample - 1e-9 * s.sample_interval_s;
         if due || steps.is_multiple_of(8) {
             let (eps, node) = view.max_strain(&diag_model);
-            if !eps.is_finite() || eps.abs() > max_strain {
-                let cause = if !eps.is_finite() {
-                    "the state became non-finite".to_string()
-                } else if exceeds {
-                    format!("numerical instability: {dt_note}")
-                } else {
-                    "physical runaway or too large a step; check stiffness, masses and the \
-                     initial state, or reduce dt_s"
-                        .to_string()
-                };
-                failure = Some(if eps.is_finite() {
-                    TetherError::RunawayStrain {
-                        t_s: t,
-                        node,
-                        strain: eps,
-                        limit: max_strain,
-                        cause,
-                    }
-                } else {
-                    TetherError::NonFinite {
-                        t_s: t,
-                        node,
-                        cause,
-                    }
-                });
+            if let Some(e) = strain_guard(t, eps, node, s.max_strain, &cfl) {
+                failure = Some(e);
                 return ControlFlow::Break(());
             }
         }
@@ -606,11 +669,7 @@ fn run_driven<S: TetherSystem>(
             let yy = view.state();
             diag_model.set_time(t);
             let d = diagnostics(&diag_model, yy);
-            e_drift = e_drift.max((d.energy_j - init.energy_j).abs() / e_scale);
-            let dh = sub(d.angular_momentum_kg_m2_s, init.angular_momentum_kg_m2_s);
-            h_drift = h_drift.max(norm(dh) / h0);
-            lmin = lmin.min(d.stretched_length_m);
-            lmax = lmax.max(d.stretched_length_m);
+            drifts.record(&d, true);
             let smp = sample(&diag_model, yy, t, d, &mut tbuf);
             sink(&smp);
             samples += 1;
@@ -631,30 +690,12 @@ fn run_driven<S: TetherSystem>(
     if let Some(f) = failure {
         return Err(f);
     }
-    let (stats, t_end) = match res {
-        Ok(v) => v,
-        Err(IntegrateError::NonFinite { t }) => {
-            let (eps, node) = diag_model.max_strain(y);
-            let cause = if exceeds {
-                format!("numerical instability: {}", cfl.note)
-            } else {
-                format!("blow-up (largest strain {eps:e} at node {node} at the last good state)")
-            };
-            return Err(TetherError::NonFinite {
-                t_s: t,
-                node,
-                cause,
-            });
-        }
-        Err(e) => return Err(TetherError::Integrator(e)),
-    };
+    let (stats, t_end) = res.map_err(|e| driver_error(e, &diag_model, y, &cfl))?;
     diag_model.set_time(t_end);
     let fin = diagnostics(&diag_model, y);
     if last_sampled_t != t_end {
         let d = fin.clone();
-        e_drift = e_drift.max((d.energy_j - init.energy_j).abs() / e_scale);
-        let dh = sub(d.angular_momentum_kg_m2_s, init.angular_momentum_kg_m2_s);
-        h_drift = h_drift.max(norm(dh) / h0);
+        drifts.record(&d, false);
         let smp = sample(&diag_model, y, t_end, d, &mut tbuf);
         sink(&smp);
         samples += 1;
@@ -667,10 +708,9 @@ fn run_driven<S: TetherSystem>(
         },
         "done",
     );
-    let _ = last_t;
     let (lo, hi) = (
-        lmin.min(fin.stretched_length_m),
-        lmax.max(fin.stretched_length_m),
+        drifts.lmin.min(fin.stretched_length_m),
+        drifts.lmax.max(fin.stretched_length_m),
     );
     Ok(RunSummary {
         scenario: s.name.clone(),
@@ -686,8 +726,8 @@ fn run_driven<S: TetherSystem>(
         samples_emitted: samples,
         initial: init,
         final_: fin,
-        energy_drift_rel: e_drift,
-        angular_momentum_drift_rel: h_drift,
+        energy_drift_rel: drifts.energy,
+        angular_momentum_drift_rel: drifts.angular_momentum,
         min_length_m: lo,
         max_length_m: hi,
     })

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::force::{EnvironmentForce, ForceModel, NoForce, PointGravity};
 use crate::integrate::IntegratorConfig;
 use crate::validate::{Checker, Validate};
 
@@ -262,6 +263,32 @@ pub enum Environment {
     PointEarth { mu_m3_s2: f64 },
 }
 
+impl Environment {
+    /// The force model of this environment (built once; every formulation takes it).
+    pub fn force(&self) -> EnvironmentForce {
+        match *self {
+            Environment::FreeSpace => EnvironmentForce::None(NoForce),
+            Environment::PointEarth { mu_m3_s2 } => {
+                EnvironmentForce::Point(PointGravity { mu: mu_m3_s2 })
+            }
+        }
+    }
+
+    /// Short human name ("free space", "point Earth") for views.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Environment::FreeSpace => "free space",
+            Environment::PointEarth { .. } => "point Earth",
+        }
+    }
+
+    /// Gravitational parameter of the central body, m^3/s^2, when there is one (the CM
+    /// orbit, the Kepler set-up and the orbit cases need it).
+    pub fn central_mu(&self) -> Option<f64> {
+        self.force().central_mu()
+    }
+}
+
 /// CM orbit given by perigee and apogee radius (from the Earth's centre); the CM starts at
 /// perigee.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -336,6 +363,33 @@ impl ValidationCase {
 
 impl Validate for TetherScenario {
     fn validate(&self, c: &mut Checker) {
+        self.validate_model(c);
+        self.validate_initial(c);
+        self.validate_reeling(c);
+        let integ_ok = c.at("integrator", |c| {
+            let before = c.violations.len();
+            self.integrator.validate(c);
+            c.violations.len() == before
+        });
+        let dur_ok = c.positive("duration_s", self.duration_s, "s");
+        let smp_ok = c.positive("sample_interval_s", self.sample_interval_s, "s");
+        c.finite_in("max_strain", self.max_strain, 1e-6, 10.0, "");
+        if !(1..=MAX_STEPS_LIMIT).contains(&self.max_steps) {
+            c.fail(
+                "max_steps",
+                format!("is {}", self.max_steps),
+                format!("an integer in [1, {MAX_STEPS_LIMIT:e}]"),
+                "the step-count cap; default 10000000",
+            );
+        } else if integ_ok && dur_ok && smp_ok {
+            self.validate_run_length(c);
+        }
+    }
+}
+
+impl TetherScenario {
+    /// Name, tether, end bodies, discretisation and the formulation's restrictions.
+    fn validate_model(&self, c: &mut Checker) {
         if self.name.trim().is_empty() {
             c.fail(
                 "name",
@@ -426,6 +480,10 @@ impl Validate for TetherScenario {
                 "",
             );
         }
+    }
+
+    /// Environment, initial shape, rotation rate and orbit.
+    fn validate_initial(&self, c: &mut Checker) {
         if let Environment::PointEarth { mu_m3_s2 } = self.environment {
             c.at("environment", |c| {
                 c.finite_in("mu_m3_s2", mu_m3_s2, 1e5, 1e20, "m^3/s^2")
@@ -505,6 +563,10 @@ impl Validate for TetherScenario {
                 _ => {}
             }
         });
+    }
+
+    /// Reeling rates, formulation, remaining length and deployer masses.
+    fn validate_reeling(&self, c: &mut Checker) {
         if let Some(r) = &self.reeling {
             c.at("reeling", |c| {
                 let a = c.finite_in("rate_0_m_s", r.rate_0_m_s, -1e4, 1e4, "m/s");
@@ -558,24 +620,6 @@ impl Validate for TetherScenario {
                     }
                 }
             });
-        }
-        let integ_ok = c.at("integrator", |c| {
-            let before = c.violations.len();
-            self.integrator.validate(c);
-            c.violations.len() == before
-        });
-        let dur_ok = c.positive("duration_s", self.duration_s, "s");
-        let smp_ok = c.positive("sample_interval_s", self.sample_interval_s, "s");
-        c.finite_in("max_strain", self.max_strain, 1e-6, 10.0, "");
-        if !(1..=MAX_STEPS_LIMIT).contains(&self.max_steps) {
-            c.fail(
-                "max_steps",
-                format!("is {}", self.max_steps),
-                format!("an integer in [1, {MAX_STEPS_LIMIT:e}]"),
-                "the step-count cap; default 10000000",
-            );
-        } else if integ_ok && dur_ok && smp_ok {
-            self.validate_run_length(c);
         }
     }
 }

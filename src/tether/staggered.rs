@@ -37,11 +37,13 @@
 //!
 //! Not here (validated): bending (needs curvature at nodes: use `Continuum`), reeling.
 
-use super::bead::lumped_masses;
+use super::bead::{lumped_carriers, lumped_masses};
 use super::continuum::TetherParams;
+use super::fast::{fast_force, FastParams, FastRk4, NotFast};
+use super::force::{point_gravity, Carrier, Eval, StateView};
 use super::init::InitialLayout;
 use super::system::{TensionLocation, TetherSystem};
-use super::{point_gravity, ForceModel, ForcePoint};
+use super::ForceModel;
 use crate::integrate::OdeSystem;
 
 /// Staggered r-v-chi continuum tether (see the module docs).
@@ -59,6 +61,7 @@ pub struct Staggered<F: ForceModel> {
     force: F,
     masses: Vec<f64>,
     inv_m: Vec<f64>,
+    carriers: Vec<Carrier>,
     /// Segment force vectors P_j, n - 1.
     p: Vec<[f64; 3]>,
 }
@@ -82,6 +85,7 @@ impl<F: ForceModel> Staggered<F> {
             force,
             masses,
             inv_m,
+            carriers: lumped_carriers(p),
             p: vec![[0.0; 3]; n - 1],
         }
     }
@@ -93,17 +97,19 @@ impl<F: ForceModel> Staggered<F> {
 
     /// What the fused fixed-step RK4 path ([`super::fast`]) needs: `None` unless the
     /// model is one it integrates with the same operations as [`OdeSystem::rhs`] (no
-    /// damping, no slack, and a force that is zero or exactly point gravity).
-    pub(crate) fn fast_params(&self) -> Option<super::fast::FastParams> {
-        let grav = if self.force.is_zero() {
-            None
-        } else {
-            Some(self.force.point_mass_mu()?)
-        };
-        if self.ea_c != 0.0 || self.slack || self.n < 3 {
-            return None;
+    /// damping, no slack, and a force that is zero or exactly point gravity); the error
+    /// names the first thing it cannot carry.
+    pub(crate) fn fast_params(&self) -> Result<FastParams, NotFast> {
+        let grav = fast_force(&self.force)?;
+        let why = [
+            (self.ea_c != 0.0, NotFast::Damping),
+            (self.slack, NotFast::Slack),
+            (self.n < 3, NotFast::FewNodes),
+        ];
+        if let Some((_, w)) = why.into_iter().find(|(b, _)| *b) {
+            return Err(w);
         }
-        Some(super::fast::FastParams {
+        Ok(FastParams {
             n: self.n,
             inv_ds: self.inv_ds,
             ea: self.ea,
@@ -173,30 +179,17 @@ impl<F: ForceModel> OdeSystem for Staggered<F> {
         }
         dy[9 * m + 6..9 * m + 9].fill(0.0);
         // Pass 2, nodes: dr = v, dv = (P_i - P_{i-1}) / M_i + g(r_i).
-        let zero = self.force.is_zero();
-        let point_mu = self.force.point_mass_mu();
-        let force = &self.force;
-        let (rho_a, masses) = (self.rho_a, &self.masses[..n]);
-        let grav = |i: usize, s: &[f64]| -> [f64; 3] {
-            if zero {
-                [0.0; 3]
-            } else if let Some(mu) = point_mu {
-                point_gravity(mu, [s[0], s[1], s[2]])
-            } else {
-                force.acceleration(&ForcePoint {
-                    t_s: t,
-                    r: [s[0], s[1], s[2]],
-                    v: [s[3], s[4], s[5]],
-                    tangent: if i < m { [s[6], s[7], s[8]] } else { [0.0; 3] },
-                    mass_scale: if i == 0 || i == m { masses[i] } else { rho_a },
-                })
-            }
+        let view = StateView::staggered(t, y, &self.carriers);
+        let ev = Eval::new(&self.force, &view);
+        let point_mu = match ev {
+            Eval::Point(mu) => Some(mu),
+            _ => None,
         };
         let p = &self.p[..m];
         let inv_m = &self.inv_m[..n];
         let mut node = |i: usize, f: [f64; 3]| {
             let s = &y[9 * i..9 * i + 9];
-            let g = grav(i, s);
+            let g = ev.at(&view, i);
             let d = &mut dy[9 * i..9 * i + 6];
             let im = inv_m[i];
             d[0] = s[3];
@@ -209,7 +202,7 @@ impl<F: ForceModel> OdeSystem for Staggered<F> {
         node(0, p[0]);
         let l = p[m - 1];
         node(m, [-l[0], -l[1], -l[2]]);
-        if let (false, Some(mu)) = (zero, point_mu) {
+        if let Some(mu) = point_mu {
             // interior nodes, point gravity: the common case, without per-node branches
             for i in 1..m {
                 let (a, b) = (p[i - 1], p[i]);
@@ -259,6 +252,9 @@ impl<F: ForceModel> TetherSystem for Staggered<F> {
     }
     fn node_masses(&self) -> &[f64] {
         &self.masses
+    }
+    fn carriers(&self) -> &[Carrier] {
+        &self.carriers
     }
     fn force(&self) -> &F {
         &self.force
@@ -333,5 +329,19 @@ impl<F: ForceModel> TetherSystem for Staggered<F> {
             }
         }
         best
+    }
+}
+
+impl FastRk4 {
+    /// The fused integrator for a staggered `model`, or `None` when the model is outside
+    /// its scope (strain-rate damping, slack, or a force other than none / exact point
+    /// gravity); [`FastRk4::try_new`] says which.
+    pub fn new<F: ForceModel>(model: &Staggered<F>) -> Option<Self> {
+        Self::try_new(model).ok()
+    }
+
+    /// As [`FastRk4::new`], with the reason when the model is outside the fused path.
+    pub fn try_new<F: ForceModel>(model: &Staggered<F>) -> Result<Self, NotFast> {
+        Ok(Self::with(model.fast_params()?))
     }
 }

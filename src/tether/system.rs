@@ -1,6 +1,7 @@
 //! What the run loop, the diagnostics and the validation cases need from a tether
 //! discretisation, beyond `OdeSystem`.
 
+use super::force::Carrier;
 use super::init::InitialLayout;
 use super::ForceModel;
 use crate::integrate::OdeSystem;
@@ -26,6 +27,9 @@ pub trait TetherSystem: OdeSystem + Clone {
     /// Mass carried by each node for the diagnostics (quadrature weight rho*A*w_i plus end
     /// and design masses), kg.
     fn node_masses(&self) -> &[f64];
+    /// What each node carries for the forces (its tether length and rho A, its body):
+    /// the [`Carrier`] of every [`super::ForcePoint`] the model builds at that node.
+    fn carriers(&self) -> &[Carrier];
     /// External forces.
     fn force(&self) -> &Self::Force;
     /// Axial stiffness EA, N, and mass per length, kg/m.

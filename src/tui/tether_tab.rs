@@ -30,8 +30,8 @@ use crate::monitor::Monitor;
 use crate::registry::{Member, Results, Scenario, WorkbenchId};
 use crate::report::{check_line, sig};
 use crate::tether::{
-    self, CaseReport, EndBody, Environment, InitialShape, Rule, Sample, SeriesRow, TetherBench,
-    TetherResults, TetherScenario,
+    self, CaseReport, EndBody, InitialShape, Rule, Sample, SeriesRow, TetherBench, TetherResults,
+    TetherScenario,
 };
 use crate::validate::{Checker, Validate};
 
@@ -698,11 +698,9 @@ fn setup(f: &mut Frame, area: Rect, app: &Screen) {
         ),
         kv(
             "environment",
-            match &s.environment {
-                Environment::FreeSpace => "free space".into(),
-                Environment::PointEarth { mu_m3_s2 } => {
-                    format!("point Earth, μ = {} m³/s²", sig(*mu_m3_s2))
-                }
+            match s.environment.central_mu() {
+                None => s.environment.name().into(),
+                Some(mu) => format!("{}, μ = {} m³/s²", s.environment.name(), sig(mu)),
             },
         ),
         kv(
