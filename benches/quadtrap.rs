@@ -50,7 +50,7 @@ fn main() {
         let d = ShotDraw::from_errors(&s, &e);
         let opts = ShotOptions {
             keep_record: true,
-            ideal_release_s: Some(ideal_release(&s).0),
+            ideal_release_s: Some(ideal_release(&s).expect("the empty trap closes").0),
             ..Default::default()
         };
         let mut best = f64::INFINITY;

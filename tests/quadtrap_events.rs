@@ -24,7 +24,7 @@ fn shot(s: &QuadTrapScenario, e: &ShotErrors, scale: f64) -> ShotResult {
         tolerance_scale: scale,
         noiseless: true,
         t_end_s: Some(3.0),
-        ideal_release_s: Some(ideal_release(s).0),
+        ideal_release_s: Some(ideal_release(s).expect("the empty trap closes").0),
         ..Default::default()
     };
     run_shot(s, &d, &o, &NoMonitor, &mut |_| {})
@@ -239,7 +239,7 @@ fn stages_on_the_traces_match_the_true_events() {
         let d = ShotDraw::from_errors(s, e);
         let o = ShotOptions {
             t_end_s: Some(3.0),
-            ideal_release_s: Some(ideal_release(s).0),
+            ideal_release_s: Some(ideal_release(s).expect("the empty trap closes").0),
             ..Default::default()
         };
         let r = run_shot(s, &d, &o, &NoMonitor, &mut |_| {});

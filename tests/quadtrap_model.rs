@@ -114,8 +114,8 @@ fn closure_against_pendulum(l: f64) -> (f64, f64, f64, f64) {
     let th0 = (p.a_open * std::f64::consts::SQRT_2 / p.wire_len).asin();
     let th1 = (p.a_min * std::f64::consts::SQRT_2 / p.wire_len).asin();
     let sim = simulate_params(&p, 1e-10, 1e-10)
-        .t_closed_s
-        .expect("closes");
+        .expect("closes")
+        .t_closed_s;
     let (sym, _) = symmetric_mode_closure(p.m_block, p.m_bar, p.wire_len, p.g, &|_| 0.0, th0, th1);
     let exact = pendulum_time_to(p.wire_len, p.g, th0, th1);
     (sim, sym, exact, th0.to_degrees())
@@ -187,7 +187,7 @@ fn shot_at(s: &QuadTrapScenario, e: &ShotErrors, scale: f64) -> mxer::quadtrap::
         tolerance_scale: scale,
         noiseless: true,
         t_end_s: Some(3.0),
-        ideal_release_s: Some(ideal_release(s).0),
+        ideal_release_s: Some(ideal_release(s).expect("the empty trap closes").0),
         ..Default::default()
     };
     run_shot(s, &d, &o, &NoMonitor, &mut |_| {})

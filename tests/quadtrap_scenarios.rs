@@ -48,7 +48,7 @@ fn dialled_in_delays_match_the_model() {
     // QT2/QT3 carry the model's ideal fixed delay (trigger = ideal release - solenoid delay).
     for f in ["quadtrap_qt2.ron", "quadtrap_qt3.ron"] {
         let s = quadtrap_common::load(f);
-        let (rel, _) = ideal_release(&s);
+        let (rel, _) = ideal_release(&s).expect("the empty trap closes");
         let Trigger::FixedDelay { delay_s } = &s.trigger else {
             panic!("{f}: fixed delay expected");
         };

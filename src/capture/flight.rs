@@ -7,16 +7,21 @@
 //!   layout (CM at perigee, rigid spin), turned about the CM by the start spin phase.
 //! - EOP: the tip at the fixed time `t_c` (interpolated inside the step holding it).
 //! - CAP, ORB: local minima of the tip-payload distance d(t) inside `[t_c - w, t_c + w]`,
-//!   as roots of g(t) = (r_tip - r_p) . (v_tip - v_p) rising through zero, located by the
-//!   Illinois (modified regula falsi) method on the step's interpolant, to `t_tol_s`. Of
-//!   all local minima in the window the smallest distance wins; when d has no interior
-//!   minimum the smaller window end is taken and flagged `at_edge`.
+//!   as roots of g(t) = (r_tip - r_p) . (v_tip - v_p) rising through zero, found by the
+//!   shared event locator (`integrate::Locator`: sign checks at the step ends, the root by
+//!   `signal::find_root` on the step's interpolant, to `t_tol_s`, the end past the minimum)
+//!   on the part of each step inside the window. Of all local minima in the window the
+//!   smallest distance wins; when d has no interior minimum the smaller window end is taken
+//!   and flagged `at_edge`.
 
 use std::ops::ControlFlow;
 
 use serde::{Deserialize, Serialize};
 
-use crate::integrate::{integrate_dense, IntegrateError, IntegratorConfig, Method, Step};
+use crate::integrate::{
+    integrate_dense, Direction, Event, EventHit, IntegrateError, IntegratorConfig, Locator, Method,
+    Step, Within,
+};
 use crate::monitor::Monitor;
 use crate::tether::{
     initial_state, BeadSpring, Continuum, EndBody, Environment, FastRk4, InitialShape,
@@ -201,12 +206,62 @@ pub fn tether_scenario(plan: &FlightPlan, p: &SampleParams) -> TetherScenario {
     }
 }
 
-/// The reason a flight stopped because the monitor asked it to.
+/// Why a flight failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FlightError {
+    /// The monitor asked to stop.
+    #[error("cancelled")]
+    Cancelled,
+    /// The tether state stopped being usable at `t_s`, in `part` (the whole state, the mean
+    /// strain): `cause` says what and how to fix it.
+    #[error("{cause} at t = {t_s:.1} s ({part})")]
+    Diverged {
+        t_s: f64,
+        part: String,
+        cause: String,
+    },
+    /// The tether engine refused the sample's start state.
+    #[error("the sample's start state: {0}")]
+    Start(#[from] crate::tether::TetherError),
+    /// The integrator failed (other than by a non-finite state, which is `Diverged`).
+    #[error("{0}")]
+    Integrate(IntegrateError),
+    /// The run never reached `what` (the capture time, the search window).
+    #[error("the run ended before {what}")]
+    NotReached { what: &'static str },
+}
+
+impl FlightError {
+    fn of(e: IntegrateError) -> Self {
+        match e {
+            IntegrateError::NonFinite { t } => FlightError::Diverged {
+                t_s: t,
+                part: "the tether state".into(),
+                cause: "the state became non-finite (numerical instability: reduce dt_s)".into(),
+            },
+            e => FlightError::Integrate(e),
+        }
+    }
+}
+
+/// The message of [`FlightError::Cancelled`], for callers that still keep failures as text
+/// (match `FlightError::Cancelled` instead where the error is typed).
 pub const CANCELLED: &str = "cancelled";
 
+/// For callers that keep a flight's failure as text (the campaign's sample outcomes).
+impl From<FlightError> for String {
+    fn from(e: FlightError) -> Self {
+        e.to_string()
+    }
+}
+
 /// Fly one sample; `monitor` is polled for cancel (the flight then fails with
-/// [`CANCELLED`]).
-pub fn fly(plan: &FlightPlan, p: &SampleParams, monitor: &dyn Monitor) -> Result<Flight, String> {
+/// [`FlightError::Cancelled`]).
+pub fn fly(
+    plan: &FlightPlan,
+    p: &SampleParams,
+    monitor: &dyn Monitor,
+) -> Result<Flight, FlightError> {
     let ts = tether_scenario(plan, p);
     let tp = TetherParams::from_scenario(&ts);
     let g = PointGravity { mu: plan.mu_m3_s2 };
@@ -310,7 +365,6 @@ impl Layout {
 /// Per-payload search state.
 struct Search {
     payload: Payload,
-    g_prev: Option<(f64, f64)>,
     best: Option<Approach>,
     minima: usize,
     edge: Option<Approach>,
@@ -343,8 +397,8 @@ fn start_state<S: TetherSystem>(
     plan: &FlightPlan,
     ts: &TetherScenario,
     model: &S,
-) -> Result<Vec<f64>, String> {
-    let mut lay0 = initial_state(ts, model.node_masses()).map_err(|e| e.to_string())?;
+) -> Result<Vec<f64>, FlightError> {
+    let mut lay0 = initial_state(ts, model.node_masses())?;
     let (s, c) = plan.phase_rad.sin_cos();
     let (cm, vcm) = (lay0.cm, lay0.v_cm);
     for i in 0..lay0.r.len() {
@@ -379,7 +433,7 @@ fn fly_model<S: TetherSystem>(
     mut model: S,
     fast: Option<FastRk4>,
     monitor: &dyn Monitor,
-) -> Result<Flight, String> {
+) -> Result<Flight, FlightError> {
     let mut y = start_state(plan, ts, &model)?;
     let lay = layout_of(&model);
     let tc = plan.t_capture_s;
@@ -403,20 +457,11 @@ fn fly_model<S: TetherSystem>(
             ControlFlow::Continue(())
         });
         if cancelled {
-            return Err(CANCELLED.into());
+            return Err(FlightError::Cancelled);
         }
-        match r {
-            Ok((st, t)) => {
-                fast_steps = st.steps;
-                t_start = t;
-            }
-            Err(IntegrateError::NonFinite { t }) => {
-                return Err(format!(
-                "the state became non-finite at t = {t:.1} s (numerical instability: reduce dt_s)"
-            ))
-            }
-            Err(e) => return Err(e.to_string()),
-        }
+        let (st, t) = r.map_err(FlightError::of)?;
+        fast_steps = st.steps;
+        t_start = t;
     }
     let mut eop: Option<Snapshot> = None;
     let mut searches: Vec<Search> = plan
@@ -424,7 +469,6 @@ fn fly_model<S: TetherSystem>(
         .iter()
         .map(|p| Search {
             payload: *p,
-            g_prev: None,
             best: None,
             minima: 0,
             edge: None,
@@ -436,21 +480,40 @@ fn fly_model<S: TetherSystem>(
     let mut next_series = 0.0;
     let mut track = Vec::new();
     let max_strain = ts.max_strain;
-    let mut failure: Option<String> = None;
+    let mut failure: Option<FlightError> = None;
+    // Closest approaches: g_k = (r_tip - r_p,k) . (v_tip - v_p,k) rising through zero (a
+    // local minimum of the distance to payload k), on the part of each step in [lo, hi].
+    let minima = plan
+        .payloads
+        .iter()
+        .map(|_| Event::new(Direction::Rising, plan.t_tol_s))
+        .collect();
+    let mut locator = Locator::new(minima, 1, y.len());
+    let mut g_all = |t: f64, y: &[f64], out: &mut [f64]| {
+        for (o, sr) in out.iter_mut().zip(&plan.payloads) {
+            *o = g_of(&lay, sr, t, y);
+        }
+    };
+    let mut in_window = false;
+    let mut hits: Vec<EventHit> = Vec::new();
     let mut obs = |st: &Step| -> ControlFlow<()> {
         steps += 1;
         if steps.is_multiple_of(512) && monitor.is_cancelled() {
-            failure = Some(CANCELLED.into());
+            failure = Some(FlightError::Cancelled);
             return ControlFlow::Break(());
         }
         if steps.is_multiple_of(64) || st.t >= lo {
             let p = lay.series(st.t, st.y);
             if !p.mean_strain.is_finite() || p.mean_strain.abs() > max_strain {
-                failure = Some(format!(
-                    "mean strain {:e} at t = {:.1} s (limit {max_strain}): the run diverged; \
-                     reduce dt_s or check the stability estimate",
-                    p.mean_strain, st.t
-                ));
+                failure = Some(FlightError::Diverged {
+                    t_s: st.t,
+                    part: "mean strain".into(),
+                    cause: format!(
+                        "mean strain {:e} (limit {max_strain}): the run diverged; reduce dt_s \
+                         or check the stability estimate",
+                        p.mean_strain
+                    ),
+                });
                 return ControlFlow::Break(());
             }
         }
@@ -475,53 +538,41 @@ fn fly_model<S: TetherSystem>(
             st.interpolate(tc, &mut buf);
             eop = Some(lay.snapshot(tc, &buf));
         }
-        if st.t < lo || st.t_prev > hi {
+        if st.t < lo || st.t_prev > hi || searches.is_empty() {
             return ControlFlow::Continue(());
         }
-        for sr in searches.iter_mut() {
-            // g and d at the step ends that lie in the window.
-            let (t0, g0) = match sr.g_prev {
-                Some(v) => v,
-                None => {
-                    // First step reaching the window: start at the window's start.
-                    let t0 = lo.max(st.t_prev);
-                    st.interpolate(t0, &mut buf);
-                    let e = approach(&lay, &sr.payload, t0, &buf, true);
-                    sr.edge = Some(e);
-                    (t0, g_of(&lay, &sr.payload, t0, &buf))
-                }
-            };
-            let t1 = hi.min(st.t);
-            let g1 = if t1 == st.t {
-                g_of(&lay, &sr.payload, t1, st.y)
-            } else {
-                st.interpolate(t1, &mut buf);
-                g_of(&lay, &sr.payload, t1, &buf)
-            };
-            if g0 < 0.0 && g1 >= 0.0 {
-                let tr = illinois(t0, g0, t1, g1, plan.t_tol_s, |t| {
-                    st.interpolate(t, &mut buf);
-                    g_of(&lay, &sr.payload, t, &buf)
-                });
-                st.interpolate(tr, &mut buf);
-                let a = approach(&lay, &sr.payload, tr, &buf, false);
-                sr.minima += 1;
-                if sr.best.as_ref().is_none_or(|b| a.distance_m < b.distance_m) {
-                    sr.best = Some(a);
-                }
+        let (t0, t1) = (lo.max(st.t_prev), hi.min(st.t));
+        if !in_window {
+            // First step reaching the window: start at the window's start.
+            in_window = true;
+            st.interpolate(t0, &mut buf);
+            locator.start(t0, &buf, &mut g_all);
+            for sr in searches.iter_mut() {
+                sr.edge = Some(approach(&lay, &sr.payload, t0, &buf, true));
             }
-            if t1 == hi {
-                let e = if t1 == st.t {
-                    approach(&lay, &sr.payload, t1, st.y, true)
-                } else {
-                    st.interpolate(t1, &mut buf);
-                    approach(&lay, &sr.payload, t1, &buf, true)
-                };
+        }
+        let part = Within { step: st, t0, t1 };
+        hits.clear();
+        if let Err(e) = locator.step(&part, &mut g_all, &mut hits) {
+            failure = Some(FlightError::Integrate(e));
+            return ControlFlow::Break(());
+        }
+        for h in &hits {
+            let sr = &mut searches[h.event];
+            let a = approach(&lay, &sr.payload, h.t, &h.y, false);
+            sr.minima += 1;
+            if sr.best.as_ref().is_none_or(|b| a.distance_m < b.distance_m) {
+                sr.best = Some(a);
+            }
+        }
+        if t1 == hi {
+            st.interpolate(t1, &mut buf);
+            for sr in searches.iter_mut() {
+                let e = approach(&lay, &sr.payload, t1, &buf, true);
                 if sr.edge.as_ref().is_none_or(|b| e.distance_m < b.distance_m) {
                     sr.edge = Some(e);
                 }
             }
-            sr.g_prev = Some((t1, g1));
         }
         ControlFlow::Continue(())
     };
@@ -536,16 +587,10 @@ fn fly_model<S: TetherSystem>(
     if let Some(f) = failure {
         return Err(f);
     }
-    match res {
-        Ok(_) => {}
-        Err(IntegrateError::NonFinite { t }) => {
-            return Err(format!(
-                "the state became non-finite at t = {t:.1} s (numerical instability: reduce dt_s)"
-            ))
-        }
-        Err(e) => return Err(e.to_string()),
-    }
-    let eop = eop.ok_or("the run ended before the capture time")?;
+    res.map_err(FlightError::of)?;
+    let eop = eop.ok_or(FlightError::NotReached {
+        what: "the capture time",
+    })?;
     let mut approaches = Vec::new();
     for sr in searches {
         let a = match (sr.best, sr.edge) {
@@ -565,7 +610,11 @@ fn fly_model<S: TetherSystem>(
                 b
             }
             (None, Some(e)) => e,
-            (None, None) => return Err("the closest-approach window was never reached".into()),
+            (None, None) => {
+                return Err(FlightError::NotReached {
+                    what: "the closest-approach window",
+                })
+            }
         };
         approaches.push(a);
     }
@@ -603,7 +652,7 @@ pub fn portrait(
     before_s: f64,
     after_s: f64,
     every_s: f64,
-) -> Result<Portrait, String> {
+) -> Result<Portrait, FlightError> {
     let ts = tether_scenario(plan, p);
     let mut heavy = ts.clone();
     heavy.end_1 = EndBody::Mass(p.capture_mass_kg + payload_mass_kg);
@@ -651,7 +700,7 @@ fn portrait_model<S: TetherSystem>(
     mut light: S,
     mut heavy: S,
     (tc, pv, mp, before_s, after_s, every_s): (f64, [f64; 3], f64, f64, f64, f64),
-) -> Result<Portrait, String> {
+) -> Result<Portrait, FlightError> {
     let mut y = start_state(plan, ts, &light)?;
     let lay = layout_of(&light);
     let mut buf = vec![0.0; y.len()];
@@ -673,7 +722,7 @@ fn portrait_model<S: TetherSystem>(
     let mut before = Vec::new();
     let start = (tc - before_s).max(0.0);
     let mut next = start;
-    let fail = |e: IntegrateError| format!("portrait run: {e}");
+    let fail = FlightError::of;
     integrate_dense(
         &mut light,
         &plan.integrator,
@@ -727,29 +776,9 @@ fn portrait_model<S: TetherSystem>(
     })
 }
 
-/// Illinois (modified regula falsi, Dowell & Jarratt 1971) root of `f` on `[a, b]` with
-/// `f(a) < 0 <= f(b)`, to width `tol`; returns the bracket end where f >= 0.
-pub fn illinois(a: f64, fa: f64, b: f64, fb: f64, tol: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
-    let mut br = crate::signal::Illinois::new(a, fa, b, fb);
-    for _ in 0..200 {
-        if br.width() <= tol || br.fb == 0.0 {
-            break;
-        }
-        let c = br.next();
-        br.update(c, f(c));
-    }
-    br.b
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn illinois_finds_a_cubic_root() {
-        let r = illinois(0.0, -2.0, 2.0, 6.0, 1e-12, |x| x * x * x - 2.0);
-        assert!((r - 2f64.cbrt()).abs() < 1e-11, "{r}");
-    }
 
     #[test]
     fn circular_payload_moves_at_circular_speed() {

@@ -165,8 +165,14 @@ fn hermite(a: &Rel, b: &Rel, t: f64) -> [f64; 2] {
 }
 
 /// The interval around `t0` (the capture instant, a track point) during which
-/// −r(t) is inside `w`, ends by bisection to 1e-6 s.
-fn time_inside(track: &[Rel], t0: f64, w: &WindowShape) -> TimeInside {
+/// −r(t) is inside `w`; its ends are the roots of `level(−r(t)) − 1` on the track's cubic
+/// Hermite between the two track points around each, by `signal::find_root` to 1e-6 s (the
+/// end returned is the one outside).
+fn time_inside(
+    track: &[Rel],
+    t0: f64,
+    w: &WindowShape,
+) -> Result<TimeInside, crate::signal::RootError> {
     let inside = |q: [f64; 2]| w.level([-q[0], -q[1]]) <= 1.0;
     let k0 = track
         .iter()
@@ -180,46 +186,39 @@ fn time_inside(track: &[Rel], t0: f64, w: &WindowShape) -> TimeInside {
         duration_s: None,
     };
     if track.is_empty() || !inside(track[k0].r) {
-        return none;
+        return Ok(none);
     }
-    let edge = |a: &Rel, b: &Rel| -> f64 {
-        // a inside, b outside.
-        let (mut lo, mut hi) = (a.t, b.t);
-        let into = a.t < b.t;
-        for _ in 0..60 {
-            let m = 0.5 * (lo + hi);
-            let q = hermite(if into { a } else { b }, if into { b } else { a }, m);
-            if inside(q) {
-                lo = m;
-            } else {
-                hi = m;
-            }
-            if (hi - lo).abs() < 1e-6 {
-                break;
-            }
-        }
-        0.5 * (lo + hi)
+    let edge = |a: &Rel, b: &Rel| -> Result<f64, crate::signal::RootError> {
+        // a inside, b outside: level - 1 goes from <= 0 to > 0 (the Hermite between the two
+        // track points, in time order, is exact at both).
+        let (p, q) = if a.t < b.t { (a, b) } else { (b, a) };
+        let f = |t: f64| {
+            let r = hermite(p, q, t);
+            w.level([-r[0], -r[1]]) - 1.0
+        };
+        let tol = crate::signal::RootTol::width(1e-6);
+        crate::signal::find_root_of(f, a.t, b.t, tol).map(|r| r.x)
     };
     let mut exit = None;
     for k in k0..track.len() - 1 {
         if !inside(track[k + 1].r) {
-            exit = Some(edge(&track[k], &track[k + 1]) - t0);
+            exit = Some(edge(&track[k], &track[k + 1])? - t0);
             break;
         }
     }
     let mut entry = None;
     for k in (1..=k0).rev() {
         if !inside(track[k - 1].r) {
-            entry = Some(edge(&track[k], &track[k - 1]) - t0);
+            entry = Some(edge(&track[k], &track[k - 1])? - t0);
             break;
         }
     }
-    TimeInside {
+    Ok(TimeInside {
         window: w.label.clone(),
         duration_s: entry.zip(exit).map(|(a, b)| b - a),
         entry_s: entry,
         exit_s: exit,
-    }
+    })
 }
 
 fn path(
@@ -228,7 +227,7 @@ fn path(
     t0: f64,
     table_half_s: f64,
     windows: &[WindowShape],
-) -> PathKinematics {
+) -> Result<PathKinematics, crate::signal::RootError> {
     let points: Vec<RelativePoint> = track
         .iter()
         .filter(|p| (p.t - t0).abs() <= table_half_s + 1e-9)
@@ -260,15 +259,18 @@ fn path(
     } else {
         f64::NAN
     };
-    PathKinematics {
+    Ok(PathKinematics {
         label: label.into(),
         x_range_m: range(&|p| p.x_m),
         y_range_m: range(&|p| p.y_m),
         points,
         speed_at_capture_m_s: speed,
         acceleration_at_capture_m_s2: acc,
-        time_inside: windows.iter().map(|w| time_inside(track, t0, w)).collect(),
-    }
+        time_inside: windows
+            .iter()
+            .map(|w| time_inside(track, t0, w))
+            .collect::<Result<_, _>>()?,
+    })
 }
 
 /// A tip-frame ellipse (centre, semi-axes, angle from the tether axis x) of the capture
@@ -394,6 +396,7 @@ pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, String> {
             .map(|s| local(inp.payload.state(s.t_s).0))
             .collect(),
     };
+    let inside = |e: crate::signal::RootError| format!("time inside a window: {e}");
     Ok(Kinematics {
         scene,
         table_half_s: inp.table_half_s,
@@ -404,14 +407,16 @@ pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, String> {
             tc,
             inp.table_half_s,
             &inp.windows,
-        ),
+        )
+        .map_err(inside)?,
         rigid: path(
             "rigid tip, ideal rendezvous",
             &rigid,
             tc,
             inp.table_half_s,
             &inp.windows,
-        ),
+        )
+        .map_err(inside)?,
         windows: inp.windows.clone(),
         rigid_arm_m: d,
         rigid_payload_radius_m: r_pay,

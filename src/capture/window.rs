@@ -348,7 +348,8 @@ pub fn payloads(sc: &CaptureScenario, at: &Snapshot) -> [Payload; 2] {
 /// places), so a fixed-point update diverges. We scan phi on 24 points of the circle with a
 /// coarse model (9 nodes, dt 0.5 s), take the sign change of the wrapped residual nearest
 /// the rigid guess -omega t_c, check the bracket with the campaign's model (widening it
-/// when needed) and refine it by Illinois to `phase_tol_rad`.
+/// when needed) and refine it by `signal::find_root` to a residual of `phase_tol_rad` (at
+/// most `phase_iterations` runs; the best phase found when that cap ends the search).
 pub fn start_phase(
     sc: &CaptureScenario,
     plan: &FlightPlan,
@@ -402,26 +403,20 @@ pub fn start_phase(
         if rl.signum() == rh.signum() || rl.abs() + rh.abs() >= std::f64::consts::PI {
             continue;
         }
-        // Illinois on r(phi) = 0, oriented so that f(a) < 0 <= f(b).
-        let sgn = if rl < 0.0 { 1.0 } else { -1.0 };
-        let mut br = crate::signal::Illinois::new(lo, sgn * rl, hi, sgn * rh);
-        let mut best = if br.fa.abs() < br.fb.abs() {
-            (br.a, br.fa)
-        } else {
-            (br.b, br.fb)
+        // The shared root finder on r(phi) = 0, stopping on the residual (each evaluation
+        // is a flight); at the cap, the best phase found so far, its residual reported.
+        let tol = crate::signal::RootTol {
+            x_tol: 0.0,
+            f_tol: sc.search.phase_tol_rad,
+            max_evals: sc.search.phase_iterations,
         };
-        for _ in 0..sc.search.phase_iterations {
-            if best.1.abs() <= sc.search.phase_tol_rad {
-                break;
-            }
-            let c = br.next();
-            let fc = sgn * res(plan, c)?;
-            if fc.abs() < best.1.abs() {
-                best = (c, fc);
-            }
-            br.update(c, fc);
-        }
-        return Ok((wrap(best.0), sgn * best.1));
+        let best = match crate::signal::find_root(|c| res(plan, c), lo, rl, hi, rh, tol) {
+            Ok(r) => (r.x, r.fx),
+            Err(crate::signal::RootError::NotConverged { best, f_best, .. }) => (best, f_best),
+            Err(crate::signal::RootError::Eval(e)) => return Err(e),
+            Err(e) => return Err(format!("start spin phase: {e}")),
+        };
+        return Ok((wrap(best.0), best.1));
     }
     Err(format!(
         "no start spin phase puts the nominal tip at its lowest point at t_c = {:.1} s (scanned {m} phases); check the spin rate and the orbit",

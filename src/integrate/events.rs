@@ -18,16 +18,14 @@
 //!    shortest time between two zeros of any `g_k` (for closest approach: between two
 //!    extrema of the distance). m = 1 (the default) checks the step ends only.
 //! 2. **Root.** Each crossing that passes the direction filter is located on
-//!    `τ -> g_k(τ, u(τ))` (`u` the interpolant) by the Anderson-Björck variant of regula
-//!    falsi (N. Anderson & Å. Björck, "A new high order method of regula falsi type for
-//!    computing a root of an equation", BIT 13 (1973) 253-264), bracketing throughout, with
-//!    two safeguards: the iterate is kept at least `t_tol/2` inside the bracket (so a
-//!    one-sided convergence still shrinks the bracket below `t_tol`, as in the root finder of
-//!    SUNDIALS CVODE), and a bisection after two iterations that did not halve the bracket
-//!    (so at most 3 log2(h / t_tol) evaluations, superlinear on simple roots). It
-//!    stops when the bracket `[lo, hi]` is at most the event's `t_tol_s` wide and reports
-//!    `t = hi`, the end *past* the crossing: the true zero of `g_k(τ, u(τ))` lies in
-//!    `[t - t_tol_s, t]` and `g_k(t, y(t))` already has the post-crossing sign (or is 0).
+//!    `τ -> g_k(τ, u(τ))` (`u` the interpolant) by the one bracketing root finder,
+//!    [`crate::signal::find_root`] (Anderson-Björck regula falsi, bracketing throughout,
+//!    with the safeguards of its docs: at most 3 log2(h / t_tol) evaluations, superlinear on
+//!    simple roots), stopping on the bracket width only. It stops when the bracket
+//!    `[lo, hi]` is at most the event's `t_tol_s` wide and reports `t = hi`, the end *past*
+//!    the crossing: the true zero of `g_k(τ, u(τ))` lies in `[t - t_tol_s, t]` and
+//!    `g_k(t, y(t))` already has the post-crossing sign (or is 0). A NaN of `g` inside the
+//!    bracket is an error ([`IntegrateError::EventNotLocated`]), not an event.
 //! 3. **Order.** Hits of one sub-interval are sorted by time (ties by event index) and
 //!    reported in that order; a terminal hit ends the run: later hits are dropped (they are
 //!    not reached), the observer sees the step cut at the event, and `y` holds the
@@ -41,6 +39,11 @@
 //! `g_k(t0) = 0` exactly starts no crossing. The restart state is the interpolated one: its
 //! error is the interpolant's local error `O(h^{p*+1})` (module table of `dense`), which for
 //! every method is of the size of the method's global error.
+//!
+//! **Any dense-output source.** Steps 1-3 are the [`Locator`], which searches any
+//! [`DenseStep`] ("the state at t within the last step"): the generic drivers' [`Step`], a
+//! part of one ([`Within`], e.g. a search window), or a fused kernel's own interpolant.
+//! [`integrate_events`] adds the terminal cut and the observer on top of it.
 //!
 //! Accuracy of a hit time: `t_tol_s` on the interpolant's `g`, plus the state error there
 //! (global error + interpolant error) divided by `|dg/dt|` at the crossing.
@@ -82,7 +85,56 @@ use serde::{Deserialize, Serialize};
 
 use super::dense::Step;
 use super::{check_inputs, integrate_dense, IntegrateError, IntegratorConfig, OdeSystem, Stats};
+use crate::signal::{find_root, RootError, RootTol};
 use crate::validate::{Checker, Validate};
+
+/// "The state at `t` within the last step": any dense-output source the event locator
+/// ([`Locator`]) can search, so the generic drivers ([`Step`]), a fused kernel or an
+/// ensemble lane (a cubic Hermite from its stages) share one event location.
+///
+/// Contract: `eval(t0())` and `eval(t1())` are the step's end states (exactly, as
+/// [`Step::interpolate`] gives them); inside, the interpolant of the source, of order
+/// [`Step::order`] for the generic drivers.
+pub trait DenseStep {
+    /// Start of the step, s.
+    fn t0(&self) -> f64;
+    /// End of the step, s.
+    fn t1(&self) -> f64;
+    /// The state at `t` in `[t0, t1]` into `out` (length = state dimension).
+    fn eval(&self, t: f64, out: &mut [f64]);
+}
+
+impl DenseStep for Step<'_> {
+    fn t0(&self) -> f64 {
+        self.t_prev
+    }
+    fn t1(&self) -> f64 {
+        self.t
+    }
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        self.interpolate(t, out);
+    }
+}
+
+/// A part `[t0, t1]` of a dense step (e.g. the part of a step inside a search window).
+#[derive(Clone, Copy)]
+pub struct Within<'s, D: ?Sized> {
+    pub step: &'s D,
+    pub t0: f64,
+    pub t1: f64,
+}
+
+impl<D: DenseStep + ?Sized> DenseStep for Within<'_, D> {
+    fn t0(&self) -> f64 {
+        self.t0
+    }
+    fn t1(&self) -> f64 {
+        self.t1
+    }
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        self.step.eval(t, out);
+    }
+}
 
 /// Which zero crossings of `g` count. A hit's own direction is `Rising` or `Falling`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -220,17 +272,174 @@ pub struct EventRun {
     pub stopped_by: Option<usize>,
 }
 
-/// Most root-finder iterations per crossing (bisection alone needs log2(h / t_tol), ~60 for
-/// h = 1e6 s and t_tol = 1e-12 s).
+/// Most root-finder evaluations per crossing: above the `3 log2(h / t_tol) + 3` that
+/// [`find_root`]'s safeguard guarantees (bisection alone needs log2(h / t_tol), ~60 for
+/// h = 1e6 s and t_tol = 1e-12 s), so only a bracket at round-off of `t` ends the search.
 const MAX_ROOT_ITER: usize = 200;
+
+/// The event locator over any dense-output source (steps 1-3 of the module docs, the
+/// terminal cut excepted, which belongs to the driver): the event functions' values at the
+/// last sample, so consecutive [`Locator::step`] calls see every sign change once.
+pub struct Locator {
+    specs: Vec<Event>,
+    samples: u32,
+    /// A crossing located within `t_tol_s` of this time is not reported (restart guard).
+    guard_t: f64,
+    g_left: Vec<f64>,
+    g_right: Vec<f64>,
+    g_tmp: Vec<f64>,
+    ybuf: Vec<f64>,
+    found: Vec<(f64, usize, Direction)>,
+}
+
+impl Locator {
+    /// A locator for `specs` with `samples_per_step` sign checks per step (>= 1), on states
+    /// of length `dim`. Call [`Locator::start`] before the first step.
+    pub fn new(specs: Vec<Event>, samples_per_step: u32, dim: usize) -> Self {
+        let m = specs.len();
+        Self {
+            specs,
+            samples: samples_per_step.max(1),
+            guard_t: f64::NEG_INFINITY,
+            g_left: vec![0.0; m],
+            g_right: vec![0.0; m],
+            g_tmp: vec![0.0; m],
+            ybuf: vec![0.0; dim],
+            found: Vec::with_capacity(m),
+        }
+    }
+
+    /// Same locator, not reporting crossings within `t_tol_s` after `t` (the restart guard
+    /// of the module docs: a run continued from a terminal event).
+    pub fn with_restart_guard(mut self, t: f64) -> Self {
+        self.guard_t = t;
+        self
+    }
+
+    /// The event functions' values at the search's start `(t, y)`.
+    pub fn start<G>(&mut self, t: f64, y: &[f64], g: &mut G)
+    where
+        G: FnMut(f64, &[f64], &mut [f64]) + ?Sized,
+    {
+        g(t, y, &mut self.g_left);
+    }
+
+    /// Locate the crossings inside `step` (which starts where the previous one ended, or at
+    /// [`Locator::start`]) and push them onto `hits` in time order. Returns the first
+    /// terminal hit `(t, event)`, after which nothing is pushed (the step's later crossings
+    /// are not reached). Errors: [`IntegrateError::EventNotLocated`] when a bracketed
+    /// crossing cannot be located (NaN of `g` or of the interpolant inside the bracket).
+    pub fn step<D, G>(
+        &mut self,
+        step: &D,
+        g: &mut G,
+        hits: &mut Vec<EventHit>,
+    ) -> Result<Option<(f64, usize)>, IntegrateError>
+    where
+        D: DenseStep + ?Sized,
+        G: FnMut(f64, &[f64], &mut [f64]) + ?Sized,
+    {
+        let Locator {
+            specs,
+            samples,
+            guard_t,
+            g_left,
+            g_right,
+            g_tmp,
+            ybuf,
+            found,
+        } = self;
+        let samples = *samples;
+        let (t_prev, t_end) = (step.t0(), step.t1());
+        let h = t_end - t_prev;
+        let mut ta = t_prev;
+        let mut stop: Option<(f64, usize)> = None;
+        for j in 1..=samples {
+            let tb = if j == samples {
+                t_end
+            } else {
+                t_prev + h * (j as f64 / samples as f64)
+            };
+            step.eval(tb, ybuf);
+            g(tb, ybuf, g_right);
+            found.clear();
+            for (k, spec) in specs.iter().enumerate() {
+                let (gl, gr) = (g_left[k], g_right[k]);
+                let crossing = if gl < 0.0 && gr >= 0.0 {
+                    Direction::Rising
+                } else if gl > 0.0 && gr <= 0.0 {
+                    Direction::Falling
+                } else {
+                    continue;
+                };
+                if !spec.direction.accepts(crossing) {
+                    continue;
+                }
+                let tol = spec.t_tol_s;
+                let root = find_root(
+                    |tau| {
+                        step.eval(tau, ybuf);
+                        g(tau, ybuf, g_tmp);
+                        Ok(g_tmp[k])
+                    },
+                    ta,
+                    gl,
+                    tb,
+                    gr,
+                    RootTol {
+                        x_tol: tol,
+                        f_tol: 0.0,
+                        max_evals: MAX_ROOT_ITER,
+                    },
+                )
+                .map_err(|cause: RootError| IntegrateError::EventNotLocated {
+                    event: k,
+                    t_lo: ta,
+                    t_hi: tb,
+                    cause,
+                })?;
+                let th = root.x;
+                if th - *guard_t <= tol {
+                    continue; // the event the previous leg stopped at (restart guard)
+                }
+                found.push((th, k, crossing));
+            }
+            g_left.copy_from_slice(g_right);
+            // (t, k) is a total order (k unique): the unstable sort is exact and allocation-free
+            found.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for &(th, k, crossing) in found.iter() {
+                if stop.is_some_and(|(ts, _)| th > ts) {
+                    break; // after the terminal event: never reached
+                }
+                let mut yh = vec![0.0; ybuf.len()];
+                step.eval(th, &mut yh);
+                hits.push(EventHit {
+                    event: k,
+                    t: th,
+                    direction: crossing,
+                    y: yh,
+                });
+                if specs[k].terminal && stop.is_none() {
+                    stop = Some((th, k));
+                }
+            }
+            if stop.is_some() {
+                return Ok(stop);
+            }
+            ta = tb;
+        }
+        Ok(None)
+    }
+}
 
 /// [`integrate_dense`] with event location (see the module docs). `observer` is called after
 /// every accepted step, after the step's events were located; a step cut by a terminal event
 /// is passed cut at the event time. On return `y` holds the state at [`EventRun::t`].
 ///
 /// Errors are those of [`integrate_dense`], plus [`IntegrateError::InvalidConfig`] for an
-/// invalid [`EventSet`] (field paths `events[k].t_tol_s`, `samples_per_step`). On an error the
-/// hits found before it are lost and `y` holds the last accepted state.
+/// invalid [`EventSet`] (field paths `events[k].t_tol_s`, `samples_per_step`) and
+/// [`IntegrateError::EventNotLocated`] for a crossing whose `g` is NaN inside its bracket.
+/// On an error the hits found before it are lost and `y` holds the last accepted state.
 pub fn integrate_events(
     sys: &mut dyn OdeSystem,
     cfg: &IntegratorConfig,
@@ -252,91 +461,31 @@ pub fn integrate_events(
         samples_per_step,
         g,
     } = events;
-    let specs: &[Event] = specs;
-    let samples = *samples_per_step;
-    let m = specs.len();
-    let mut g_left = vec![0.0; m];
-    let mut g_right = vec![0.0; m];
-    let mut g_tmp = vec![0.0; m];
-    let mut ybuf = vec![0.0; n];
+    let mut loc = Locator::new(specs.clone(), *samples_per_step, n).with_restart_guard(t0);
     let mut y_stop = vec![0.0; n];
-    let mut found: Vec<(f64, usize, Direction)> = Vec::with_capacity(m);
     let mut hits: Vec<EventHit> = Vec::new();
     let mut stop: Option<(f64, usize)> = None;
-    g(t0, y, &mut g_left);
+    let mut failed: Option<IntegrateError> = None;
+    loc.start(t0, y, &mut **g);
 
-    let (stats, t) = integrate_dense(sys, cfg, t0, y, t_end, &mut |step: &Step| {
-        let h = step.t - step.t_prev;
-        let mut ta = step.t_prev;
-        for j in 1..=samples {
-            let tb = if j == samples {
-                g(step.t, step.y, &mut g_right);
-                step.t
-            } else {
-                let tb = step.t_prev + h * (j as f64 / samples as f64);
-                step.interpolate(tb, &mut ybuf);
-                g(tb, &ybuf, &mut g_right);
-                tb
-            };
-            found.clear();
-            for (k, spec) in specs.iter().enumerate() {
-                let (gl, gr) = (g_left[k], g_right[k]);
-                let crossing = if gl < 0.0 && gr >= 0.0 {
-                    Direction::Rising
-                } else if gl > 0.0 && gr <= 0.0 {
-                    Direction::Falling
-                } else {
-                    continue;
-                };
-                if !spec.direction.accepts(crossing) {
-                    continue;
-                }
-                let tol = spec.t_tol_s;
-                let th = locate(
-                    |tau| {
-                        step.interpolate(tau, &mut ybuf);
-                        g(tau, &ybuf, &mut g_tmp);
-                        g_tmp[k]
-                    },
-                    ta,
-                    gl,
-                    tb,
-                    gr,
-                    tol,
-                );
-                if th - t0 <= tol {
-                    continue; // the event the previous leg stopped at (restart guard)
-                }
-                found.push((th, k, crossing));
-            }
-            g_left.copy_from_slice(&g_right);
-            // (t, k) is a total order (k unique): the unstable sort is exact and allocation-free
-            found.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            for &(th, k, crossing) in found.iter() {
-                if stop.is_some_and(|(ts, _)| th > ts) {
-                    break; // after the terminal event: never reached
-                }
-                let mut yh = vec![0.0; n];
-                step.interpolate(th, &mut yh);
-                hits.push(EventHit {
-                    event: k,
-                    t: th,
-                    direction: crossing,
-                    y: yh,
-                });
-                if specs[k].terminal && stop.is_none() {
-                    stop = Some((th, k));
-                }
-            }
-            if let Some((ts, _)) = stop {
-                step.interpolate(ts, &mut y_stop);
-                let _ = observer(&step.cut(ts, &y_stop));
-                return ControlFlow::Break(());
-            }
-            ta = tb;
+    let (stats, t) = integrate_dense(sys, cfg, t0, y, t_end, &mut |step: &Step| match loc
+        .step(step, &mut **g, &mut hits)
+    {
+        Err(e) => {
+            failed = Some(e);
+            ControlFlow::Break(())
         }
-        observer(step)
+        Ok(Some((ts, k))) => {
+            stop = Some((ts, k));
+            step.interpolate(ts, &mut y_stop);
+            let _ = observer(&step.cut(ts, &y_stop));
+            ControlFlow::Break(())
+        }
+        Ok(None) => observer(step),
     })?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
 
     if let Some((ts, k)) = stop {
         y.copy_from_slice(&y_stop);
@@ -353,156 +502,4 @@ pub fn integrate_events(
         hits,
         stopped_by: None,
     })
-}
-
-/// A zero of `phi` in `[ta, tb]`, given `phi(ta) = ga != 0` and `phi(tb) = gb` of the other
-/// sign or zero: the right end of a bracket at most `tol` wide (Anderson-Björck regula falsi
-/// with the safeguards of the module docs). Exact zeros are returned as found.
-pub(crate) fn locate(
-    mut phi: impl FnMut(f64) -> f64,
-    ta: f64,
-    ga: f64,
-    tb: f64,
-    gb: f64,
-    tol: f64,
-) -> f64 {
-    if gb == 0.0 {
-        return tb;
-    }
-    let lo_positive = ga > 0.0;
-    let (mut lo, mut hi) = (ta, tb);
-    // values used by the secant (the retained end's value is scaled by Anderson-Björck)
-    let (mut flo, mut fhi) = (ga, gb);
-    // which end moved last: -1 lo, +1 hi, 0 none yet
-    let mut last = 0i8;
-    // safeguard: a bisection after two iterations that did not halve the bracket, so the
-    // bracket at least halves every three iterations
-    let mut w_ref = hi - lo;
-    let mut slow = 0u8;
-    let mut bisect = false;
-    for _ in 0..MAX_ROOT_ITER {
-        let w = hi - lo;
-        if w <= tol {
-            break;
-        }
-        let mut c = if bisect {
-            lo + 0.5 * w
-        } else {
-            hi - fhi * (w / (fhi - flo))
-        };
-        if !c.is_finite() {
-            c = lo + 0.5 * w;
-        }
-        let margin = 0.5 * tol;
-        c = c.clamp(lo + margin, hi - margin);
-        if c <= lo || c >= hi {
-            break; // no representable time strictly inside: the bracket is at round-off of t
-        }
-        let gc = phi(c);
-        if gc == 0.0 {
-            return c;
-        }
-        if gc.is_nan() {
-            // the interpolant or g failed inside the bracket: report the bracket's far end
-            return hi;
-        }
-        if (gc > 0.0) == lo_positive {
-            // zero in (c, hi]: lo moves; a second move in a row scales the retained end
-            if last == -1 {
-                let f = 1.0 - gc / flo;
-                fhi *= if f > 0.0 { f } else { 0.5 };
-            }
-            lo = c;
-            flo = gc;
-            last = -1;
-        } else {
-            if last == 1 {
-                let f = 1.0 - gc / fhi;
-                flo *= if f > 0.0 { f } else { 0.5 };
-            }
-            hi = c;
-            fhi = gc;
-            last = 1;
-        }
-        if hi - lo <= 0.5 * w_ref {
-            w_ref = hi - lo;
-            slow = 0;
-        } else {
-            slow += 1;
-        }
-        bisect = slow >= 2;
-    }
-    hi
-}
-
-#[cfg(test)]
-mod tests {
-    use super::locate;
-
-    /// Bracket invariant and width on roots of known position, including one-sided
-    /// convergence (a convex function, where plain regula falsi never moves one end).
-    #[test]
-    fn locate_brackets_within_tolerance() {
-        let cases: [(&dyn Fn(f64) -> f64, f64); 4] = [
-            (&|t: f64| t - 0.3, 0.3),
-            (&|t: f64| t.exp() - 2.0, 2f64.ln()),
-            (&|t: f64| (t - 0.999).powi(3), 0.999),
-            (
-                &|t: f64| -(t * t * t * t * t * t * t * t * t * t) + 1e-10,
-                0.1,
-            ),
-        ];
-        for (f, root) in cases {
-            for tol in [1e-3, 1e-8, 1e-13] {
-                let mut calls = 0;
-                let t = locate(
-                    |x| {
-                        calls += 1;
-                        f(x)
-                    },
-                    0.0,
-                    f(0.0),
-                    1.0,
-                    f(1.0),
-                    tol,
-                );
-                assert!(
-                    t >= root - 1e-15 && t <= root + tol + 1e-15,
-                    "root {root}, tol {tol}: got {t}"
-                );
-                // the safeguard halves the bracket at least every 3 calls
-                let bis = (1.0 / tol).log2().ceil() as i32;
-                assert!(
-                    calls <= 3 * bis + 3,
-                    "root {root}, tol {tol}: {calls} calls"
-                );
-            }
-            // a tolerance below round-off of t stops at adjacent floats, the zero inside
-            let t = locate(f, 0.0, f(0.0), 1.0, f(1.0), 1e-300);
-            assert!(
-                (t - root).abs() <= 4.0 * f64::EPSILON,
-                "root {root}: got {t} at tol 1e-300"
-            );
-        }
-    }
-
-    /// Superlinear on a simple root: far fewer calls than bisection.
-    #[test]
-    fn locate_is_fast_on_simple_roots() {
-        let mut calls = 0;
-        let t = locate(
-            |x: f64| {
-                calls += 1;
-                x.exp() - 2.0
-            },
-            0.0,
-            -1.0,
-            1.0,
-            1f64.exp() - 2.0,
-            1e-13,
-        );
-        assert!(t >= 2f64.ln() && t <= 2f64.ln() + 1e-13);
-        // bisection: 44 calls
-        assert!(calls <= 12, "{calls} calls");
-    }
 }

@@ -51,7 +51,10 @@ mod jacobian;
 pub mod rk;
 
 pub use dense::Step;
-pub use events::{integrate_events, Direction, Event, EventFn, EventHit, EventRun, EventSet};
+pub use events::{
+    integrate_events, DenseStep, Direction, Event, EventFn, EventHit, EventRun, EventSet, Locator,
+    Within,
+};
 
 /// A first-order ODE system y' = f(t, y). Integrators know nothing else about it.
 pub trait OdeSystem {
@@ -268,6 +271,18 @@ pub enum IntegrateError {
          t_end >= t0 (integration runs forward only)"
     )]
     InvalidSpan { t0: f64, t_end: f64 },
+    /// A crossing of event `event` bracketed in `[t_lo, t_hi]` could not be located: the
+    /// event function (or the interpolant) was NaN inside the bracket.
+    #[error(
+        "event {event}: the crossing bracketed in [{t_lo}, {t_hi}] s could not be located \
+         ({cause}); the event function must be finite on the interpolated states"
+    )]
+    EventNotLocated {
+        event: usize,
+        t_lo: f64,
+        t_hi: f64,
+        cause: crate::signal::RootError,
+    },
     /// The configuration failed [`Validate`]; the violations name the fields.
     #[error("invalid integrator configuration:{}", join_violations(.0))]
     InvalidConfig(Vec<Violation>),

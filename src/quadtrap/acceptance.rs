@@ -107,7 +107,7 @@ pub fn build(
     s: &QuadTrapScenario,
     study: &AcceptanceStudy,
     monitor: &dyn Monitor,
-) -> AcceptanceMap {
+) -> Result<AcceptanceMap, super::closure::ClosureError> {
     let d = study.axes.len();
     let levels = study.refine_levels;
     let step0 = 1u32 << levels;
@@ -117,7 +117,7 @@ pub fn build(
         .map(|a| (a.points as u32 - 1) * step0 + 1)
         .collect();
     // The closure time does not depend on the launch: simulate it once.
-    let closure = super::closure::simulate(s).t_closed_s.unwrap_or(0.0);
+    let closure = super::closure::simulate(s)?.t_closed_s;
     let mut evaluated: BTreeMap<Vec<u32>, (bool, String)> = BTreeMap::new();
     let mut shots_per_level = Vec::new();
     let mut truncated = false;
@@ -222,7 +222,7 @@ pub fn build(
         .iter()
         .filter(|(k, v)| k.iter().all(|x| x % step0 == 0) && v.0)
         .count();
-    AcceptanceMap {
+    Ok(AcceptanceMap {
         axes: study.axes.clone(),
         refine_levels: levels,
         lattice: lattice.clone(),
@@ -245,7 +245,7 @@ pub fn build(
         truncated,
         complete,
         base_capture_fraction: base_captured as f64 / base_n.max(1) as f64,
-    }
+    })
 }
 
 /// Some(true) if all 2^d corners of the cell are evaluated and equal, Some(false) if they are

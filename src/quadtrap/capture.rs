@@ -201,13 +201,17 @@ pub fn estimate(
 }
 
 /// Run the P(capture) study.
-pub fn run(s: &QuadTrapScenario, k: &CaptureStudy, monitor: &dyn Monitor) -> CaptureResults {
+pub fn run(
+    s: &QuadTrapScenario,
+    k: &CaptureStudy,
+    monitor: &dyn Monitor,
+) -> Result<CaptureResults, super::closure::ClosureError> {
     let scaled = crate::monitor::Scaled {
         inner: monitor,
         lo: 0.0,
         span: 0.95,
     };
-    let map = build(s, &k.map, &scaled);
+    let map = build(s, &k.map, &scaled)?;
     let (label, samples) = window_samples(&k.window, k.draws, k.seed);
     let g = s.gravity_m_s2;
     let apex = s.launch.apex_above_plates_m;
@@ -246,8 +250,10 @@ pub fn run(s: &QuadTrapScenario, k: &CaptureStudy, monitor: &dyn Monitor) -> Cap
             estimate: est(w, 1.0, k.trigger_sigma_s),
         })
         .collect();
-    // 99.7 %: bisection between bracketing sweep rows (P is monotone in size and window
-    // scale over the mapped range, to the map's resolution).
+    // 99.7 %: the root of P - 0.997 between bracketing sweep rows (P is monotone in size and
+    // window scale over the mapped range, to the map's resolution), by the shared root finder
+    // from the row below the target to the row at or above it, to 2^-30 of the rows' spacing;
+    // the end returned is the one at or above the target.
     let target = 0.997;
     let bracket = |rows: &[SweepRow], increasing: bool, f: &dyn Fn(f64) -> f64| -> Option<f64> {
         let mut rs: Vec<(f64, f64)> = rows.iter().map(|r| (r.value, r.estimate.p)).collect();
@@ -256,17 +262,18 @@ pub fn run(s: &QuadTrapScenario, k: &CaptureStudy, monitor: &dyn Monitor) -> Cap
             let (a, b) = (w[0], w[1]);
             let ok = |p: f64| p >= target;
             if (increasing && !ok(a.1) && ok(b.1)) || (!increasing && ok(a.1) && !ok(b.1)) {
-                let (mut lo, mut hi) = (a.0, b.0);
-                for _ in 0..30 {
-                    let mid = 0.5 * (lo + hi);
-                    let good = ok(f(mid));
-                    if good == increasing {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                return Some(if increasing { hi } else { lo });
+                let (below, above) = if increasing { (a, b) } else { (b, a) };
+                let tol = crate::signal::RootTol::width((b.0 - a.0).abs() * 2f64.powi(-30));
+                let r = crate::signal::find_root(
+                    |x| Ok::<_, std::convert::Infallible>(f(x) - target),
+                    below.0,
+                    below.1 - target,
+                    above.0,
+                    above.1 - target,
+                    tol,
+                );
+                // P is a fraction (finite), the rows bracket the target: a root, always
+                return r.ok().map(|r| r.x);
             }
         }
         None
@@ -314,7 +321,7 @@ pub fn run(s: &QuadTrapScenario, k: &CaptureStudy, monitor: &dyn Monitor) -> Cap
              dynamics (the geometry and timing scale exactly)"
         ));
     }
-    CaptureResults {
+    Ok(CaptureResults {
         window_label: label,
         map,
         g_tip_m_s2: g,
@@ -330,5 +337,5 @@ pub fn run(s: &QuadTrapScenario, k: &CaptureStudy, monitor: &dyn Monitor) -> Cap
         size_for_997,
         window_scale_for_997,
         notes,
-    }
+    })
 }

@@ -20,8 +20,10 @@ use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use super::model::{Mode, Model, Params, N_STATE, PR, S};
+use super::model::{Mode, Model, Params, N_STATE, S};
 use super::scenario::QuadTrapScenario;
+use crate::integrate::IntegrateError;
+use crate::signal::{hermite_first_root, RootError};
 
 /// Carlson's R_F(x, y, z) by duplication (relative error < 1e-15 after the loop).
 pub fn carlson_rf(x: f64, y: f64, z: f64) -> f64 {
@@ -77,7 +79,8 @@ pub fn pendulum_time_to(l: f64, g: f64, theta0: f64, theta1: f64) -> f64 {
 /// The symmetric closing mode of the mechanism (taut wires): θ(t) from release at θ0 (from
 /// rest) to the interlock angle θ1, by RK4 at 1e-4 sqrt(l/g). Returns (closure time, wire
 /// tension at release: negative = the spring pulls the wires slack and the taut-wire model no
-/// longer holds).
+/// longer holds). The closure time is NaN when θ never reaches θ1 (10^7 steps, 1000
+/// sqrt(l/g)) or θ is not finite: a mode that does not close has no closure time.
 pub fn symmetric_mode_closure(
     m_block: f64,
     m_bar: f64,
@@ -147,9 +150,13 @@ pub fn symmetric_mode_closure_with_bearings(
         let th_n = th + h / 6.0 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
         let om_n = om + h / 6.0 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b);
         if th_n <= theta1 {
-            // Cubic Hermite root between the two steps.
-            let tc = super::shot::hermite_root(t, th - theta1, om, t + h, th_n - theta1, om_n);
+            // Cubic Hermite root between the two steps (NaN only for non-finite θ, ω).
+            let tc = hermite_first_root(t, th - theta1, om, t + h, th_n - theta1, om_n)
+                .unwrap_or(f64::NAN);
             return (tc, t_release);
+        }
+        if !th_n.is_finite() || !om_n.is_finite() {
+            break;
         }
         th = th_n;
         om = om_n;
@@ -158,11 +165,35 @@ pub fn symmetric_mode_closure_with_bearings(
     (f64::NAN, t_release)
 }
 
+/// Why the empty trap's simulated closure has no closure time.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ClosureError {
+    /// The integrator stopped before both half-sides reached the interlock.
+    #[error(
+        "the empty trap's closure could not be simulated: {0} (the closure integrates with \
+         RKF45 at the scenario's integrator.rtol / atol: loosen them)"
+    )]
+    Integrate(IntegrateError),
+    /// The run reached its end with a half-side still open.
+    #[error(
+        "the empty trap did not close within {t_end_s} s of release (half-sides {a_m:?} m, \
+         interlock at {a_min_m} m): check the closing spring and the wire geometry"
+    )]
+    NotClosed {
+        t_end_s: f64,
+        a_m: [f64; 2],
+        a_min_m: f64,
+    },
+    /// A half-side's crossing of the interlock could not be located between two steps.
+    #[error("the empty trap's interlock crossing could not be located: {0}")]
+    Root(RootError),
+}
+
 /// The simulated closure of the empty trap (payload far away), released at t = 0.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ClosureRun {
     /// Both half-sides at the interlock, s after release.
-    pub t_closed_s: Option<f64>,
+    pub t_closed_s: f64,
     /// Half-side a and node-1 z reading (g) over time: (t, a, z_g).
     pub history: Vec<(f64, f64, f64)>,
     /// Smallest wire tension in the first 20 ms after release, N (0: slack).
@@ -173,8 +204,27 @@ pub struct ClosureRun {
     pub release_angle_deg: f64,
 }
 
-/// Release the empty trap from rest at t = 0 and integrate until it is closed (or 20 s).
-pub fn simulate(s: &QuadTrapScenario) -> ClosureRun {
+impl ClosureError {
+    /// A failed gating check that shows this error in a run's checks (the study that needs
+    /// the closure was not run).
+    pub fn failed_check(&self) -> crate::check::CheckLine {
+        crate::check::CheckLine::at_most(
+            &format!("empty-trap closure simulated ({self})"),
+            f64::NAN,
+            CLOSURE_T_END_S,
+            "s",
+            "closure::simulate: the tuned trigger, the acceptance map and P(capture) need it",
+        )
+    }
+}
+
+/// The simulated closure's time limit after release, s.
+pub const CLOSURE_T_END_S: f64 = 20.0;
+
+/// Release the empty trap from rest at t = 0 and integrate until it is closed (at most
+/// [`CLOSURE_T_END_S`]). A closure that cannot close (the integrator fails, or a half-side
+/// is still open at the end) is a [`ClosureError`], never a closure time.
+pub fn simulate(s: &QuadTrapScenario) -> Result<ClosureRun, ClosureError> {
     simulate_params(
         &Params::from_scenario(s),
         s.integrator.rtol,
@@ -183,7 +233,7 @@ pub fn simulate(s: &QuadTrapScenario) -> ClosureRun {
 }
 
 /// [`simulate`] on explicit parameters and tolerances.
-pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> ClosureRun {
+pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> Result<ClosureRun, ClosureError> {
     let mut y = super::model::initial_state(
         p,
         nalgebra::Vector3::new(0.0, 0.0, -1e4),
@@ -210,8 +260,10 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> ClosureRun {
     };
     let mut prev: Option<(f64, [f64; N_STATE], [f64; N_STATE])> = None;
     let mut hit = [None::<f64>; 2];
+    let mut t_closed: Option<f64> = None;
+    let mut root_failure: Option<RootError> = None;
+    let mut a_last = [p.a_open; 2];
     let mut first = true;
-    let _ = PR;
     let mut observe = |t: f64, yy: &[f64]| -> ControlFlow<()> {
         let mut y1 = [0.0; N_STATE];
         y1.copy_from_slice(yy);
@@ -226,25 +278,25 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> ClosureRun {
             }
         }
         out.history.push((t, y1[S], pb.node1.z / 9.80665));
+        a_last = [y1[S], y1[S + 1]];
         if let Some((t0, y0, dy0)) = &prev {
             for (c, h) in hit.iter_mut().enumerate() {
                 let x0 = y0[S + c] - p.a_min;
                 let x1 = y1[S + c] - p.a_min;
                 if h.is_none() && x0 > 0.0 && x1 <= 0.0 {
-                    *h = Some(super::shot::hermite_root(
-                        *t0,
-                        x0,
-                        dy0[S + c],
-                        t,
-                        x1,
-                        dy[S + c],
-                    ));
+                    match hermite_first_root(*t0, x0, dy0[S + c], t, x1, dy[S + c]) {
+                        Ok(tc) => *h = Some(tc),
+                        Err(e) => {
+                            root_failure = Some(e);
+                            return ControlFlow::Break(());
+                        }
+                    }
                 }
             }
         }
         prev = Some((t, y1, dy));
         if let [Some(a), Some(b)] = hit {
-            out.t_closed_s = Some(a.max(b));
+            t_closed = Some(a.max(b));
             return ControlFlow::Break(());
         }
         ControlFlow::Continue(())
@@ -252,11 +304,21 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> ClosureRun {
     let mut cfg = crate::integrate::IntegratorConfig::new(crate::integrate::Method::Rkf45, 1e-4)
         .with_tolerances(rtol, atol);
     cfg.dt_max_s = 0.002;
-    let _ = crate::integrate::integrate(&mut model, &cfg, 0.0, &mut y, 20.0, &mut observe);
+    let run =
+        crate::integrate::integrate(&mut model, &cfg, 0.0, &mut y, CLOSURE_T_END_S, &mut observe);
+    if let Some(e) = root_failure {
+        return Err(ClosureError::Root(e));
+    }
+    run.map_err(ClosureError::Integrate)?;
+    out.t_closed_s = t_closed.ok_or(ClosureError::NotClosed {
+        t_end_s: CLOSURE_T_END_S,
+        a_m: a_last,
+        a_min_m: p.a_min,
+    })?;
     if !out.min_tension_after_release_n.is_finite() {
         out.min_tension_after_release_n = 0.0;
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]

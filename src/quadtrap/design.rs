@@ -956,7 +956,8 @@ fn closure_row(case: &str, p: &Params, rtol: f64, atol: f64, simulate: bool) -> 
         p.m_block, p.m_bar, p.wire_len, p.g, &spring, p.c_slide, p.f_slide, p.v_slide, th0, th1,
     );
     let sim = if simulate {
-        simulate_params(p, rtol, atol).t_closed_s
+        // a closure that cannot close: NaN, which fails its check
+        Some(simulate_params(p, rtol, atol).map_or(f64::NAN, |c| c.t_closed_s))
     } else {
         None
     };

@@ -107,7 +107,8 @@ pub fn run(
     live: &mut dyn FnMut(&ShotFrame),
 ) -> QuadTrapResults {
     let launch = shot::launch(s);
-    let (ideal, closure) = shot::ideal_release(s);
+    let release = shot::ideal_release(s);
+    let (ideal, closure) = *release.as_ref().unwrap_or(&(f64::NAN, f64::NAN));
     let mut out = QuadTrapResults {
         name: s.name.clone(),
         description: s.description.clone(),
@@ -123,6 +124,11 @@ pub fn run(
         checks: Checks::default(),
         cancelled: false,
     };
+    if let Err(e) = release {
+        // No closure, no ideal release: a failed gating check, and no study.
+        out.checks.checks.push(e.failed_check());
+        return out;
+    }
     match &s.study {
         Study::Shot(e) => {
             let draw = shot::ShotDraw::from_errors(s, e);
@@ -152,16 +158,20 @@ pub fn run(
             out.checks.figures.extend(r.checks.figures.iter().cloned());
             out.design = Some(r);
         }
-        Study::Acceptance(a) => {
-            let m = acceptance::build(s, a, monitor);
-            out.cancelled = !m.complete;
-            out.acceptance = Some(m);
-        }
-        Study::Capture(k) => {
-            let r = capture::run(s, k, monitor);
-            out.cancelled = !r.map.complete;
-            out.capture = Some(r);
-        }
+        Study::Acceptance(a) => match acceptance::build(s, a, monitor) {
+            Ok(m) => {
+                out.cancelled = !m.complete;
+                out.acceptance = Some(m);
+            }
+            Err(e) => out.checks.checks.push(e.failed_check()),
+        },
+        Study::Capture(k) => match capture::run(s, k, monitor) {
+            Ok(r) => {
+                out.cancelled = !r.map.complete;
+                out.capture = Some(r);
+            }
+            Err(e) => out.checks.checks.push(e.failed_check()),
+        },
         Study::Sensitivity(k) => {
             let r = sensitivity::run(s, k, monitor);
             out.cancelled = !r.complete;

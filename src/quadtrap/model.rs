@@ -1104,6 +1104,7 @@ pub fn hanging_equilibrium_at(p: &Params, a: f64) -> (f64, f64) {
     let mg = p.trap_mass() * p.g;
     // Start from the unstretched geometry.
     let mut h = (p.wire_len * p.wire_len - r * r).max(1e-6).sqrt();
+    let mut last_step = f64::INFINITY;
     for _ in 0..60 {
         let d = (r * r + h * h).sqrt();
         let f = 4.0 * p.k_wire * (d - p.wire_len) * h / d - mg;
@@ -1112,9 +1113,24 @@ pub fn hanging_equilibrium_at(p: &Params, a: f64) -> (f64, f64) {
             4.0 * p.k_wire * ((h / d).powi(2) + (d - p.wire_len) * (1.0 / d - h * h / d.powi(3)));
         let step = f / df;
         h -= step;
+        last_step = step;
         if step.abs() < 1e-15 {
             break;
         }
+    }
+    // Safeguard: Newton that did not settle to round-off of h (or left the reals) gives way
+    // to the shared bracketing root finder on [0, h_hi], where f(0) = −Mg < 0 and
+    // f(h_hi) > 0: at h_hi = 2 (l + Mg/4k + r), d − l >= Mg/2k and h/d >= 2/3, so
+    // 4k (d − l) h/d >= 4Mg/3. NaN when even that finds no root (k = 0, non-finite inputs).
+    let settled = last_step.abs() <= 1e-15f64.max(8.0 * f64::EPSILON * h.abs());
+    if !h.is_finite() || !settled {
+        let balance = |h: f64| {
+            let d = (r * r + h * h).sqrt();
+            4.0 * p.k_wire * (d - p.wire_len) * h / d - mg
+        };
+        let h_hi = 2.0 * (p.wire_len + mg / (4.0 * p.k_wire) + r);
+        let tol = crate::signal::RootTol::width(0.0);
+        h = crate::signal::find_root_of(balance, 0.0, h_hi, tol).map_or(f64::NAN, |x| x.x);
     }
     let d = (r * r + h * h).sqrt();
     (h, p.k_wire * (d - p.wire_len))

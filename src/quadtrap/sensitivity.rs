@@ -147,7 +147,8 @@ pub fn run(
                         .join("; ")
                 ));
             }
-            let (ideal, closure) = ideal_release(&sc);
+            let (ideal, closure) =
+                ideal_release(&sc).map_err(|e| format!("{name} x {fac}: {e}"))?;
             let opts = ShotOptions {
                 keep_record: false,
                 noiseless: true,

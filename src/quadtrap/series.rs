@@ -220,10 +220,12 @@ pub fn run(
     monitor: &dyn Monitor,
     live: &mut dyn FnMut(&super::shot::ShotFrame),
 ) -> SeriesResults {
-    let (ideal, closure) = ideal_release(s);
+    // A failed closure: NaN here, and each tuned-trigger shot fails with its error.
+    let release = ideal_release(s).ok();
+    let (ideal, closure) = release.unwrap_or((f64::NAN, f64::NAN));
     let opts = ShotOptions {
         keep_record: false,
-        ideal_release_s: Some(ideal),
+        ideal_release_s: release.map(|r| r.0),
         ..Default::default()
     };
     let hash = hash_of(s);

@@ -44,6 +44,7 @@ use crate::integrate::{
 };
 use crate::monitor::Monitor;
 use crate::rng::Rng;
+use crate::signal::{hermite, hermite_first_root, RootError};
 
 const G0: f64 = 9.80665;
 
@@ -659,53 +660,6 @@ fn cause_at(
     causes.get(*k).map(|c| PeakCause::of(hist[*k].0, g, c))
 }
 
-/// Cubic Hermite interpolation of a scalar on [t0, t1] with values and slopes at the ends.
-fn hermite(t0: f64, x0: f64, d0: f64, t1: f64, x1: f64, d1: f64, t: f64) -> f64 {
-    let h = t1 - t0;
-    let s = (t - t0) / h;
-    let h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
-    let h10 = s * (1.0 - s) * (1.0 - s);
-    let h01 = s * s * (3.0 - 2.0 * s);
-    let h11 = s * s * (s - 1.0);
-    h00 * x0 + h10 * h * d0 + h01 * x1 + h11 * h * d1
-}
-
-/// The first root in [t0, t1] of the Hermite interpolant of a function falling from x0 > 0
-/// to x1 <= 0 (bisection to 1e-12 of the step, then one secant polish).
-pub fn hermite_root(t0: f64, x0: f64, d0: f64, t1: f64, x1: f64, d1: f64) -> f64 {
-    let (mut lo, mut hi) = (t0, t1);
-    // The interpolant may dip below zero before the end even if x1 <= 0: scan 8 sub-intervals
-    // for the first sign change.
-    let n = 8;
-    let mut prev = (t0, x0);
-    for k in 1..=n {
-        let t = t0 + (t1 - t0) * k as f64 / n as f64;
-        let x = if k == n {
-            x1
-        } else {
-            hermite(t0, x0, d0, t1, x1, d1, t)
-        };
-        if x <= 0.0 && prev.1 > 0.0 {
-            lo = prev.0;
-            hi = t;
-            break;
-        }
-        prev = (t, x);
-    }
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if hermite(t0, x0, d0, t1, x1, d1, mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo <= 1e-12 * (t1 - t0).max(1e-300) {
-            break;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
 /// The previous accepted step: time, state, derivative, probe.
 type PrevStep = (f64, [f64; N_STATE], [f64; N_STATE], Box<Probe>);
 
@@ -870,6 +824,8 @@ impl Tracker<'_> {
         if self.released && pb.wire_tension.iter().any(|&tw| tw <= 0.0) {
             self.truth.wire_slack_after_release = true;
         }
+        // A crossing between the steps that cannot be located fails the shot.
+        let mut root_failure: Option<RootError> = None;
         if let Some((t0, y0, dy0, pb0)) = &self.prev {
             let t0 = *t0;
             // Contact onsets: gap falling through zero between the steps.
@@ -878,14 +834,14 @@ impl Tracker<'_> {
                 let in_contact = g1 <= 0.0;
                 if in_contact {
                     let onset = if g0.is_finite() && g0 > 0.0 {
-                        Some(hermite_root(
-                            t0,
-                            g0,
-                            pb0.gap_rate[pair],
-                            t,
-                            g1,
-                            pb.gap_rate[pair],
-                        ))
+                        let (d0, d1) = (pb0.gap_rate[pair], pb.gap_rate[pair]);
+                        match hermite_first_root(t0, g0, d0, t, g1, d1) {
+                            Ok(tc) => Some(tc),
+                            Err(e) => {
+                                root_failure.get_or_insert(e);
+                                None
+                            }
+                        }
                     } else if !g0.is_finite() {
                         Some(t)
                     } else {
@@ -931,7 +887,12 @@ impl Tracker<'_> {
                     let x0 = y0[S + coord] - p.a_min;
                     let x1 = y[S + coord] - p.a_min;
                     if x1 <= 0.0 && x0 > 0.0 {
-                        *hit = Some(hermite_root(t0, x0, dy0[S + coord], t, x1, dy[S + coord]));
+                        match hermite_first_root(t0, x0, dy0[S + coord], t, x1, dy[S + coord]) {
+                            Ok(tc) => *hit = Some(tc),
+                            Err(e) => {
+                                root_failure.get_or_insert(e);
+                            }
+                        }
                         self.latch_request[coord] = true;
                     }
                 }
@@ -966,6 +927,13 @@ impl Tracker<'_> {
                 (self.live)(&frame_of(p, t, &yy, &pb, self.released));
                 self.next_frame = t + fdt;
             }
+        }
+        if let Some(e) = root_failure {
+            self.failure = Some(ShotFailure {
+                t_s: t,
+                cause: format!("a crossing inside the step ending at t = {t} s: {e}"),
+            });
+            return ControlFlow::Break(());
         }
         // Peak contact force per open event.
         for c in &pb.contacts {
@@ -1165,14 +1133,12 @@ fn thinnest(p: &Params) -> f64 {
 }
 
 /// The ideal release time (the empty trap's simulated closure ends as the knob reaches
-/// apex), with the closure time it used.
-pub fn ideal_release(s: &QuadTrapScenario) -> (f64, f64) {
+/// apex), with the closure time it used. A closure that cannot close has no ideal release:
+/// its [`ClosureError`](super::closure::ClosureError), never a substitute time.
+pub fn ideal_release(s: &QuadTrapScenario) -> Result<(f64, f64), super::closure::ClosureError> {
     let l = launch(s);
-    let c = super::closure::simulate(s);
-    (
-        l.t_apex_s - c.t_closed_s.unwrap_or(0.0),
-        c.t_closed_s.unwrap_or(0.0),
-    )
+    let c = super::closure::simulate(s)?;
+    Ok((l.t_apex_s - c.t_closed_s, c.t_closed_s))
 }
 
 /// Run one shot.
@@ -1215,13 +1181,24 @@ pub fn run_shot(
     let record_end = sc.sensors.record_s();
     let t_end = opts.t_end_s.unwrap_or(record_end).min(record_end);
     // --- Trigger plan.
+    let mut no_release: Option<super::closure::ClosureError> = None;
     let (t_trigger_fixed, ranger) = match (&sc.trigger, opts.release_at_s) {
         (_, Some(tr)) => (Some(tr - sc.trap.solenoid_delay_s), None),
         (Trigger::FixedDelay { delay_s }, None) => {
             (Some(delay_s.mean() + draw.trigger_error_s), None)
         }
         (Trigger::TunedDelay { offset_s }, None) => {
-            let t_rel = opts.ideal_release_s.unwrap_or_else(|| ideal_release(sc).0);
+            // no ideal release (the closure failed): NaN, and the shot fails below
+            let t_rel = match opts
+                .ideal_release_s
+                .map_or_else(|| ideal_release(sc).map(|r| r.0), Ok)
+            {
+                Ok(t) => t,
+                Err(e) => {
+                    no_release = Some(e);
+                    f64::NAN
+                }
+            };
             (
                 Some(t_rel - sc.trap.solenoid_delay_s + offset_s.mean() + draw.trigger_error_s),
                 None,
@@ -1229,6 +1206,7 @@ pub fn run_shot(
         }
         (Trigger::Ranger(r), None) => (None, Some(r.clone())),
     };
+    let t_trigger_fixed = t_trigger_fixed.filter(|_| no_release.is_none());
     let mut rng = Rng::seed(draw.seed ^ 0x00C0_FFEE);
     let phase = rng.uniform();
     let mut ranger_log = ranger.as_ref().map(|_| RangerLog::default());
@@ -1319,6 +1297,13 @@ pub fn run_shot(
         last_stop_onset: f64::NEG_INFINITY,
     };
     let _ = tr.sc;
+    if let Some(e) = no_release {
+        // A tuned trigger with no ideal release: a failed shot, never a substitute time.
+        tr.failure = Some(ShotFailure {
+            t_s: 0.0,
+            cause: format!("the tuned trigger has no release time: {e}"),
+        });
+    }
     // Ranger readings before separation: the payload sits on the sensor (range 0).
     if let Some(rg) = ranger.as_ref() {
         loop {
