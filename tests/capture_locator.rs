@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use mxer::capture::export::read_window_export;
 use mxer::capture::{study, CaptureScenario, Definition};
 use mxer::monitor::NoMonitor;
-use mxer::registry::Scenario;
+use mxer::catalogue::Scenario;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
