@@ -9,8 +9,8 @@ use std::path::PathBuf;
 
 use mxer::capture::export::read_window_export;
 use mxer::capture::{study, CaptureScenario, Definition};
-use mxer::monitor::NoMonitor;
 use mxer::catalogue::Scenario;
+use mxer::monitor::NoMonitor;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -209,3 +209,86 @@ fn readme_adding_a_workbench_names_the_files_the_tests_check() {
         );
     }
 }
+
+/// A README section's text, from its heading to the next `## `.
+fn readme_section(heading: &str) -> String {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let start = readme
+        .find(heading)
+        .unwrap_or_else(|| panic!("README has a \"{heading}\" section"));
+    let section = &readme[start..];
+    let end = section[3..].find("\n## ").map_or(section.len(), |i| i + 3);
+    section[..end].to_string()
+}
+
+/// Every `code` span of the section names something that exists: a path (with a `/`) is a
+/// file or folder of the repository (`<bench>` placeholders aside), and the first
+/// identifier of any other span occurs in the sources as a word.
+fn code_spans_exist(heading: &str) {
+    let section = readme_section(heading);
+    let mut corpus = String::new();
+    for dir in ["src", "tests"] {
+        for (_, text) in sources(&root().join(dir)) {
+            corpus.push_str(&text);
+            corpus.push('\n');
+        }
+    }
+    let is_word = |w: &str| {
+        corpus.match_indices(w).any(|(i, _)| {
+            let before = corpus[..i].chars().next_back();
+            let after = corpus[i + w.len()..].chars().next();
+            let edge = |c: Option<char>| c.is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
+            edge(before) && edge(after)
+        })
+    };
+    let mut missing = Vec::new();
+    for (k, span) in section.split('`').enumerate() {
+        if k % 2 == 0 || span.is_empty() || span.contains('<') {
+            continue;
+        }
+        if span.contains('/') && !span.contains(' ') {
+            if !root().join(span.trim_end_matches('/')).exists() {
+                missing.push(span.to_string());
+            }
+            continue;
+        }
+        let ident: String = span
+            .trim_start_matches("impl ")
+            .trim_start_matches("pub ")
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+            .collect();
+        let last = ident.rsplit("::").next().unwrap_or("");
+        if last.len() > 1
+            && last.chars().next().is_some_and(|c| c.is_alphabetic())
+            && !is_word(last)
+        {
+            missing.push(span.to_string());
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "README \"{heading}\" names what the code does not have: {missing:?}"
+    );
+}
+
+#[test]
+fn readme_adding_a_workbench_names_what_exists() {
+    code_spans_exist("## Adding a workbench");
+}
+
+#[test]
+fn readme_adding_a_force_names_what_exists() {
+    code_spans_exist("## Adding a force");
+    let section = readme_section("## Adding a force");
+    for needle in [
+        "src/tether/force.rs",
+        "tests/tether_forces.rs",
+        "ForceModel",
+    ] {
+        assert!(
+            section.contains(needle),
+            "README \"Adding a force\" lacks {needle}"
+        );
+    }
+}

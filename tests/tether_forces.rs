@@ -539,15 +539,9 @@ fn the_point_gravity_difference_does_not_cancel() {
 fn the_readme_section_on_adding_a_force_names_what_exists() {
     let root = env!("CARGO_MANIFEST_DIR");
     let readme = std::fs::read_to_string(format!("{root}/README.md")).expect("README");
-    let own = std::fs::read_to_string(format!("{root}/ADDING-A-FORCE.md")).expect("file");
     let start = readme.find("## Adding a force").expect("the section");
     let section = &readme[start..];
     let section = &section[..section[3..].find("\n## ").map_or(section.len(), |k| k + 3)];
-    assert_eq!(
-        section.trim(),
-        own.trim(),
-        "README and ADDING-A-FORCE.md differ"
-    );
     let mut src = String::new();
     for e in std::fs::read_dir(format!("{root}/src/tether")).expect("src/tether") {
         src += &std::fs::read_to_string(e.expect("entry").path()).expect("source");
