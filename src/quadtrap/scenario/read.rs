@@ -1,0 +1,76 @@
+//! The side files a quad-trap scenario names, read by the scenario loader (not by the engine):
+//! the capture-window workbench's export of a capture study's window.
+
+use super::{QuadTrapScenario, ResolvedExport, Study, WindowSource};
+
+/// Read the window export a capture study names (if it names one), relative to `dir` (the
+/// scenario file's directory), and put its samples into the scenario. Errors: the field path
+/// (`study.window.file` etc.), what is wrong, and what is available. Called by the scenario
+/// loader, not by the engine.
+pub fn resolve_window_export(
+    s: &mut QuadTrapScenario,
+    dir: &std::path::Path,
+) -> Result<(), (String, String)> {
+    let Study::Capture(k) = &mut s.study else {
+        return Ok(());
+    };
+    for (field, w) in [
+        ("study.window", Some(&mut k.window)),
+        ("study.compare_with", k.compare_with.as_mut()),
+    ] {
+        let Some(WindowSource::Export {
+            file,
+            definition,
+            variance_scale_pct,
+            resolved,
+        }) = w
+        else {
+            continue;
+        };
+        let path = dir.join(&*file);
+        let e = crate::capture::export::read_window_export(&path)
+            .map_err(|m| (format!("{field}.file"), m))?;
+        let win = e.window(definition, *variance_scale_pct).ok_or_else(|| {
+            let def_ok = e.windows.iter().any(|w| &w.definition == definition);
+            (
+                format!(
+                    "{field}.{}",
+                    if def_ok {
+                        "variance_scale_pct"
+                    } else {
+                        "definition"
+                    }
+                ),
+                format!(
+                    "{}: no {definition} window at {variance_scale_pct} % (the file has: {})",
+                    path.display(),
+                    e.available()
+                ),
+            )
+        })?;
+        if win.samples.is_empty() {
+            return Err((
+                format!("{field}.definition"),
+                format!(
+                    "{}: the {definition} window at {variance_scale_pct} % has no samples ({} \
+                     failed)",
+                    path.display(),
+                    win.failed.len()
+                ),
+            ));
+        }
+        *resolved = Some(ResolvedExport {
+            scenario_name: e.scenario_name.clone(),
+            campaign_hash: e.campaign_hash.clone(),
+            points: win
+                .samples
+                .iter()
+                .map(|p| (p.x_axial_m, p.y_transverse_m))
+                .collect(),
+            failed: win.failed.len(),
+            tip_acceleration_m_s2: e.tip_acceleration_m_s2,
+            nominal_relative_speed_m_s: e.nominal_relative_speed_m_s,
+        });
+    }
+    Ok(())
+}
