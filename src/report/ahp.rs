@@ -7,10 +7,7 @@ use crate::ahp::audit::{Cell, Severity};
 use crate::ahp::genealogy::NodeKind;
 use crate::ahp::AhpResults;
 
-/// `Some(x)` to `decimals`, `None` as "-".
-pub fn fmt_opt(v: Option<f64>, decimals: usize) -> String {
-    v.map_or("-".to_string(), |x| format!("{x:.decimals$}"))
-}
+use super::fmt_opt;
 
 fn mark(c: &Cell) -> &'static str {
     match (c.reproduces, c.correct) {

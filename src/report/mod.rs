@@ -4,17 +4,19 @@
 
 pub mod ahp;
 pub mod capture;
+pub mod fmt;
 pub mod joint;
 pub mod quadtrap;
 pub mod tether;
 
 use crate::registry::Results;
 
-pub use ahp::{ahp_table, fmt_opt};
+pub use ahp::ahp_table;
 pub use capture::capture_table;
+pub use fmt::{check_line, fmt_opt, sig};
 pub use joint::joint_table;
 pub use quadtrap::quadtrap_table;
-pub use tether::{check_line, sig, tether_table};
+pub use tether::tether_table;
 
 /// Output format of `mxer run`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]

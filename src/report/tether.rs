@@ -3,43 +3,8 @@
 
 use std::fmt::Write;
 
+use super::{check_line, sig};
 use crate::tether::TetherResults;
-use crate::tether::{CheckLine, Rule};
-
-/// Significant-figure formatting for engineering numbers (6 significant digits).
-pub fn sig(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let a = x.abs();
-    if (1e-3..1e6).contains(&a) {
-        let decimals = (5 - a.log10().floor() as i32).clamp(0, 9) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.5e}")
-    }
-}
-
-/// One check as a line: `PASS  name: measured 12.9 s (|x − 13| ≤ 1.5 s) — basis`.
-pub fn check_line(k: &CheckLine) -> String {
-    let tag = if k.passed { "PASS" } else { "FAIL" };
-    let u = if k.unit.is_empty() {
-        String::new()
-    } else {
-        format!(" {}", k.unit)
-    };
-    let bound = match &k.rule {
-        Rule::AtMost => format!("≤ {}{u}", sig(k.bound)),
-        Rule::AtLeast => format!("≥ {}{u}", sig(k.bound)),
-        Rule::Near { target } => format!("|x − {}| ≤ {}{u}", sig(*target), sig(k.bound)),
-    };
-    let basis = if k.basis.is_empty() {
-        String::new()
-    } else {
-        format!(" — {}", k.basis)
-    };
-    format!("{tag}  {}: {}{u} ({bound}){basis}", k.name, sig(k.measured))
-}
 
 /// The orbit set-up block: Table 3's derived entries (printed, with the printed mu, with
 /// the mu that reproduces them), the rigid rendezvous, the elastic tip, the claims.
