@@ -619,6 +619,125 @@ pub fn payload_capsule(
     }
 }
 
+/// The state read once per evaluation: the trap frame's pose and shape, its speeds (frame
+/// axes; the shape rates zero while locked), gravity in lab and frame axes, and the
+/// payload's pose and speeds (body rate in body axes).
+struct Kinematics<'y> {
+    g_lab: Vector3<f64>,
+    o: Vector3<f64>,
+    r: Matrix3<f64>,
+    rt: Matrix3<f64>,
+    s: &'y [f64],
+    v: Vector3<f64>,
+    w: Vector3<f64>,
+    sd: [f64; 6],
+    g_f: Vector3<f64>,
+    pr: Vector3<f64>,
+    pq: Matrix3<f64>,
+    pqt: Matrix3<f64>,
+    pv: Vector3<f64>,
+    pw: Vector3<f64>,
+}
+
+impl<'y> Kinematics<'y> {
+    fn of(p: &Params, mode: Mode, y: &'y [f64]) -> Self {
+        let g_lab = Vector3::new(0.0, 0.0, -p.g);
+        let r = rot(&y[Q..Q + 4]).to_rotation_matrix().into_inner();
+        let rt = r.transpose();
+        let sd = if mode.locked {
+            [0.0; 6]
+        } else {
+            [y[SD], y[SD + 1], y[SD + 2], y[SD + 3], y[SD + 4], y[SD + 5]]
+        };
+        let pq = rot(&y[PQ..PQ + 4]).to_rotation_matrix().into_inner();
+        Self {
+            g_lab,
+            o: v3(y, O),
+            r,
+            rt,
+            s: &y[S..S + 6],
+            v: v3(y, V),
+            w: v3(y, W),
+            sd,
+            g_f: rt * g_lab,
+            pr: v3(y, PR),
+            pq,
+            pqt: pq.transpose(),
+            pv: v3(y, PV),
+            pw: v3(y, PW),
+        }
+    }
+
+    /// Velocity (frame axes) of the point at frame position `rho` on trap body `i`:
+    /// `J_i w` with the body's shape entries.
+    #[inline]
+    fn point_vel(&self, i: usize, rho: &Vector3<f64>) -> Vector3<f64> {
+        let mut u = self.v + self.w.cross(rho);
+        for (j, ax, sg) in shape_entries(i) {
+            u[ax] += sg * self.sd[j];
+        }
+        u
+    }
+}
+
+/// What one evaluation accumulates: the generalised force `Q` on the trap, the force (lab)
+/// and torque (body axes) on the payload, and the probe's sums (energy, wire tensions, stop
+/// forces and the deepest stop penetrations with their rates).
+struct Loads {
+    qv: SVector<f64, 12>,
+    f_pay: Vector3<f64>,
+    tau_pay: Vector3<f64>,
+    energy: f64,
+    wire_t: [f64; 4],
+    interlock_f: f64,
+    fitting_f: f64,
+    interlock_pen: (f64, f64),
+    fitting_pen: (f64, f64),
+}
+
+impl Loads {
+    /// Payload gravity and quadratic drag; nothing else yet.
+    fn new(p: &Params, k: &Kinematics) -> Self {
+        let mut f_pay = k.g_lab * p.m_pay;
+        if p.drag_k > 0.0 {
+            f_pay -= k.pv * (p.drag_k * k.pv.norm());
+        }
+        Self {
+            qv: SVector::<f64, 12>::zeros(),
+            f_pay,
+            tau_pay: Vector3::zeros(),
+            energy: 0.0,
+            wire_t: [0.0; 4],
+            interlock_f: 0.0,
+            fitting_f: 0.0,
+            interlock_pen: (0.0, 0.0),
+            fitting_pen: (0.0, 0.0),
+        }
+    }
+
+    /// A point force `f` (frame axes) on trap body `i` at frame point `rho`: `J_iᵀ f`.
+    #[inline]
+    fn add_point(&mut self, i: usize, rho: &Vector3<f64>, f: &Vector3<f64>) {
+        let qv = &mut self.qv;
+        qv[0] += f.x;
+        qv[1] += f.y;
+        qv[2] += f.z;
+        let t = rho.cross(f);
+        qv[3] += t.x;
+        qv[4] += t.y;
+        qv[5] += t.z;
+        for (j, ax, sg) in shape_entries(i) {
+            qv[6 + j] += sg * f[ax];
+        }
+    }
+}
+
+/// The gap and its rate of every payload-trap pair (infinite when culled), for the probe.
+struct Gaps {
+    gap: [f64; N_PAIRS],
+    rate: [f64; N_PAIRS],
+}
+
 impl Model {
     pub fn new(p: Params) -> Self {
         Self {
@@ -634,70 +753,64 @@ impl Model {
         }
     }
 
-    /// Evaluate the right-hand side, and the probe outputs if asked.
+    /// Evaluate the right-hand side, and the probe outputs if asked: the state's kinematics,
+    /// then the generalised forces (trap inertia and gravity, wires, internal shape forces,
+    /// payload-trap contact), then the accelerations of trap and payload, then the probe.
     pub fn eval(&self, y: &[f64], dy: &mut [f64], probe: Option<&mut Probe>) {
         let p = &self.p;
         let mode = self.mode;
         dy.iter_mut().for_each(|x| *x = 0.0);
-        let g_lab = Vector3::new(0.0, 0.0, -p.g);
-        // --- Trap kinematics.
-        let o = v3(y, O);
-        let r = rot(&y[Q..Q + 4]).to_rotation_matrix().into_inner();
-        let rt = r.transpose();
-        let s = &y[S..S + 6];
-        let v = v3(y, V);
-        let w = v3(y, W);
-        let sd = if mode.locked {
-            [0.0; 6]
-        } else {
-            [y[SD], y[SD + 1], y[SD + 2], y[SD + 3], y[SD + 4], y[SD + 5]]
-        };
-        let g_f = rt * g_lab;
-        // --- Payload kinematics.
-        let pr = v3(y, PR);
-        let pq = rot(&y[PQ..PQ + 4]).to_rotation_matrix().into_inner();
-        let pqt = pq.transpose();
-        let pv = v3(y, PV);
-        let pw = v3(y, PW);
-        // Generalised force on the trap and force/torque on the payload.
-        let mut qv = SVector::<f64, 12>::zeros();
-        let mut f_pay = g_lab * p.m_pay;
-        if p.drag_k > 0.0 {
-            f_pay -= pv * (p.drag_k * pv.norm());
-        }
-        let mut tau_pay = Vector3::zeros(); // body axes
-                                            // Point force (frame axes) on trap body i at frame point rho.
-        let add_point =
-            |qv: &mut SVector<f64, 12>, i: usize, rho: &Vector3<f64>, f: &Vector3<f64>| {
-                qv[0] += f.x;
-                qv[1] += f.y;
-                qv[2] += f.z;
-                let t = rho.cross(f);
-                qv[3] += t.x;
-                qv[4] += t.y;
-                qv[5] += t.z;
-                for (j, ax, sg) in shape_entries(i) {
-                    qv[6 + j] += sg * f[ax];
-                }
-            };
-        // Velocity (frame axes) of the point at frame position rho on trap body i.
-        let point_vel = |i: usize, rho: &Vector3<f64>| -> Vector3<f64> {
-            let mut u = v + w.cross(rho);
-            for (j, ax, sg) in shape_entries(i) {
-                u[ax] += sg * sd[j];
-            }
-            u
-        };
-        let mut energy = 0.0;
-        let mut wire_t = [0.0; 4];
+        let kin = Kinematics::of(p, mode, y);
+        let mut loads = Loads::new(p, &kin);
         // --- Trap: mass matrix, bias and gravity.
         let mut m = SMatrix::<f64, 12, 12>::zeros();
+        let rho = self.trap_inertia(&kin, probe.is_some(), &mut m, &mut loads);
+        self.wires(&kin, &rho, &mut loads);
+        if !mode.locked {
+            self.shape_forces(&kin, &mut loads);
+        }
+        // --- Payload-trap contact.
+        let mut contacts_out = probe.as_ref().map(|_| Vec::<ContactPoint>::new());
+        let mut gaps = Gaps {
+            gap: [f64::INFINITY; N_PAIRS],
+            rate: [0.0; N_PAIRS],
+        };
+        if mode.contact {
+            self.contacts(
+                &kin,
+                probe.is_some(),
+                &mut loads,
+                &mut gaps,
+                &mut contacts_out,
+            );
+        }
+        let wdot = self.trap_accelerations(y, &kin, &m, &loads.qv, dy);
+        let pacc = self.payload_accelerations(y, &kin, &loads, dy);
+        if let Some(pb) = probe {
+            let contacts = contacts_out.unwrap_or_default();
+            self.fill_probe(pb, &kin, &rho, &wdot, pacc, loads, gaps, contacts);
+        }
+    }
+
+    /// Trap inertia: the mass matrix `M(s)` into `m` (every body when the trap moves or a
+    /// probe is wanted) and, into `loads`, each body's gravity less its bias `m_i β_i`, the
+    /// gyroscopic torques and (for the probe) kinetic and gravity energy. Returns the body
+    /// centres `ρ_i(s)` in the frame.
+    fn trap_inertia(
+        &self,
+        kin: &Kinematics,
+        with_probe: bool,
+        m: &mut SMatrix<f64, 12, 12>,
+        loads: &mut Loads,
+    ) -> [Vector3<f64>; 8] {
+        let p = &self.p;
+        let (s, v, w, sd) = (kin.s, kin.v, kin.w, &kin.sd);
         let mut rho = [Vector3::zeros(); 8];
         for (i, rho_i) in rho.iter_mut().enumerate() {
             let (mi, ii) = p.body_mass(i);
             let ri = p.body_offset(i, s);
             *rho_i = ri;
-            if !mode.trap_active && probe.is_none() {
+            if !self.mode.trap_active && !with_probe {
                 continue;
             }
             let e = shape_entries(i);
@@ -732,18 +845,18 @@ impl Model {
                 esd[ax] += sg * sd[j];
             }
             let beta = w.cross(&v) + w.cross(&w.cross(&ri)) + w.cross(&esd) * 2.0;
-            let f = (g_f - beta) * mi;
-            add_point(&mut qv, i, &ri, &f);
+            let f = (kin.g_f - beta) * mi;
+            loads.add_point(i, &ri, &f);
             let iw = ii.component_mul(&w);
             let gyro = w.cross(&iw);
-            qv[3] -= gyro.x;
-            qv[4] -= gyro.y;
-            qv[5] -= gyro.z;
-            if probe.is_some() {
+            loads.qv[3] -= gyro.x;
+            loads.qv[4] -= gyro.y;
+            loads.qv[5] -= gyro.z;
+            if with_probe {
                 // Kinetic energy from the body's lab velocity and spin; gravity potential.
-                let vel = point_vel(i, &ri);
-                energy += 0.5 * mi * vel.norm_squared() + 0.5 * w.dot(&iw);
-                energy -= mi * (r * ri + o).dot(&g_lab);
+                let vel = kin.point_vel(i, &ri);
+                loads.energy += 0.5 * mi * vel.norm_squared() + 0.5 * w.dot(&iw);
+                loads.energy -= mi * (kin.r * ri + kin.o).dot(&kin.g_lab);
             }
         }
         // Lower triangle of the v-ω and ω/v-s blocks.
@@ -752,210 +865,239 @@ impl Model {
                 m[(b, a)] = m[(a, b)];
             }
         }
-        // --- Wires (tension-only springs from the origin to the block centres).
-        for (k, tension) in wire_t.iter_mut().enumerate() {
-            let c = o + r * rho[k];
+        rho
+    }
+
+    /// Wires: tension-only springs with damping from the origin to the block centres.
+    fn wires(&self, kin: &Kinematics, rho: &[Vector3<f64>; 8], loads: &mut Loads) {
+        let p = &self.p;
+        for (i, rho_i) in rho.iter().enumerate().take(4) {
+            let c = kin.o + kin.r * *rho_i;
             let d = c.norm();
             if d > p.wire_len {
-                let vel = r * point_vel(k, &rho[k]);
+                let vel = kin.r * kin.point_vel(i, rho_i);
                 let ddot = c.dot(&vel) / d;
                 let stretch = d - p.wire_len;
                 let t = (p.k_wire * stretch + p.c_wire * ddot).max(0.0);
-                *tension = t;
+                loads.wire_t[i] = t;
                 let f_lab = -c * (t / d);
-                add_point(&mut qv, k, &rho[k], &(rt * f_lab));
-                energy += 0.5 * p.k_wire * stretch * stretch;
+                loads.add_point(i, rho_i, &(kin.rt * f_lab));
+                loads.energy += 0.5 * p.k_wire * stretch * stretch;
             }
         }
-        // --- Internal shape forces (released trap only).
-        let mut interlock_f = 0.0;
-        let mut fitting_f = 0.0;
-        let mut interlock_pen = (0.0f64, 0.0f64);
-        let mut fitting_pen = (0.0f64, 0.0f64);
-        if !mode.locked {
-            let (a, b) = (s[0], s[1]);
-            let (ad, bd) = (sd[0], sd[1]);
-            // Closing springs: tension k (side − slack) >= 0 on each bar's two blocks.
-            for (coord, half) in [(0usize, a), (1, b)] {
-                let side = 2.0 * half;
-                let ext = side - p.spring_slack;
-                if ext > 0.0 {
-                    let t = p.k_spring * ext;
-                    qv[6 + coord] -= 4.0 * t;
-                    energy += 2.0 * 0.5 * p.k_spring * ext * ext;
-                }
+    }
+
+    /// Internal forces on the shape coordinates of the released trap (`Q_s`): closing
+    /// springs, bearing damping and rolling friction, end-fitting stops, the plate interlock
+    /// and its latch.
+    fn shape_forces(&self, kin: &Kinematics, loads: &mut Loads) {
+        let p = &self.p;
+        let (s, sd) = (kin.s, &kin.sd);
+        let (a, b) = (s[0], s[1]);
+        let (ad, bd) = (sd[0], sd[1]);
+        // Closing springs: tension k (side − slack) >= 0 on each bar's two blocks.
+        for (coord, half) in [(0usize, a), (1, b)] {
+            let side = 2.0 * half;
+            let ext = side - p.spring_slack;
+            if ext > 0.0 {
+                let t = p.k_spring * ext;
+                loads.qv[6 + coord] -= 4.0 * t;
+                loads.energy += 2.0 * 0.5 * p.k_spring * ext * ext;
             }
-            // Bearings: viscous + regularised rolling friction on each block-on-bar slide.
-            // Bars 1, 3 (u index 2, 4) carry the a-blocks; bars 2, 4 (3, 5) the b-blocks.
-            for (ui, coord) in [(2usize, 0usize), (4, 0), (3, 1), (5, 1)] {
-                let hd = sd[coord];
-                let ud = sd[ui];
-                qv[6 + coord] -= 2.0 * p.c_slide * hd;
-                qv[6 + ui] -= 2.0 * p.c_slide * ud;
-                if p.f_slide > 0.0 {
-                    for sign in [1.0, -1.0] {
-                        // Block at +half (sign 1) or −half on this bar: slide rate sign*hd − ud.
-                        let vrel = sign * hd - ud;
-                        let f = p.f_slide * smooth_sign(vrel, p.v_slide);
-                        qv[6 + coord] -= sign * f;
-                        qv[6 + ui] += f;
-                    }
-                }
-                // End fittings: |±half − u| <= e_max; gap = e_max − (half ∓ u).
-                let half = s[coord];
-                let u = s[ui];
+        }
+        // Bearings: viscous + regularised rolling friction on each block-on-bar slide.
+        // Bars 1, 3 (u index 2, 4) carry the a-blocks; bars 2, 4 (3, 5) the b-blocks.
+        for (ui, coord) in [(2usize, 0usize), (4, 0), (3, 1), (5, 1)] {
+            let hd = sd[coord];
+            let ud = sd[ui];
+            loads.qv[6 + coord] -= 2.0 * p.c_slide * hd;
+            loads.qv[6 + ui] -= 2.0 * p.c_slide * ud;
+            if p.f_slide > 0.0 {
                 for sign in [1.0, -1.0] {
-                    let gap = p.e_max - (half - sign * u);
-                    if gap < 0.0 {
-                        let rate = hd - sign * ud; // d(penetration)/dt
-                        let f = p.stop.force(-gap, rate);
-                        fitting_f += f;
-                        if -gap > fitting_pen.0 {
-                            fitting_pen = (-gap, rate);
-                        }
-                        qv[6 + coord] -= f;
-                        qv[6 + ui] += sign * f;
-                        energy += elastic_energy(&p.stop, -gap);
-                    }
+                    // Block at +half (sign 1) or −half on this bar: slide rate sign*hd − ud.
+                    let vrel = sign * hd - ud;
+                    let f = p.f_slide * smooth_sign(vrel, p.v_slide);
+                    loads.qv[6 + coord] -= sign * f;
+                    loads.qv[6 + ui] += f;
                 }
             }
-            // Plate interlock: a, b >= a_min; once interlocked, the latch holds a, b <=
-            // a_min + play (the meshed plates do not let the trap spring open again).
-            for (coord, half, hd) in [(0usize, a, ad), (1, b, bd)] {
-                let gap = half - p.a_min;
+            // End fittings: |±half − u| <= e_max; gap = e_max − (half ∓ u).
+            let half = s[coord];
+            let u = s[ui];
+            for sign in [1.0, -1.0] {
+                let gap = p.e_max - (half - sign * u);
                 if gap < 0.0 {
-                    let f = p.interlock.force(-gap, -hd);
-                    interlock_f += f;
-                    if -gap > interlock_pen.0 {
-                        interlock_pen = (-gap, -hd);
+                    let rate = hd - sign * ud; // d(penetration)/dt
+                    let f = p.stop.force(-gap, rate);
+                    loads.fitting_f += f;
+                    if -gap > loads.fitting_pen.0 {
+                        loads.fitting_pen = (-gap, rate);
                     }
-                    qv[6 + coord] += f;
-                    energy += elastic_energy(&p.interlock, -gap);
-                }
-                if mode.latch[coord] {
-                    let gap = p.a_min + p.latch_play - half;
-                    if gap < 0.0 {
-                        let f = p.interlock.force(-gap, hd);
-                        interlock_f += f;
-                        if -gap > interlock_pen.0 {
-                            interlock_pen = (-gap, hd);
-                        }
-                        qv[6 + coord] -= f;
-                        energy += elastic_energy(&p.interlock, -gap);
-                    }
+                    loads.qv[6 + coord] -= f;
+                    loads.qv[6 + ui] += sign * f;
+                    loads.energy += elastic_energy(&p.stop, -gap);
                 }
             }
         }
-        // --- Payload-trap contact.
-        let mut contacts_out = probe.as_ref().map(|_| Vec::<ContactPoint>::new());
-        let want_gaps = probe.is_some();
-        let mut gaps = [f64::INFINITY; N_PAIRS];
-        let mut gap_rates = [0.0; N_PAIRS];
-        if mode.contact {
-            let cap = |c: &Capsule| Capsule {
-                p0: pr + pq * c.p0,
-                p1: pr + pq * c.p1,
-                radius: c.radius,
+        // Plate interlock: a, b >= a_min; once interlocked, the latch holds a, b <=
+        // a_min + play (the meshed plates do not let the trap spring open again).
+        for (coord, half, hd) in [(0usize, a, ad), (1, b, bd)] {
+            let gap = half - p.a_min;
+            if gap < 0.0 {
+                let f = p.interlock.force(-gap, -hd);
+                loads.interlock_f += f;
+                if -gap > loads.interlock_pen.0 {
+                    loads.interlock_pen = (-gap, -hd);
+                }
+                loads.qv[6 + coord] += f;
+                loads.energy += elastic_energy(&p.interlock, -gap);
+            }
+            if self.mode.latch[coord] {
+                let gap = p.a_min + p.latch_play - half;
+                if gap < 0.0 {
+                    let f = p.interlock.force(-gap, hd);
+                    loads.interlock_f += f;
+                    if -gap > loads.interlock_pen.0 {
+                        loads.interlock_pen = (-gap, hd);
+                    }
+                    loads.qv[6 + coord] -= f;
+                    loads.energy += elastic_energy(&p.interlock, -gap);
+                }
+            }
+        }
+    }
+
+    /// Payload-trap contact: every payload part against every trap part, culled by bounding
+    /// spheres; the overlapping pairs' normal and friction forces into `loads` (on the
+    /// payload, and −f on the trap at the contact point). With `want_gaps` (the probe), the
+    /// gaps and their rates of the pairs within 2 cm into `gaps`, and the contacts into
+    /// `contacts_out`.
+    fn contacts(
+        &self,
+        kin: &Kinematics,
+        want_gaps: bool,
+        loads: &mut Loads,
+        gaps: &mut Gaps,
+        contacts_out: &mut Option<Vec<ContactPoint>>,
+    ) {
+        let p = &self.p;
+        let (o, r, rt, s) = (kin.o, &kin.r, &kin.rt, kin.s);
+        let (pr, pq, pqt, pv, pw) = (kin.pr, &kin.pq, &kin.pqt, kin.pv, kin.pw);
+        let cap = |c: &Capsule| Capsule {
+            p0: pr + pq * c.p0,
+            p1: pr + pq * c.p1,
+            radius: c.radius,
+        };
+        let pay_caps = [cap(&p.pay_body), cap(&p.pay_boom), cap(&p.pay_knob)];
+        let pay_sph = pay_caps.map(|c| bounding_sphere(&c));
+        for (ti, part) in TRAP_PARTS.iter().enumerate() {
+            let local = trap_capsule_frame(p, *part, s);
+            let tc = Capsule {
+                p0: o + r * local.p0,
+                p1: o + r * local.p1,
+                radius: local.radius,
             };
-            let pay_caps = [cap(&p.pay_body), cap(&p.pay_boom), cap(&p.pay_knob)];
-            let pay_sph = pay_caps.map(|c| bounding_sphere(&c));
-            for (ti, part) in TRAP_PARTS.iter().enumerate() {
-                let local = trap_capsule_frame(p, *part, s);
-                let tc = Capsule {
-                    p0: o + r * local.p0,
-                    p1: o + r * local.p1,
-                    radius: local.radius,
+            let (tcen, trad) = bounding_sphere(&tc);
+            for (pi, pc) in pay_caps.iter().enumerate() {
+                let (pcen, prad) = pay_sph[pi];
+                // Cull: the right-hand side needs only overlapping pairs; the probe (once per
+                // step) wants the gaps of pairs within 2 cm, for contact onsets (a step moves
+                // a pair by at most a quarter of the thinnest contact, 2-3 mm).
+                let margin = if want_gaps { 0.02 } else { 0.0 };
+                if (pcen - tcen).norm_squared() > (prad + trad + margin).powi(2) {
+                    continue;
+                }
+                // A short trap part against a long payload part: the trap part's bounding
+                // sphere against the payload core segment.
+                if trad < prad
+                    && super::geometry::point_segment_distance(&tcen, &pc.p0, &pc.p1)
+                        > pc.radius + trad + margin
+                {
+                    continue;
+                }
+                let pair = pi * N_TRAP_PARTS + ti;
+                let px = if let TrapPart::Face(k) = part {
+                    // Faces only against the knob (the boom meets a plate at its edges).
+                    if PAYLOAD_PARTS[pi] != PayloadPart::Knob {
+                        continue;
+                    }
+                    let qf = rt * (pc.p0 - o);
+                    match face_proximity(p, *k, s, &qf, pc.radius) {
+                        Some((on, n, gap)) => super::geometry::Proximity {
+                            on_a: o + r * (qf - n * pc.radius),
+                            on_b: o + r * on,
+                            s: 0.0,
+                            t: 0.0,
+                            gap,
+                            normal: r * n,
+                        },
+                        None => continue,
+                    }
+                } else {
+                    proximity(pc, &tc)
                 };
-                let (tcen, trad) = bounding_sphere(&tc);
-                for (pi, pc) in pay_caps.iter().enumerate() {
-                    let (pcen, prad) = pay_sph[pi];
-                    // Cull: the right-hand side needs only overlapping pairs; the probe (once per
-                    // step) wants the gaps of pairs within 2 cm, for contact onsets (a step moves
-                    // a pair by at most a quarter of the thinnest contact, 2-3 mm).
-                    let margin = if want_gaps { 0.02 } else { 0.0 };
-                    if (pcen - tcen).norm_squared() > (prad + trad + margin).powi(2) {
-                        continue;
-                    }
-                    // A short trap part against a long payload part: the trap part's bounding
-                    // sphere against the payload core segment.
-                    if trad < prad
-                        && super::geometry::point_segment_distance(&tcen, &pc.p0, &pc.p1)
-                            > pc.radius + trad + margin
-                    {
-                        continue;
-                    }
-                    let pair = pi * N_TRAP_PARTS + ti;
-                    let px = if let TrapPart::Face(k) = part {
-                        // Faces only against the knob (the boom meets a plate at its edges).
-                        if PAYLOAD_PARTS[pi] != PayloadPart::Knob {
-                            continue;
-                        }
-                        let qf = rt * (pc.p0 - o);
-                        match face_proximity(p, *k, s, &qf, pc.radius) {
-                            Some((on, n, gap)) => super::geometry::Proximity {
-                                on_a: o + r * (qf - n * pc.radius),
-                                on_b: o + r * on,
-                                s: 0.0,
-                                t: 0.0,
-                                gap,
-                                normal: r * n,
-                            },
-                            None => continue,
-                        }
-                    } else {
-                        proximity(pc, &tc)
-                    };
-                    if px.gap >= 0.0 && !want_gaps {
-                        continue;
-                    }
-                    let bi = part.body();
-                    // Contact point: middle of the overlap (or of the gap).
-                    let rb = if matches!(part, TrapPart::Face(_)) {
-                        p.plate_r
-                    } else {
-                        tc.radius
-                    };
-                    let point = px.on_b + px.normal * (rb + 0.5 * px.gap);
-                    let rho_c = rt * (point - o);
-                    let vt_lab = r * point_vel(bi, &rho_c);
-                    let vp_lab = pv + pq * pw.cross(&(pqt * (point - pr)));
-                    let vrel = vp_lab - vt_lab;
-                    let gap_rate = px.normal.dot(&vrel);
-                    if want_gaps {
-                        gaps[pair] = px.gap;
-                        gap_rates[pair] = gap_rate;
-                    }
-                    if px.gap >= 0.0 {
-                        continue;
-                    }
-                    let delta = -px.gap;
-                    let fn_ = p.law.force(delta, -gap_rate);
-                    let vt = vrel - px.normal * gap_rate;
-                    let vts = vt.norm();
-                    let mut f = px.normal * fn_;
-                    if vts > 1e-12 && fn_ > 0.0 {
-                        f -= vt * (p.friction.coefficient(vts) * fn_ / vts);
-                    }
-                    // On the payload: force and torque (body axes) about its CM.
-                    f_pay += f;
-                    let arm = point - pr;
-                    tau_pay += pqt * arm.cross(&f);
-                    // On the trap: −f at the point.
-                    add_point(&mut qv, bi, &rho_c, &(rt * (-f)));
-                    energy += elastic_energy(&p.law, delta);
-                    if let Some(cs) = contacts_out.as_mut() {
-                        cs.push(ContactPoint {
-                            pair,
-                            point,
-                            force: f,
-                            normal_force: fn_,
-                            penetration: delta,
-                        });
-                    }
+                if px.gap >= 0.0 && !want_gaps {
+                    continue;
+                }
+                let bi = part.body();
+                // Contact point: middle of the overlap (or of the gap).
+                let rb = if matches!(part, TrapPart::Face(_)) {
+                    p.plate_r
+                } else {
+                    tc.radius
+                };
+                let point = px.on_b + px.normal * (rb + 0.5 * px.gap);
+                let rho_c = rt * (point - o);
+                let vt_lab = r * kin.point_vel(bi, &rho_c);
+                let vp_lab = pv + pq * pw.cross(&(pqt * (point - pr)));
+                let vrel = vp_lab - vt_lab;
+                let gap_rate = px.normal.dot(&vrel);
+                if want_gaps {
+                    gaps.gap[pair] = px.gap;
+                    gaps.rate[pair] = gap_rate;
+                }
+                if px.gap >= 0.0 {
+                    continue;
+                }
+                let delta = -px.gap;
+                let fn_ = p.law.force(delta, -gap_rate);
+                let vt = vrel - px.normal * gap_rate;
+                let vts = vt.norm();
+                let mut f = px.normal * fn_;
+                if vts > 1e-12 && fn_ > 0.0 {
+                    f -= vt * (p.friction.coefficient(vts) * fn_ / vts);
+                }
+                // On the payload: force and torque (body axes) about its CM.
+                loads.f_pay += f;
+                let arm = point - pr;
+                loads.tau_pay += pqt * arm.cross(&f);
+                // On the trap: −f at the point.
+                loads.add_point(bi, &rho_c, &(rt * (-f)));
+                loads.energy += elastic_energy(&p.law, delta);
+                if let Some(cs) = contacts_out.as_mut() {
+                    cs.push(ContactPoint {
+                        pair,
+                        point,
+                        force: f,
+                        normal_force: fn_,
+                        penetration: delta,
+                    });
                 }
             }
         }
-        // --- Trap accelerations.
+    }
+
+    /// Trap accelerations `ẇ = M⁻¹ Q` (the locked trap: the frame's 6 only) and the trap's
+    /// rates into `dy`. Returns ẇ (zero while the trap is frozen).
+    fn trap_accelerations(
+        &self,
+        y: &[f64],
+        kin: &Kinematics,
+        m: &SMatrix<f64, 12, 12>,
+        qv: &SVector<f64, 12>,
+        dy: &mut [f64],
+    ) -> SVector<f64, 12> {
+        let mode = self.mode;
         let mut wdot = SVector::<f64, 12>::zeros();
         if mode.trap_active {
             if mode.locked {
@@ -966,33 +1108,46 @@ impl Model {
                     wdot.fixed_rows_mut::<6>(0).copy_from(&x);
                 }
             } else if let Some(ch) = m.cholesky() {
-                wdot = ch.solve(&qv);
+                wdot = ch.solve(qv);
             }
-            let od = r * v;
+            let od = kin.r * kin.v;
             dy[O] = od.x;
             dy[O + 1] = od.y;
             dy[O + 2] = od.z;
-            quat_rate(&y[Q..Q + 4], &w, &mut dy[Q..Q + 4]);
+            quat_rate(&y[Q..Q + 4], &kin.w, &mut dy[Q..Q + 4]);
             if !mode.locked {
-                dy[S..S + 6].copy_from_slice(&sd);
+                dy[S..S + 6].copy_from_slice(&kin.sd);
             }
-            for k in 0..12 {
-                if mode.locked && k >= 6 {
+            for i in 0..12 {
+                if mode.locked && i >= 6 {
                     break;
                 }
-                dy[V + k] = wdot[k];
+                dy[V + i] = wdot[i];
             }
         }
-        // --- Payload accelerations.
+        wdot
+    }
+
+    /// Payload accelerations (Newton-Euler with the flywheel's gyroscopic term) and rates
+    /// into `dy`. Returns the CM acceleration (zero while the payload is at rest).
+    fn payload_accelerations(
+        &self,
+        y: &[f64],
+        kin: &Kinematics,
+        loads: &Loads,
+        dy: &mut [f64],
+    ) -> Vector3<f64> {
+        let p = &self.p;
+        let (pv, pw) = (kin.pv, kin.pw);
         let mut pacc = Vector3::zeros();
-        if mode.payload_active {
-            pacc = f_pay / p.m_pay;
+        if self.mode.payload_active {
+            pacc = loads.f_pay / p.m_pay;
             dy[PR] = pv.x;
             dy[PR + 1] = pv.y;
             dy[PR + 2] = pv.z;
             quat_rate(&y[PQ..PQ + 4], &pw, &mut dy[PQ..PQ + 4]);
             let h = p.i_pay.component_mul(&pw) + Vector3::new(0.0, 0.0, p.h_fly);
-            let wd = (tau_pay - pw.cross(&h)).component_div(&p.i_pay);
+            let wd = (loads.tau_pay - pw.cross(&h)).component_div(&p.i_pay);
             dy[PV] = pacc.x;
             dy[PV + 1] = pacc.y;
             dy[PV + 2] = pacc.z;
@@ -1000,64 +1155,84 @@ impl Model {
             dy[PW + 1] = wd.y;
             dy[PW + 2] = wd.z;
         }
-        // --- Probe.
-        if let Some(pb) = probe {
-            let spec = |i: usize| -> Vector3<f64> {
-                if !mode.trap_active {
-                    return -g_f;
-                }
-                let ri = rho[i];
-                let mut acc = Vector3::new(wdot[0], wdot[1], wdot[2])
-                    + Vector3::new(wdot[3], wdot[4], wdot[5]).cross(&ri);
-                let mut esd = Vector3::zeros();
-                for (j, ax, sg) in shape_entries(i) {
-                    acc[ax] += sg * wdot[6 + j];
-                    esd[ax] += sg * sd[j];
-                }
-                acc += w.cross(&v) + w.cross(&w.cross(&ri)) + w.cross(&esd) * 2.0;
-                acc - g_f
-            };
-            pb.node1 = spec(0);
-            pb.node3 = spec(2);
-            pb.payload = pqt * (pacc - g_lab);
-            if !mode.payload_active {
-                pb.payload = pqt * (-g_lab);
+        pacc
+    }
+
+    /// The probe: specific force at the accelerometers, gaps, contacts, stop forces, energy,
+    /// and the knob and boom relative to the plates.
+    #[allow(clippy::too_many_arguments)]
+    fn fill_probe(
+        &self,
+        pb: &mut Probe,
+        kin: &Kinematics,
+        rho: &[Vector3<f64>; 8],
+        wdot: &SVector<f64, 12>,
+        pacc: Vector3<f64>,
+        loads: Loads,
+        gaps: Gaps,
+        contacts: Vec<ContactPoint>,
+    ) {
+        let p = &self.p;
+        let mode = self.mode;
+        let (o, rt, s, v, w, sd) = (kin.o, &kin.rt, kin.s, kin.v, kin.w, &kin.sd);
+        let (pr, pq, pqt, pv, pw, g_f, g_lab) = (
+            kin.pr, &kin.pq, &kin.pqt, kin.pv, kin.pw, kin.g_f, kin.g_lab,
+        );
+        let spec = |i: usize| -> Vector3<f64> {
+            if !mode.trap_active {
+                return -g_f;
             }
-            pb.gap = gaps;
-            pb.gap_rate = gap_rates;
-            pb.contacts = contacts_out.unwrap_or_default();
-            pb.wire_tension = wire_t;
-            pb.interlock_force = interlock_f;
-            pb.fitting_force = fitting_f;
-            pb.interlock_pen = interlock_pen;
-            pb.fitting_pen = fitting_pen;
-            // Payload energy.
-            let iw = p.i_pay.component_mul(&pw);
-            energy +=
-                0.5 * p.m_pay * pv.norm_squared() + 0.5 * pw.dot(&iw) - p.m_pay * pr.dot(&g_lab);
-            pb.energy = energy;
-            // Knob and boom relative to the plates, in the frame.
-            let knob = pr + pq * p.pay_knob.p0;
-            let kf = rt * (knob - o);
-            pb.knob_above_plates = kf.z - p.z_plate[0];
-            let boom = Capsule {
-                p0: pr + pq * p.pay_boom.p0,
-                p1: pr + pq * p.pay_boom.p1,
-                radius: p.pay_boom.radius,
-            };
-            let b0 = rt * (boom.p0 - o);
-            let b1 = rt * (boom.p1 - o);
-            let dz = b1.z - b0.z;
-            pb.boom_at_plates = if dz.abs() > 1e-9 {
-                let t = (p.z_plate[0] - b0.z) / dz;
-                let x = b0 + (b1 - b0) * t;
-                Some((x.x, x.y))
-            } else {
-                None
-            };
-            pb.a = s[0];
-            pb.b = s[1];
+            let ri = rho[i];
+            let mut acc = Vector3::new(wdot[0], wdot[1], wdot[2])
+                + Vector3::new(wdot[3], wdot[4], wdot[5]).cross(&ri);
+            let mut esd = Vector3::zeros();
+            for (j, ax, sg) in shape_entries(i) {
+                acc[ax] += sg * wdot[6 + j];
+                esd[ax] += sg * sd[j];
+            }
+            acc += w.cross(&v) + w.cross(&w.cross(&ri)) + w.cross(&esd) * 2.0;
+            acc - g_f
+        };
+        pb.node1 = spec(0);
+        pb.node3 = spec(2);
+        pb.payload = pqt * (pacc - g_lab);
+        if !mode.payload_active {
+            pb.payload = pqt * (-g_lab);
         }
+        pb.gap = gaps.gap;
+        pb.gap_rate = gaps.rate;
+        pb.contacts = contacts;
+        pb.wire_tension = loads.wire_t;
+        pb.interlock_force = loads.interlock_f;
+        pb.fitting_force = loads.fitting_f;
+        pb.interlock_pen = loads.interlock_pen;
+        pb.fitting_pen = loads.fitting_pen;
+        // Payload energy.
+        let mut energy = loads.energy;
+        let iw = p.i_pay.component_mul(&pw);
+        energy += 0.5 * p.m_pay * pv.norm_squared() + 0.5 * pw.dot(&iw) - p.m_pay * pr.dot(&g_lab);
+        pb.energy = energy;
+        // Knob and boom relative to the plates, in the frame.
+        let knob = pr + pq * p.pay_knob.p0;
+        let kf = rt * (knob - o);
+        pb.knob_above_plates = kf.z - p.z_plate[0];
+        let boom = Capsule {
+            p0: pr + pq * p.pay_boom.p0,
+            p1: pr + pq * p.pay_boom.p1,
+            radius: p.pay_boom.radius,
+        };
+        let b0 = rt * (boom.p0 - o);
+        let b1 = rt * (boom.p1 - o);
+        let dz = b1.z - b0.z;
+        pb.boom_at_plates = if dz.abs() > 1e-9 {
+            let t = (p.z_plate[0] - b0.z) / dz;
+            let x = b0 + (b1 - b0) * t;
+            Some((x.x, x.y))
+        } else {
+            None
+        };
+        pb.a = s[0];
+        pb.b = s[1];
     }
 
     /// The probe at one state (one right-hand-side evaluation).
