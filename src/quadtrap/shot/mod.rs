@@ -44,10 +44,10 @@ use std::ops::ControlFlow;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::model::{
-    initial_state, payload_capsule, rot, trap_capsule, Mode, Model, Params, TrapPart, N_PAIRS,
-    N_STATE, PAYLOAD_PARTS, PQ, PR, PV, PW, S, SD, TRAP_PARTS, W,
+    initial_state, payload_capsule, rot, trap_capsule, Mode, Model, Params, Probe, TrapPart,
+    N_PAIRS, N_STATE, PAYLOAD_PARTS, PQ, PR, PV, PW, S, SD, TRAP_PARTS, W,
 };
-use super::ranger::{range_of, voltage, FiringRule};
+use super::ranger::{range_of, voltage, FiringRule, Ranger};
 use super::scenario::{QuadTrapScenario, SensorLayout, Trigger};
 use super::sensors::{Daq, Record};
 use super::stages::{detect, StageThresholds};
@@ -255,17 +255,33 @@ pub fn ideal_release(s: &QuadTrapScenario) -> (f64, f64) {
     )
 }
 
-/// Run one shot.
-pub fn run_shot(
+/// One shot's launch and plan, before the integration: the platform's timing, the payload's
+/// state at separation, the end of the run and the trigger plan.
+struct ShotStart {
+    /// The launcher's valves open (the platform starts), s.
+    t_move: f64,
+    /// Separation at the top of the stroke, s.
+    t_sep: f64,
+    /// The platform's acceleration over the stroke, m/s².
+    stroke_a: f64,
+    /// The state at separation.
+    y: [f64; N_STATE],
+    /// The end of the simulated time, s.
+    t_end: f64,
+    /// The trigger time when it is fixed in advance (fixed or tuned delay, or an override).
+    t_trigger: Option<f64>,
+    /// The ranger, when it fires the trap.
+    ranger: Option<Ranger>,
+}
+
+/// The shot's launch timing, the payload's state at separation and the trigger plan.
+fn shot_start(
     sc: &QuadTrapScenario,
     draw: &ShotDraw,
     opts: &ShotOptions,
-    monitor: &dyn Monitor,
-    live: &mut dyn FnMut(&ShotFrame),
-) -> ShotResult {
-    let p = Params::from_scenario(sc);
-    let lc = launch(sc);
-    let g = p.g;
+    p: &Params,
+    lc: &Launch,
+) -> ShotStart {
     // --- Launch timing for this shot.
     let v0 = (lc.speed_m_s + draw.speed_error_m_s).max(0.0);
     let t_move = sc.launch.valve_delay_s + draw.timing_s;
@@ -291,11 +307,11 @@ pub fn run_shot(
             draw.tilt_rate_y_deg_s.to_radians(),
             0.0,
         );
-    let mut y = initial_state(&p, pr, tilt, pv, pw);
+    let y = initial_state(p, pr, tilt, pv, pw);
     let record_end = sc.sensors.record_s();
     let t_end = opts.t_end_s.unwrap_or(record_end).min(record_end);
     // --- Trigger plan.
-    let (t_trigger_fixed, ranger) = match (&sc.trigger, opts.release_at_s) {
+    let (t_trigger, ranger) = match (&sc.trigger, opts.release_at_s) {
         (_, Some(tr)) => (Some(tr - sc.trap.solenoid_delay_s), None),
         (Trigger::FixedDelay { delay_s }, None) => {
             (Some(delay_s.mean() + draw.trigger_error_s), None)
@@ -309,14 +325,27 @@ pub fn run_shot(
         }
         (Trigger::Ranger(r), None) => (None, Some(r.clone())),
     };
-    let mut rng = Rng::seed(draw.seed ^ 0x00C0_FFEE);
-    let phase = rng.uniform();
-    let mut ranger_log = ranger.as_ref().map(|_| RangerLog::default());
-    let mut rule = FiringRule::default();
-    let mut ranger_k: u64 = 0;
-    let mut t_trigger = t_trigger_fixed;
-    let mut t_release = t_trigger.map(|t| t + sc.trap.solenoid_delay_s);
-    // --- DAQ and tracker.
+    ShotStart {
+        t_move,
+        t_sep,
+        stroke_a,
+        y,
+        t_end,
+        t_trigger,
+        ranger,
+    }
+}
+
+/// The DAQ (channels present for the sensor layout, noise unless noiseless), fed the trap at
+/// rest and the payload on the platform before separation. Returns it with the channels.
+fn platform_daq(
+    sc: &QuadTrapScenario,
+    draw: &ShotDraw,
+    opts: &ShotOptions,
+    start: &ShotStart,
+    g: f64,
+) -> (Daq, Vec<usize>) {
+    let (t_move, t_sep, stroke_a) = (start.t_move, start.t_sep, start.stroke_a);
     let present = match sc.sensors.layout {
         SensorLayout::Triplets => vec![0, 1, 2, 3, 4, 5, 8],
         SensorLayout::PlanarPairs => vec![0, 1, 3, 4, 8],
@@ -351,322 +380,598 @@ pub fn run_shot(
             daq.feed(t_sep - 1e-6, &stroke);
         }
     }
-    let mut model = Model::new(p.clone());
-    model.mode = Mode {
-        trap_active: false,
-        locked: true,
-        payload_active: true,
-        contact: false,
-        latch: [false; 2],
-    };
-    let mut tr = Tracker {
-        sc,
-        probe_model: model.clone(),
-        daq,
-        peaks_true: Default::default(),
-        history: Vec::new(),
-        causes: Vec::new(),
-        node_from: f64::INFINITY,
-        pay_from: t_sep,
-        prev: None,
-        impacts: Vec::new(),
-        open_event: [None; N_PAIRS],
-        last_contact_t: [f64::NEG_INFINITY; N_PAIRS],
-        truth: Truth {
-            t_separation_s: t_sep,
-            t_trigger_s: t_trigger,
-            t_release_s: t_release,
-            knob_apex_above_plates_m: f64::NEG_INFINITY,
-            ..Default::default()
-        },
-        a_hit: None,
-        b_hit: None,
-        knob_above: false,
-        released: false,
-        steps: 0,
-        max_steps: sc.integrator.max_steps,
-        failure: None,
-        frame_dt: opts.frame_dt_s,
-        next_frame: 0.0,
-        live,
-        monitor,
-        cancelled: false,
-        t_end,
-        last_h: 1e-4,
-        closure_checked: false,
-        latch_request: [false; 2],
-        steps_hist: vec![0; t_end.ceil().max(1.0) as usize],
-        last_stop_onset: f64::NEG_INFINITY,
-    };
-    let _ = tr.sc;
-    // Ranger readings before separation: the payload sits on the sensor (range 0).
-    if let Some(rg) = ranger.as_ref() {
-        loop {
-            let tm = (phase + ranger_k as f64 + 0.5) * rg.period_s;
-            if tm >= t_sep {
-                break;
-            }
-            let noise = if opts.noiseless {
-                0.0
-            } else {
-                rg.noise_v * rng.normal()
-            };
-            let v = rg.quantise(voltage(0.0) + noise);
-            let read = range_of(v);
-            if let Some(log) = ranger_log.as_mut() {
-                log.readings.push((tm + 0.5 * rg.period_s, 0.0, v, read));
-            }
-            // A covered sensor cannot fire the trap (the rule needs a reading below first).
-            let _ = rule.feed(read, rg.threshold_m);
-            ranger_k += 1;
+    (daq, present)
+}
+
+/// The ranger of an ACCS shot as it runs: its readings' phase, noise and count, the firing
+/// rule, and the log.
+struct RangerRun {
+    ranger: Option<Ranger>,
+    log: Option<RangerLog>,
+    rule: FiringRule,
+    /// Readings taken so far.
+    k: u64,
+    phase: f64,
+    rng: Rng,
+}
+
+impl RangerRun {
+    fn new(ranger: Option<Ranger>, seed: u64) -> Self {
+        let mut rng = Rng::seed(seed ^ 0x00C0_FFEE);
+        let phase = rng.uniform();
+        Self {
+            log: ranger.as_ref().map(|_| RangerLog::default()),
+            ranger,
+            rule: FiringRule::default(),
+            k: 0,
+            phase,
+            rng,
         }
     }
-    let rtol = sc.integrator.rtol * opts.tolerance_scale;
-    let atol = sc.integrator.atol * opts.tolerance_scale;
-    let dt_min = sc.integrator.dt_min_s;
-    let mut work = Work::default();
-    let mut t = t_sep;
-    // Observe the separation state.
-    let _ = tr.on_step(t, &y);
-    let thin = thinnest(&p);
-    const MARGIN: f64 = 0.10;
-    let mut landed = false;
-    let max_segments = 2_000_000u64;
-    let (mut cost_rk, mut cost_bdf) = (f64::INFINITY, 0.0f64);
-    let mut probe_at = 0.0f64;
-    let mut cost_bdf_fresh = false;
-    while t < t_end - 1e-12 && tr.failure.is_none() && !tr.cancelled {
-        // --- Mode changes at t.
-        if let Some(tr_rel) = t_release {
-            if !tr.released && t >= tr_rel - 1e-12 {
-                tr.released = true;
-                model.mode.trap_active = true;
-                model.mode.locked = false;
-                tr.node_from = tr_rel;
-            }
-        }
-        let (clr, vrel) = clearance(&p, &y);
-        if !model.mode.trap_active && clr < MARGIN {
-            model.mode.trap_active = true;
-            if tr.node_from.is_infinite() {
-                tr.node_from = t;
-            }
-        }
-        model.mode.contact = model.mode.trap_active && model.mode.payload_active && clr < MARGIN;
-        if model.mode.payload_active && !landed {
-            let base_z = y[PR + 2] - p.cm_pay.z;
-            if base_z < lc.z_pad_m && y[PV + 2] < 0.0 && clr > MARGIN {
-                landed = true;
-                model.mode.payload_active = false;
-                model.mode.contact = false;
-                tr.truth.t_landed_s = Some(t);
-                for v in &mut y[PV..PV + 6] {
-                    *v = 0.0;
+
+    /// Ranger readings before separation: the payload sits on the sensor (range 0).
+    fn before_separation(&mut self, t_sep: f64, noiseless: bool) {
+        if let Some(rg) = self.ranger.as_ref() {
+            loop {
+                let tm = (self.phase + self.k as f64 + 0.5) * rg.period_s;
+                if tm >= t_sep {
+                    break;
                 }
-            }
-        }
-        tr.probe_model.mode = model.mode;
-        // --- Next boundary.
-        let mut t_next = t_end;
-        if let Some(tr_rel) = t_release {
-            if tr_rel > t + 1e-12 {
-                t_next = t_next.min(tr_rel);
-            }
-        }
-        let ranger_next = ranger.as_ref().filter(|_| t_trigger.is_none()).map(|r| {
-            // Measurement instants (mid-period of each reading), k = 1, 2, ...
-            let tm = (phase + ranger_k as f64 + 0.5) * r.period_s;
-            tm.max(t)
-        });
-        if let Some(tm) = ranger_next {
-            t_next = t_next.min(tm);
-        }
-        let mut dt_max = 0.05;
-        // Quiescent: released more than 1 s ago and no new contact for 0.5 s. Then the stiff
-        // modes (wires, resting contacts, friction ramps), not the motion, would bound an
-        // explicit step: BDF takes over, with steps up to 50 ms (the DAQ interpolates 25
-        // samples per step; for the ~1 Hz swing of the hanging trap and payload the error of
-        // that linear interpolation, (ωh)²/8, is ~1 % of a swing amplitude of hundredths of a
-        // g: below the sensor noise).
-        let last_onset = tr
-            .impacts
-            .last()
-            .map_or(f64::NEG_INFINITY, |i| i.t_s)
-            .max(tr.last_stop_onset);
-        let quiet = tr.released
-            && t_release.is_some_and(|tr_rel| t >= tr_rel + 1.0 - 1e-9)
-            && t >= last_onset + 0.5 - 1e-9;
-        // In a quiet phase, use whichever method integrates a simulated second more cheaply:
-        // BDF wins on a payload resting in the closed plates; stick-slip of the bars in a
-        // swinging empty trap can make it lose. Both are measured on one quiet segment each,
-        // then the cheaper runs for 5 s before they are measured again.
-        let use_bdf = if !quiet {
-            false
-        } else if t >= probe_at {
-            // Measure: BDF first, then RKF45.
-            !cost_bdf_fresh
-        } else {
-            cost_bdf <= cost_rk
-        };
-        let method = if use_bdf { Method::Bdf } else { Method::Rkf45 };
-        if !quiet {
-            if let Some(tr_rel) = t_release {
-                let t_quiet = (tr_rel + 1.0).max(last_onset + 0.5);
-                if t_quiet > t + 1e-9 {
-                    t_next = t_next.min(t_quiet);
+                let noise = if noiseless {
+                    0.0
+                } else {
+                    rg.noise_v * self.rng.normal()
+                };
+                let v = rg.quantise(voltage(0.0) + noise);
+                let read = range_of(v);
+                if let Some(log) = self.log.as_mut() {
+                    log.readings.push((tm + 0.5 * rg.period_s, 0.0, v, read));
                 }
+                // A covered sensor cannot fire the trap (the rule needs a reading below first).
+                let _ = self.rule.feed(read, rg.threshold_m);
+                self.k += 1;
             }
         }
-        if quiet {
-            let cap = 0.25 * thin / vrel.max(1e-6);
-            dt_max = cap.clamp(1e-6, 0.05);
-            t_next = t_next.min(t + 1.0);
-        } else if model.mode.contact {
-            let cap = 0.25 * thin / vrel.max(1e-6);
-            dt_max = cap.clamp(1e-6, 0.01);
-            t_next = t_next.min(t + 0.1);
-        } else if model.mode.payload_active && clr.is_finite() {
-            // Conservative advancement: the payload cannot close the gap to MARGIN/2 before.
-            let gap = (clr - MARGIN / 2.0).max(0.0);
-            let seg = (gap / vrel.max(1e-6)).max(1e-4);
-            t_next = t_next.min(t + seg);
-            dt_max = 0.05;
-        }
-        if t_next <= t {
-            t_next = (t + 1e-9).min(t_end);
-        }
-        let dt0 = tr.last_h.min(dt_max);
-        let rhs_before = model.rhs_count;
-        // Quiet phase: tolerances x100. No impact is to be resolved there, and the error this
-        // allows (1e-5 in m, m/s) is far below what the DAQ can see (its noise is 0.01 g).
-        let relax = if quiet { 100.0 } else { 1.0 };
-        // In contact range (and not quiet), the contact onsets and releases and the
-        // interlock are located as events on the integrator's dense output; the interlock is
-        // terminal, so its latch engages exactly there.
-        let ev = if model.mode.contact && !quiet {
-            Some(EventPlan {
-                a_min: p.a_min,
-                interlock: [
-                    tr.released && tr.a_hit.is_none(),
-                    tr.released && tr.b_hit.is_none(),
-                ],
+    }
+
+    /// The next measurement instant at or after `t` (mid-period of each reading), while the
+    /// ranger has not fired.
+    fn next_instant(&self, t: f64, t_trigger: Option<f64>) -> Option<f64> {
+        self.ranger
+            .as_ref()
+            .filter(|_| t_trigger.is_none())
+            .map(|r| {
+                // Measurement instants (mid-period of each reading), k = 1, 2, ...
+                let tm = (self.phase + self.k as f64 + 0.5) * r.period_s;
+                tm.max(t)
             })
+    }
+
+    /// A reading at `t` of the payload's distance `d` above the pad. Returns the reading's
+    /// time if the rule fires on it.
+    fn read(&mut self, t: f64, d: f64, noiseless: bool) -> Option<f64> {
+        let rg = self.ranger.as_ref()?;
+        let noise = if noiseless {
+            0.0
         } else {
-            None
+            rg.noise_v * self.rng.normal()
         };
+        let v = rg.quantise(voltage(d) + noise);
+        let read = range_of(v);
+        let t_read = t + 0.5 * rg.period_s;
+        if let Some(log) = self.log.as_mut() {
+            log.readings.push((t_read, d, v, read));
+        }
+        let fired = self.rule.feed(read, rg.threshold_m);
+        if fired {
+            if let Some(log) = self.log.as_mut() {
+                log.fired_at_s = Some(t_read);
+            }
+        }
+        self.k += 1;
+        fired.then_some(t_read)
+    }
+}
+
+/// In a quiet phase, whichever method integrates a simulated second more cheaply: BDF wins
+/// on a payload resting in the closed plates; stick-slip of the bars in a swinging empty trap
+/// can make it lose. Both are measured on one quiet segment each, then the cheaper runs for
+/// 5 s before they are measured again.
+struct MethodChoice {
+    /// Right-hand-side evaluations per simulated second, RKF45 and BDF.
+    cost_rk: f64,
+    cost_bdf: f64,
+    /// When to measure both again.
+    probe_at: f64,
+    cost_bdf_fresh: bool,
+}
+
+impl MethodChoice {
+    fn new() -> Self {
+        Self {
+            cost_rk: f64::INFINITY,
+            cost_bdf: 0.0,
+            probe_at: 0.0,
+            cost_bdf_fresh: false,
+        }
+    }
+
+    fn use_bdf(&self, quiet: bool, t: f64) -> bool {
+        if !quiet {
+            false
+        } else if t >= self.probe_at {
+            // Measure: BDF first, then RKF45.
+            !self.cost_bdf_fresh
+        } else {
+            self.cost_bdf <= self.cost_rk
+        }
+    }
+
+    /// Record the cost of a quiet segment from `t` to `tt` that took `rhs` evaluations.
+    fn record(&mut self, method: Method, t: f64, tt: f64, rhs: u64) {
+        let span = tt - t;
+        if span > 0.05 {
+            let cost = rhs as f64 / span;
+            if method == Method::Bdf {
+                self.cost_bdf = cost;
+                self.cost_bdf_fresh = true;
+            } else {
+                self.cost_rk = cost;
+                if t >= self.probe_at && self.cost_bdf_fresh {
+                    self.probe_at = tt + 5.0;
+                    self.cost_bdf_fresh = false;
+                }
+            }
+        }
+    }
+}
+
+/// Payload and trap closer than this (m): the trap moves and contact is evaluated.
+const MARGIN: f64 = 0.10;
+
+/// Mode changes at `t`: release, the trap waking as the payload comes within [`MARGIN`],
+/// contact on or off, the payload landing on the pad. Returns the clearance and the bound on
+/// the relative speed.
+fn mode_changes(
+    model: &mut Model,
+    tr: &mut Tracker,
+    lc: &Launch,
+    y: &mut [f64; N_STATE],
+    t: f64,
+    t_release: Option<f64>,
+    landed: &mut bool,
+) -> (f64, f64) {
+    let p = &tr.probe_model.p;
+    if let Some(tr_rel) = t_release {
+        if !tr.released && t >= tr_rel - 1e-12 {
+            tr.released = true;
+            model.mode.trap_active = true;
+            model.mode.locked = false;
+            tr.node_from = tr_rel;
+        }
+    }
+    let (clr, vrel) = clearance(p, y);
+    if !model.mode.trap_active && clr < MARGIN {
+        model.mode.trap_active = true;
+        if tr.node_from.is_infinite() {
+            tr.node_from = t;
+        }
+    }
+    model.mode.contact = model.mode.trap_active && model.mode.payload_active && clr < MARGIN;
+    if model.mode.payload_active && !*landed {
+        let base_z = y[PR + 2] - p.cm_pay.z;
+        if base_z < lc.z_pad_m && y[PV + 2] < 0.0 && clr > MARGIN {
+            *landed = true;
+            model.mode.payload_active = false;
+            model.mode.contact = false;
+            tr.truth.t_landed_s = Some(t);
+            for v in &mut y[PV..PV + 6] {
+                *v = 0.0;
+            }
+        }
+    }
+    tr.probe_model.mode = model.mode;
+    (clr, vrel)
+}
+
+/// One integration segment: where it ends, its largest step, its method and tolerance
+/// factor, and the events it locates.
+struct Segment {
+    t_next: f64,
+    dt_max: f64,
+    method: Method,
+    quiet: bool,
+    relax: f64,
+    events: Option<EventPlan>,
+}
+
+/// Plan the segment from `t`: its end at the next boundary (release, a ranger instant, the
+/// start of the quiet phase, conservative advancement), its step cap (no tunnelling), its
+/// method and, in contact range, its events.
+#[allow(clippy::too_many_arguments)]
+fn plan_segment(
+    tr: &Tracker,
+    mode: &Mode,
+    choice: &MethodChoice,
+    t: f64,
+    t_end: f64,
+    t_release: Option<f64>,
+    ranger_next: Option<f64>,
+    (clr, vrel): (f64, f64),
+    thin: f64,
+) -> Segment {
+    let mut t_next = t_end;
+    if let Some(tr_rel) = t_release {
+        if tr_rel > t + 1e-12 {
+            t_next = t_next.min(tr_rel);
+        }
+    }
+    if let Some(tm) = ranger_next {
+        t_next = t_next.min(tm);
+    }
+    let mut dt_max = 0.05;
+    // Quiescent: released more than 1 s ago and no new contact for 0.5 s. Then the stiff
+    // modes (wires, resting contacts, friction ramps), not the motion, would bound an
+    // explicit step: BDF takes over, with steps up to 50 ms (the DAQ interpolates 25
+    // samples per step; for the ~1 Hz swing of the hanging trap and payload the error of
+    // that linear interpolation, (ωh)²/8, is ~1 % of a swing amplitude of hundredths of a
+    // g: below the sensor noise).
+    let last_onset = tr
+        .impacts
+        .last()
+        .map_or(f64::NEG_INFINITY, |i| i.t_s)
+        .max(tr.last_stop_onset);
+    let quiet = tr.released
+        && t_release.is_some_and(|tr_rel| t >= tr_rel + 1.0 - 1e-9)
+        && t >= last_onset + 0.5 - 1e-9;
+    let use_bdf = choice.use_bdf(quiet, t);
+    let method = if use_bdf { Method::Bdf } else { Method::Rkf45 };
+    if !quiet {
+        if let Some(tr_rel) = t_release {
+            let t_quiet = (tr_rel + 1.0).max(last_onset + 0.5);
+            if t_quiet > t + 1e-9 {
+                t_next = t_next.min(t_quiet);
+            }
+        }
+    }
+    if quiet {
+        let cap = 0.25 * thin / vrel.max(1e-6);
+        dt_max = cap.clamp(1e-6, 0.05);
+        t_next = t_next.min(t + 1.0);
+    } else if mode.contact {
+        let cap = 0.25 * thin / vrel.max(1e-6);
+        dt_max = cap.clamp(1e-6, 0.01);
+        t_next = t_next.min(t + 0.1);
+    } else if mode.payload_active && clr.is_finite() {
+        // Conservative advancement: the payload cannot close the gap to MARGIN/2 before.
+        let gap = (clr - MARGIN / 2.0).max(0.0);
+        let seg = (gap / vrel.max(1e-6)).max(1e-4);
+        t_next = t_next.min(t + seg);
+        dt_max = 0.05;
+    }
+    if t_next <= t {
+        t_next = (t + 1e-9).min(t_end);
+    }
+    // Quiet phase: tolerances x100. No impact is to be resolved there, and the error this
+    // allows (1e-5 in m, m/s) is far below what the DAQ can see (its noise is 0.01 g).
+    let relax = if quiet { 100.0 } else { 1.0 };
+    // In contact range (and not quiet), the contact onsets and releases and the
+    // interlock are located as events on the integrator's dense output; the interlock is
+    // terminal, so its latch engages exactly there.
+    let events = if mode.contact && !quiet {
+        Some(EventPlan {
+            a_min: tr.probe_model.p.a_min,
+            interlock: [
+                tr.released && tr.a_hit.is_none(),
+                tr.released && tr.b_hit.is_none(),
+            ],
+        })
+    } else {
+        None
+    };
+    Segment {
+        t_next,
+        dt_max,
+        method,
+        quiet,
+        relax,
+        events,
+    }
+}
+
+/// The shot a failed integration ends: the time it failed and why.
+fn integration_failure(e: &IntegrateError, t: f64) -> ShotFailure {
+    let t_fail = match e {
+        IntegrateError::StepTooSmall { t, .. }
+        | IntegrateError::NonFinite { t }
+        | IntegrateError::NewtonFailed { t }
+        | IntegrateError::SingularMatrix { t } => *t,
+        _ => t,
+    };
+    ShotFailure {
+        t_s: t_fail,
+        cause: e.to_string(),
+    }
+}
+
+/// Run one shot: the launch and the DAQ before separation, then segment by segment (mode
+/// changes, the segment's plan, the integration with its events, latches, the ranger's
+/// readings) to the end of the record, then the outcome, the peaks and the stages.
+pub fn run_shot(
+    sc: &QuadTrapScenario,
+    draw: &ShotDraw,
+    opts: &ShotOptions,
+    monitor: &dyn Monitor,
+    live: &mut dyn FnMut(&ShotFrame),
+) -> ShotResult {
+    let mut run = ShotRun::start(sc, draw, opts, monitor, live);
+    while run.t < run.t_end - 1e-12 && run.tr.failure.is_none() && !run.tr.cancelled {
+        if !run.segment() {
+            break;
+        }
+    }
+    run.finish(draw)
+}
+
+/// A shot as it runs: the model and its tracker, the state and time, the trigger and release
+/// times, the ranger, the method choice, the integrator's work, and what stays fixed over
+/// the run (the scenario, the launch, tolerances, the no-tunnelling length).
+struct ShotRun<'a> {
+    sc: &'a QuadTrapScenario,
+    opts: &'a ShotOptions,
+    lc: Launch,
+    model: Model,
+    tr: Tracker<'a>,
+    y: [f64; N_STATE],
+    t: f64,
+    t_sep: f64,
+    t_end: f64,
+    t_trigger: Option<f64>,
+    t_release: Option<f64>,
+    ranger: RangerRun,
+    choice: MethodChoice,
+    work: Work,
+    landed: bool,
+    present: Vec<usize>,
+    rtol: f64,
+    atol: f64,
+    dt_min: f64,
+    thin: f64,
+}
+
+impl<'a> ShotRun<'a> {
+    /// The shot up to separation: launch, trigger plan, the DAQ before separation, the
+    /// ranger's readings on the pad, and the separation state observed.
+    fn start(
+        sc: &'a QuadTrapScenario,
+        draw: &ShotDraw,
+        opts: &'a ShotOptions,
+        monitor: &'a dyn Monitor,
+        live: &'a mut dyn FnMut(&ShotFrame),
+    ) -> Self {
+        let p = Params::from_scenario(sc);
+        let lc = launch(sc);
+        let g = p.g;
+        let start = shot_start(sc, draw, opts, &p, &lc);
+        let (t_sep, t_end) = (start.t_sep, start.t_end);
+        let y = start.y;
+        let t_trigger = start.t_trigger;
+        let t_release = t_trigger.map(|t| t + sc.trap.solenoid_delay_s);
+        let mut ranger = RangerRun::new(start.ranger.clone(), draw.seed);
+        // --- DAQ and tracker.
+        let (daq, present) = platform_daq(sc, draw, opts, &start, g);
+        let mut model = Model::new(p.clone());
+        model.mode = Mode {
+            trap_active: false,
+            locked: true,
+            payload_active: true,
+            contact: false,
+            latch: [false; 2],
+        };
+        let mut tr = Tracker::new(sc, &model, daq, &start, opts, live, monitor);
+        let _ = tr.sc;
+        ranger.before_separation(t_sep, opts.noiseless);
+        let t = t_sep;
+        // Observe the separation state.
+        let _ = tr.on_step(t, &y);
+        Self {
+            sc,
+            opts,
+            lc,
+            model,
+            tr,
+            y,
+            t,
+            t_sep,
+            t_end,
+            t_trigger,
+            t_release,
+            ranger,
+            choice: MethodChoice::new(),
+            work: Work::default(),
+            landed: false,
+            present,
+            rtol: sc.integrator.rtol * opts.tolerance_scale,
+            atol: sc.integrator.atol * opts.tolerance_scale,
+            dt_min: sc.integrator.dt_min_s,
+            thin: thinnest(&p),
+        }
+    }
+
+    /// One segment: mode changes, its plan, the integration with its events, the latches it
+    /// engaged, and a ranger reading at its end. False if the integration failed.
+    fn segment(&mut self) -> bool {
+        let t = self.t;
+        let near = mode_changes(
+            &mut self.model,
+            &mut self.tr,
+            &self.lc,
+            &mut self.y,
+            t,
+            self.t_release,
+            &mut self.landed,
+        );
+        let ranger_next = self.ranger.next_instant(t, self.t_trigger);
+        let seg = plan_segment(
+            &self.tr,
+            &self.model.mode,
+            &self.choice,
+            t,
+            self.t_end,
+            self.t_release,
+            ranger_next,
+            near,
+            self.thin,
+        );
+        let dt0 = self.tr.last_h.min(seg.dt_max);
+        let rhs_before = self.model.rhs_count;
         let seg_t0 = t;
         let mut hits = Vec::new();
+        let tr = &mut self.tr;
         let r = advance(
-            &mut model,
-            method,
-            rtol * relax,
-            atol * relax,
-            dt_min,
+            &mut self.model,
+            seg.method,
+            self.rtol * seg.relax,
+            self.atol * seg.relax,
+            self.dt_min,
             dt0,
-            dt_max,
+            seg.dt_max,
             t,
-            &mut y,
-            t_next,
-            ev.as_ref(),
+            &mut self.y,
+            seg.t_next,
+            seg.events.as_ref(),
             &mut hits,
             &mut |tt, yy| tr.on_step(tt, yy),
-            &mut work,
+            &mut self.work,
         );
-        tr.apply_hits(&hits, seg_t0);
-        work.events += hits.len() as u64;
-        if let (Ok(tt), true) = (&r, quiet) {
-            let span = tt - t;
-            if span > 0.05 {
-                let cost = (model.rhs_count - rhs_before) as f64 / span;
-                if method == Method::Bdf {
-                    cost_bdf = cost;
-                    cost_bdf_fresh = true;
-                } else {
-                    cost_rk = cost;
-                    if t >= probe_at && cost_bdf_fresh {
-                        probe_at = tt + 5.0;
-                        cost_bdf_fresh = false;
-                    }
-                }
-            }
+        self.tr.apply_hits(&hits, seg_t0);
+        self.work.events += hits.len() as u64;
+        if let (Ok(tt), true) = (&r, seg.quiet) {
+            self.choice
+                .record(seg.method, t, *tt, self.model.rhs_count - rhs_before);
         }
         for c in 0..2 {
-            if tr.latch_request[c] {
-                tr.latch_request[c] = false;
-                model.mode.latch[c] = true;
-                tr.probe_model.mode = model.mode;
+            if self.tr.latch_request[c] {
+                self.tr.latch_request[c] = false;
+                self.model.mode.latch[c] = true;
+                self.tr.probe_model.mode = self.model.mode;
             }
         }
         match r {
-            Ok(tt) => t = tt,
+            Ok(tt) => self.t = tt,
             Err(e) => {
-                let t_fail = match &e {
-                    IntegrateError::StepTooSmall { t, .. }
-                    | IntegrateError::NonFinite { t }
-                    | IntegrateError::NewtonFailed { t }
-                    | IntegrateError::SingularMatrix { t } => *t,
-                    _ => t,
-                };
-                tr.failure = Some(ShotFailure {
-                    t_s: t_fail,
-                    cause: e.to_string(),
-                });
-                break;
+                self.tr.failure = Some(integration_failure(&e, t));
+                return false;
             }
         }
+        let t = self.t;
         // Ranger reading at a measurement instant.
-        if let (Some(rg), Some(tm)) = (ranger.as_ref(), ranger_next) {
-            if (t - tm).abs() < 1e-12 && t_trigger.is_none() {
-                let base_z = y[PR + 2] - p.cm_pay.z;
-                let d = if t < t_sep { 0.0 } else { base_z - lc.z_pad_m };
-                let noise = if opts.noiseless {
+        if let Some(tm) = ranger_next {
+            if (t - tm).abs() < 1e-12 && self.t_trigger.is_none() {
+                let base_z = self.y[PR + 2] - self.model.p.cm_pay.z;
+                let d = if t < self.t_sep {
                     0.0
                 } else {
-                    rg.noise_v * rng.normal()
+                    base_z - self.lc.z_pad_m
                 };
-                let v = rg.quantise(voltage(d) + noise);
-                let read = range_of(v);
-                let t_read = t + 0.5 * rg.period_s;
-                if let Some(log) = ranger_log.as_mut() {
-                    log.readings.push((t_read, d, v, read));
+                if let Some(t_read) = self.ranger.read(t, d, self.opts.noiseless) {
+                    self.t_trigger = Some(t_read);
+                    self.t_release = Some(t_read + self.sc.trap.solenoid_delay_s);
+                    self.tr.truth.t_trigger_s = self.t_trigger;
+                    self.tr.truth.t_release_s = self.t_release;
                 }
-                if rule.feed(read, rg.threshold_m) {
-                    t_trigger = Some(t_read);
-                    t_release = Some(t_read + sc.trap.solenoid_delay_s);
-                    tr.truth.t_trigger_s = t_trigger;
-                    tr.truth.t_release_s = t_release;
-                    if let Some(log) = ranger_log.as_mut() {
-                        log.fired_at_s = Some(t_read);
-                    }
-                }
-                ranger_k += 1;
             }
         }
-        if work.segments > max_segments {
-            tr.failure = Some(ShotFailure {
+        if self.work.segments > MAX_SEGMENTS {
+            self.tr.failure = Some(ShotFailure {
                 t_s: t,
                 cause: "more than 2,000,000 integration segments: the shot is not \
                         progressing (contact chatter at the no-tunnelling step cap)"
                     .into(),
             });
         }
+        true
     }
-    work.rhs_evals = model.rhs_count;
-    work.steps_per_second = std::mem::take(&mut tr.steps_hist);
-    let cancelled = tr.cancelled;
-    let failure = tr.failure.take();
-    if failure.is_none() {
-        tr.daq.finish();
+
+    /// The shot's result: the work, the outcome, the record, the stages and the peaks.
+    fn finish(mut self, draw: &ShotDraw) -> ShotResult {
+        let (tr, mut work) = (&mut self.tr, self.work);
+        let p = &self.model.p;
+        work.rhs_evals = self.model.rhs_count;
+        work.steps_per_second = std::mem::take(&mut tr.steps_hist);
+        let cancelled = tr.cancelled;
+        let failure = tr.failure.take();
+        if failure.is_none() {
+            tr.daq.finish();
+        }
+        // --- Outcome.
+        let truth = tr.truth.clone();
+        let final_probe = tr.prev.as_ref().map(|x| x.3.clone());
+        let outcome = outcome(
+            p,
+            &truth,
+            final_probe.as_deref(),
+            failure.is_some(),
+            cancelled,
+            self.landed,
+        );
+        // --- Peaks and stages.
+        let rec = std::mem::replace(
+            &mut tr.daq.record,
+            Record {
+                rate_hz: 0.0,
+                present: vec![],
+                values: vec![],
+            },
+        );
+        let stages = detect(&rec, &StageThresholds::default());
+        let impacts = std::mem::take(&mut tr.impacts);
+        let peaks = peaks(tr, &rec, &self.present, &impacts, &truth, self.t_sep);
+        ShotResult {
+            draw: draw.clone(),
+            outcome,
+            truth,
+            impacts,
+            peaks,
+            stages,
+            ranger: self.ranger.log,
+            work,
+            failure,
+            record: if self.opts.keep_record {
+                Some(rec)
+            } else {
+                None
+            },
+            present: self.present,
+            boom_m_yield: p.boom_m_yield,
+            boom_m_plastic: p.boom_m_plastic,
+            boom_ei: p.boom_ei,
+            cancelled,
+            final_state: self.y.to_vec(),
+            final_mode: Some(self.model.mode),
+        }
     }
-    // --- Outcome.
-    let truth = tr.truth.clone();
-    let final_probe = tr.prev.as_ref().map(|x| x.3.clone());
+}
+
+/// The most integration segments of one shot (a guard against contact chatter at the
+/// no-tunnelling step cap).
+const MAX_SEGMENTS: u64 = 2_000_000;
+
+/// Why the shot ended as it did, from the model's event times and the final state.
+fn outcome(
+    p: &Params,
+    truth: &Truth,
+    final_probe: Option<&Probe>,
+    failed: bool,
+    cancelled: bool,
+    landed: bool,
+) -> Outcome {
     // Closed: the half-sides within the latch's play of the interlock (plus 5 mm for the
     // mounts' give): the play scales with the trap, a fixed 1 cm would not.
     let closed_tol = p.latch_play + 0.005;
-    let captured_at_end = failure.is_none()
+    let captured_at_end = !failed
         && !landed
-        && final_probe.as_ref().is_some_and(|pb| {
+        && final_probe.is_some_and(|pb| {
             pb.knob_above_plates > 0.0
                 && (pb.a - p.a_min) < closed_tol
                 && (pb.b - p.a_min) < closed_tol
@@ -674,7 +979,7 @@ pub fn run_shot(
                     .boom_at_plates
                     .is_some_and(|(bx, by)| bx.abs() < pb.a && by.abs() < pb.b)
         });
-    let outcome = if failure.is_some() || cancelled {
+    if failed || cancelled {
         Outcome::Unfinished
     } else if captured_at_end {
         Outcome::Captured
@@ -688,21 +993,25 @@ pub fn run_shot(
             Some(_) => Outcome::LostAfterClosure,
             None => Outcome::ClosedLate,
         }
-    };
-    // --- Peaks and stages.
+    }
+}
+
+/// The shot's peak readings: per channel over the record (true, and as sampled from when
+/// each channel's source moved), the record's peak's cause, and the windowed peaks of the
+/// boom's hits before the first interlock, of the closure and of the knob's landing.
+fn peaks(
+    tr: &Tracker,
+    rec: &Record,
+    present: &[usize],
+    impacts: &[Impact],
+    truth: &Truth,
+    t_sep: f64,
+) -> Peaks {
     let mut peaks = Peaks::default();
     for c in 0..9 {
         peaks.true_g[c] = tr.peaks_true[c].peak;
         peaks.true_t_s[c] = tr.peaks_true[c].t_peak;
     }
-    let rec = std::mem::replace(
-        &mut tr.daq.record,
-        Record {
-            rate_hz: 0.0,
-            present: vec![],
-            values: vec![],
-        },
-    );
     let rate = rec.rate_hz;
     for c in 0..9 {
         let from = if c < 6 { tr.node_from } else { t_sep };
@@ -716,8 +1025,6 @@ pub fn run_shot(
             .skip(k0.min(rec.values[c].len()))
             .fold(0.0, |m, v| m.max(v.abs()));
     }
-    let stages = detect(&rec, &StageThresholds::default());
-    let impacts = std::mem::take(&mut tr.impacts);
     // Windowed peaks.
     let t_closed = truth.t_closed_s.unwrap_or(f64::INFINITY);
     // The first half-side to reach the interlock: its stop is part of the closure, not an
@@ -728,7 +1035,7 @@ pub fn run_shot(
         .flatten()
         .fold(f64::INFINITY, f64::min)
         .min(t_closed);
-    let win = |w: &[(f64, f64)]| peak_set(&tr.history, &tr.causes, &rec, &present, w);
+    let win = |w: &[(f64, f64)]| peak_set(&tr.history, &tr.causes, rec, present, w);
     // Boom hits before the first interlock, their windows clipped short of it.
     let before: Vec<(f64, f64)> = impacts
         .iter()
@@ -747,7 +1054,7 @@ pub fn run_shot(
         .fold((0.0, f64::NAN), |m, x| if x.0 > m.0 { x } else { m })
         .1;
     if t_rec_peak.is_finite() {
-        peaks.record_cause = cause_at(&tr.history, &tr.causes, &present, t_rec_peak);
+        peaks.record_cause = cause_at(&tr.history, &tr.causes, present, t_rec_peak);
     }
     peaks.impacts = win(&before);
     peaks.landing = win(&landing);
@@ -756,23 +1063,5 @@ pub fn run_shot(
     } else {
         PeakSet::default()
     };
-    ShotResult {
-        draw: draw.clone(),
-        outcome,
-        truth,
-        impacts,
-        peaks,
-        stages,
-        ranger: ranger_log,
-        work,
-        failure,
-        record: if opts.keep_record { Some(rec) } else { None },
-        present,
-        boom_m_yield: p.boom_m_yield,
-        boom_m_plastic: p.boom_m_plastic,
-        boom_ei: p.boom_ei,
-        cancelled,
-        final_state: y.to_vec(),
-        final_mode: Some(model.mode),
-    }
+    peaks
 }
