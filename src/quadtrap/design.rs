@@ -403,11 +403,31 @@ pub fn full_scale_params(s: &QuadTrapScenario, d: &DesignInputs, bar_mass_kg: f6
     Params::from_scenario(&f)
 }
 
-/// Run the design checks.
+/// Run the design checks, section by section of the report, then the closure study.
 pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
     let mut l = Lines(Vec::new(), Checks::default());
+    let th0_full = pendulum_closure(&mut l, d);
+    let bar_slug_lb = masses(&mut l, d);
+    let hold = hold_open(&mut l, d, th0_full);
+    let fcr = buckling(&mut l, d, &hold);
+    frequencies(&mut l, d, bar_slug_lb);
+    bar_sections(&mut l, d, fcr, bar_slug_lb);
+    capture_plate(&mut l, d);
+    adams(&mut l, d);
+    lanyard_and_gyro(&mut l, d);
+    let closure = closure_study(&mut l, s, d);
+    DesignReport {
+        lines: l.0,
+        closure,
+        checks: l.1,
+    }
+}
+
+/// Pendulum closure (A 4.1.3, 4.1.4): period, quarter period, the large-angle factor, the
+/// full-scale release angle, the time in the capture window. Returns the full-scale release
+/// angle θ0, rad.
+fn pendulum_closure(l: &mut Lines, d: &DesignInputs) -> f64 {
     let pi = std::f64::consts::PI;
-    // ---- Pendulum closure (A 4.1.3, 4.1.4).
     let (lp, gp) = (d.pendulum_length_m, d.tip_acceleration_m_s2);
     let tau = 2.0 * pi * (lp / gp).sqrt();
     let inp = format!("L = {lp} m, g = {gp} m/s²");
@@ -496,7 +516,12 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         "τ/4 − (time in window)/2",
         "",
     );
-    // ---- Masses (A 4.1.3 vs 4.1.4 vs 4.6).
+    th0_full
+}
+
+/// Masses (A 4.1.3 vs 4.1.4 vs 4.6): the spreader bar and the corner plate in slug against
+/// the pounds of the other sections. Returns the 0.67 slug bar in lb.
+fn masses(l: &mut Lines, d: &DesignInputs) -> f64 {
     let bar_slug_lb = d.bar_mass_slug * SLUG_KG / LB_KG;
     let plate_slug_lb = d.plate_mass_slug * SLUG_KG / LB_KG;
     l.contradiction(
@@ -530,7 +555,20 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         "1 slug = 32.174 lb",
         "",
     );
-    // ---- Hold-open load Tbar = m g tan θ.
+    bar_slug_lb
+}
+
+/// The hold-open load's geometry: the block's weight with its share of its two bars, lb,
+/// and tan θ0 at the full-scale release angle.
+struct HoldOpen {
+    w_share: f64,
+    tan_geo: f64,
+}
+
+/// Hold-open load Tbar = m g tan θ (A 4.1.4): the block alone, with its bars' share, at
+/// 2 g, and per bar.
+fn hold_open(l: &mut Lines, d: &DesignInputs, th0_full: f64) -> HoldOpen {
+    let lp = d.pendulum_length_m;
     let tan_geo = th0_full.tan();
     let implied = |w: f64| (d.printed_tbar_lb / w).atan().to_degrees();
     l.printed(
@@ -580,7 +618,13 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         "printed Tbar",
         "m g tanθ is the radial hold-open force on a block; each of its two bars carries 1/√2 of it",
     );
-    // ---- Buckling.
+    HoldOpen { w_share, tan_geo }
+}
+
+/// Buckling (A 4.1.4): the Euler load and the safety factor, with the printed Tbar and
+/// with the bars' share at 2 g. Returns the Euler load, lb.
+fn buckling(l: &mut Lines, d: &DesignInputs, hold: &HoldOpen) -> f64 {
+    let (w_share, tan_geo) = (hold.w_share, hold.tan_geo);
     let fcr = euler_load_lb(d.modulus_psi, d.area_moment_in4, d.bar_length_in);
     l.printed(
         "A 4.1.4",
@@ -646,7 +690,13 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         },
         note: "earth weights of the block alone understate the load; still a large margin".into(),
     });
-    // ---- Frequencies (pinned ends) for both bar masses.
+    fcr
+}
+
+/// Frequencies (A 4.1.3, 4.1.4; pinned ends) for both bar masses, against the printed
+/// formula that drops the 1/L².
+fn frequencies(l: &mut Lines, d: &DesignInputs, bar_slug_lb: f64) {
+    let pi = std::f64::consts::PI;
     let m_in = |w_lb: f64| w_lb / G_IN / d.bar_length_in; // lb s²/in per in
     let f80 = beam_frequency_hz(
         1.0,
@@ -697,7 +747,11 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
             printed_form(d.bar_weight_lb)
         ),
     );
-    // Sections implied by the masses, and the stress at buckling.
+}
+
+/// Sections implied by the bar masses (titanium), and the stress at the buckling load
+/// against both yields (A 4.1.4 / 4.6).
+fn bar_sections(l: &mut Lines, d: &DesignInputs, fcr: f64, bar_slug_lb: f64) {
     for (label, w) in [("80 lb", d.bar_weight_lb), ("0.67 slug", bar_slug_lb)] {
         let area = w / (d.titanium_density_lb_in3 * d.bar_length_in);
         let sig = fcr / area / 1000.0;
@@ -745,7 +799,12 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
             ),
         });
     }
-    // ---- Capture plate.
+}
+
+/// Capture plate (A 4.1.4 / 4.6): the plate load per payload, the titanium yields, the
+/// yield margins and the redesign weight.
+fn capture_plate(l: &mut Lines, d: &DesignInputs) {
+    let gp = d.tip_acceleration_m_s2;
     for m in &d.payload_masses_kg {
         let load = m * gp / LB_N;
         l.printed(
@@ -792,7 +851,10 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
         "100 lb / 200 lb",
         "",
     );
-    // ---- ADAMS model of 4.6.
+}
+
+/// The ADAMS model of A 4.6: the 5600 N block load and the beam's diameter.
+fn adams(l: &mut Lines, d: &DesignInputs) {
     let v_in3 = d.adams_block_side_in * d.adams_block_side_in * d.adams_block_thickness_in;
     let m_blk = v_in3 * IN_M.powi(3) * d.steel_density_kg_m3;
     l.printed(
@@ -824,7 +886,11 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
                (an ABLE-type boom), a unit slip"
             .into(),
     });
-    // ---- Lanyard and gyroscope (4.1.4).
+}
+
+/// Lanyard and gyroscope (A 4.1.4): the lanyard's inertia, the gyro's IGb/m and "a2".
+fn lanyard_and_gyro(l: &mut Lines, d: &DesignInputs) {
+    let pi = std::f64::consts::PI;
     let ir10 = d.lanyard_kg_m * 10f64.powi(3) / 3.0;
     let l_implied = (3.0 * d.printed_lanyard_inertia_kg_m2 / d.lanyard_kg_m).cbrt();
     l.printed(
@@ -871,7 +937,12 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
             (d.printed_a2 / (d.gyro_rpm * 2.0 * pi * 600.0) - 1.0).abs()
         ),
     );
-    // ---- Closure: formula vs symmetric mode vs full model.
+}
+
+/// Closure: formula vs symmetric mode vs the full model, for the prototype (with and without
+/// its springs) and the full scale (both bar masses); the gating checks of the model against
+/// the symmetric mode, and the full-scale closure against the report's 3.53 s.
+fn closure_study(l: &mut Lines, s: &QuadTrapScenario, d: &DesignInputs) -> Vec<ClosureRow> {
     let mut closure = Vec::new();
     let proto = Params::from_scenario(s);
     closure.push(closure_row(
@@ -936,11 +1007,7 @@ pub fn run(s: &QuadTrapScenario, d: &DesignInputs) -> DesignReport {
             ),
         );
     }
-    DesignReport {
-        lines: l.0,
-        closure,
-        checks: l.1,
-    }
+    closure
 }
 
 fn closure_row(case: &str, p: &Params, rtol: f64, atol: f64, simulate: bool) -> ClosureRow {
