@@ -309,35 +309,9 @@ fn summarise(
         .collect();
     let n = finished.len();
     let k = finished.iter().filter(|x| x.captured).count();
-    let mut unfinished: Vec<(usize, String)> =
-        c.failed().map(|(i, e)| (i, e.to_string())).collect();
-    for (i, x) in &ok {
-        if let Some(f) = &x.failure {
-            unfinished.push((*i, f.clone()));
-        }
-    }
-    unfinished.sort_by_key(|x| x.0);
-    let mut outcomes: Vec<(String, usize)> = Outcome::ALL
-        .iter()
-        .map(|o| {
-            (
-                o.label().to_string(),
-                ok.iter().filter(|(_, x)| x.outcome == o.label()).count(),
-            )
-        })
-        .filter(|(_, n)| *n > 0)
-        .collect();
-    outcomes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    let mut first_hit: Vec<(String, usize)> = Vec::new();
-    for x in &finished {
-        if let Some(p) = &x.first_part {
-            match first_hit.iter_mut().find(|(n, _)| n == p) {
-                Some(e) => e.1 += 1,
-                None => first_hit.push((p.clone(), 1)),
-            }
-        }
-    }
-    first_hit.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let unfinished = unfinished_shots(&c, &ok);
+    let outcomes = outcome_counts(&ok);
+    let first_hit = first_hits(&finished);
     let col = |i: usize| -> Vec<f64> {
         finished
             .iter()
@@ -351,7 +325,114 @@ fn summarise(
             .filter_map(|x| Some(f(x)? - x.t_release_s?))
             .collect()
     };
-    // Robustness: capture rate by thirds of |offset| and |trigger error|.
+    let robustness = robustness(&finished);
+    let capture = Proportion::new(k, n, 0.95);
+    let bp = super::model::Params::from_scenario(s);
+    let plastic: Vec<f64> = finished
+        .iter()
+        .filter_map(|x| x.impact_peak_plastic_g)
+        .filter(|v| *v > 0.0)
+        .collect();
+    let flex: Vec<f64> = finished
+        .iter()
+        .filter_map(|x| x.impact_peak_flex_g)
+        .filter(|v| *v > 0.0)
+        .collect();
+    let moments: Vec<f64> = finished
+        .iter()
+        .map(|x| x.boom_moment_n_m)
+        .filter(|v| *v > 0.0)
+        .collect();
+    let boom_yielded = Proportion::new(
+        finished.iter().filter(|x| x.boom_yielded).count(),
+        finished.len(),
+        0.95,
+    );
+    let pk = Summary::of(&col(1));
+    let pp = Summary::of(&col(3));
+    let claims = series_claims(&capture, k, n, &pk, &pp);
+    SeriesResults {
+        shots: c.total,
+        seed,
+        capture,
+        outcomes,
+        first_hit,
+        peak_node_impacts_g: Summary::of(&col(0)),
+        peak_node_impacts_sampled_g: pk,
+        peak_payload_impacts_g: Summary::of(&col(2)),
+        peak_node_closure_g: Summary::of(&col(4)),
+        peak_payload_landing_g: Summary::of(&col(6)),
+        peak_node_impacts_plastic_g: Summary::of(&plastic),
+        peak_node_impacts_flex_g: Summary::of(&flex),
+        boom_moment_n_m: Summary::of(&moments),
+        boom_yielded,
+        boom_m_yield_n_m: bp.boom_m_yield,
+        boom_m_plastic_n_m: bp.boom_m_plastic,
+        boom_tip_stiffness_n_m: 3.0 * bp.boom_ei / s.payload.boom_length_m.powi(3),
+        first_impact_after_release_s: Summary::of(&after(|x| x.t_first_impact_s)),
+        second_impact_after_release_s: Summary::of(&after(|x| x.t_second_impact_s)),
+        robustness,
+        convergence,
+        unfinished,
+        claims,
+        ideal_release_s: ideal,
+        closure_s: closure,
+        example,
+        campaign: c,
+    }
+}
+
+/// The shots that did not finish, by index: failed samples and shots the integrator could
+/// not finish.
+fn unfinished_shots(
+    c: &Campaign<ShotSummary>,
+    ok: &[(usize, &ShotSummary)],
+) -> Vec<(usize, String)> {
+    let mut unfinished: Vec<(usize, String)> =
+        c.failed().map(|(i, e)| (i, e.to_string())).collect();
+    for (i, x) in ok {
+        if let Some(f) = &x.failure {
+            unfinished.push((*i, f.clone()));
+        }
+    }
+    unfinished.sort_by_key(|x| x.0);
+    unfinished
+}
+
+/// How many shots ended in each outcome, most frequent first (outcomes that occurred).
+fn outcome_counts(ok: &[(usize, &ShotSummary)]) -> Vec<(String, usize)> {
+    let mut outcomes: Vec<(String, usize)> = Outcome::ALL
+        .iter()
+        .map(|o| {
+            (
+                o.label().to_string(),
+                ok.iter().filter(|(_, x)| x.outcome == o.label()).count(),
+            )
+        })
+        .filter(|(_, n)| *n > 0)
+        .collect();
+    outcomes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    outcomes
+}
+
+/// Which part the boom hit first, per part, most frequent first.
+fn first_hits(finished: &[&ShotSummary]) -> Vec<(String, usize)> {
+    let mut first_hit: Vec<(String, usize)> = Vec::new();
+    for x in finished {
+        if let Some(p) = &x.first_part {
+            match first_hit.iter_mut().find(|(n, _)| n == p) {
+                Some(e) => e.1 += 1,
+                None => first_hit.push((p.clone(), 1)),
+            }
+        }
+    }
+    first_hit.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    first_hit
+}
+
+/// Robustness: the capture rate by thirds of |offset|, |trigger error| and |launch timing
+/// error|.
+fn robustness(finished: &[&ShotSummary]) -> Vec<RobustnessRow> {
     let mut robustness = Vec::new();
     for (label, get) in [
         (
@@ -383,28 +464,12 @@ fn summarise(
             });
         }
     }
-    let capture = Proportion::new(k, n, 0.95);
-    let bp = super::model::Params::from_scenario(s);
-    let plastic: Vec<f64> = finished
-        .iter()
-        .filter_map(|x| x.impact_peak_plastic_g)
-        .filter(|v| *v > 0.0)
-        .collect();
-    let flex: Vec<f64> = finished
-        .iter()
-        .filter_map(|x| x.impact_peak_flex_g)
-        .filter(|v| *v > 0.0)
-        .collect();
-    let moments: Vec<f64> = finished
-        .iter()
-        .map(|x| x.boom_moment_n_m)
-        .filter(|v| *v > 0.0)
-        .collect();
-    let boom_yielded = Proportion::new(
-        finished.iter().filter(|x| x.boom_yielded).count(),
-        finished.len(),
-        0.95,
-    );
+    robustness
+}
+
+/// The report's claims on the series: the capture rate (A 5.8.2 Table 11), the trap's
+/// sampled impact peaks (A 5.8.3.3.3) and the payload/trap peak ratio.
+fn series_claims(capture: &Proportion, k: usize, n: usize, pk: &Summary, pp: &Summary) -> Checks {
     let mut claims = Checks::default();
     claims.claims.push(CheckLine::at_least(
         "capture rate > 75 % (A 5.8.2 Table 11, QT1)",
@@ -420,7 +485,6 @@ fn summarise(
             capture.clopper_pearson.1
         ),
     ));
-    let pk = Summary::of(&col(1));
     claims.claims.push(CheckLine::at_most(
         "trap peaks at impacts up to 6-7 g (A 5.8.3.3.3), sampled, largest of the series",
         pk.max,
@@ -428,7 +492,6 @@ fn summarise(
         "g",
         "DAQ-sampled node readings in the windows of the boom's hits before closure",
     ));
-    let pp = Summary::of(&col(3));
     claims.claims.push(CheckLine::at_most(
         "impacts felt \"to a much lesser degree on the payload\": payload/trap peak ratio",
         if pk.median > 0.0 {
@@ -440,35 +503,7 @@ fn summarise(
         "",
         "medians of the sampled peaks in the same impact windows; 'much lesser' read as < 1/2",
     ));
-    SeriesResults {
-        shots: c.total,
-        seed,
-        capture,
-        outcomes,
-        first_hit,
-        peak_node_impacts_g: Summary::of(&col(0)),
-        peak_node_impacts_sampled_g: pk,
-        peak_payload_impacts_g: Summary::of(&col(2)),
-        peak_node_closure_g: Summary::of(&col(4)),
-        peak_payload_landing_g: Summary::of(&col(6)),
-        peak_node_impacts_plastic_g: Summary::of(&plastic),
-        peak_node_impacts_flex_g: Summary::of(&flex),
-        boom_moment_n_m: Summary::of(&moments),
-        boom_yielded,
-        boom_m_yield_n_m: bp.boom_m_yield,
-        boom_m_plastic_n_m: bp.boom_m_plastic,
-        boom_tip_stiffness_n_m: 3.0 * bp.boom_ei / s.payload.boom_length_m.powi(3),
-        first_impact_after_release_s: Summary::of(&after(|x| x.t_first_impact_s)),
-        second_impact_after_release_s: Summary::of(&after(|x| x.t_second_impact_s)),
-        robustness,
-        convergence,
-        unfinished,
-        claims,
-        ideal_release_s: ideal,
-        closure_s: closure,
-        example,
-        campaign: c,
-    }
+    claims
 }
 
 #[cfg(test)]
