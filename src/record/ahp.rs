@@ -9,7 +9,7 @@
 use super::layout::{Node, View};
 use super::Recorder;
 use crate::ahp::genealogy::NodeKind;
-use crate::ahp::AhpResults;
+use crate::ahp::{AhpResults, GenealogyResults, MatrixAnalysis};
 
 /// Entity-path-safe form of a name.
 pub fn slug(s: &str) -> String {
@@ -134,8 +134,25 @@ fn markdown(r: &mut Recorder, path: &str, text: String) -> Result<(), String> {
     )
 }
 
+/// Log an AHP run: the bar tables, the sensitivity sweeps, the genealogy and the report.
 pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
-    let c = &a.criteria;
+    log_weights(r, &a.criteria)?;
+    log_totals(r, a)?;
+    log_monte_carlo(r, a)?;
+    log_sweeps(r, a)?;
+    if let Some(g) = &a.genealogy {
+        log_genealogy(r, g)?;
+    }
+    r.log_static(
+        "ahp/report",
+        &rerun::TextDocument::new(format!("```\n{}```\n", crate::report::ahp_table(a)))
+            .with_media_type(rerun::MediaType::markdown()),
+    )?;
+    Ok(())
+}
+
+/// The criteria weights by the three methods, as a bar table.
+fn log_weights(r: &mut Recorder, c: &MatrixAnalysis) -> Result<(), String> {
     markdown(
         r,
         "ahp/weights",
@@ -154,6 +171,11 @@ pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
             3,
         ),
     )?;
+    Ok(())
+}
+
+/// The total score per concept in rank order (recomputed, and as printed), as a bar table.
+fn log_totals(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
     // Concepts in rank order (the study method's), best at the top.
     let order = a.order_by(a.method);
     let names: Vec<String> = order
@@ -199,6 +221,11 @@ pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
             2,
         ),
     )?;
+    Ok(())
+}
+
+/// P(first place) from the Monte Carlo over perturbed judgements, as a bar table.
+fn log_monte_carlo(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
     let mc = &a.sensitivity.monte_carlo;
     // The concepts that ever rank first, most often first at the top.
     let mut by_p: Vec<usize> = (0..a.concepts.len()).collect();
@@ -224,7 +251,11 @@ pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
             3,
         ),
     )?;
+    Ok(())
+}
 
+/// The sensitivity sweeps: one series per (criterion, concept) on the `weight_step` timeline.
+fn log_sweeps(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
     // Sweeps: one series per (criterion, concept); the timeline step p is weight x = p/(N-1).
     // Names first, then a flush, then the values (see `Recorder::flush`).
     for s in &a.sensitivity.sweeps {
@@ -249,48 +280,45 @@ pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
         }
     }
     r.rec.reset_time();
+    Ok(())
+}
 
-    if let Some(g) = &a.genealogy {
-        let ids: Vec<String> = g
-            .tree
-            .iter()
-            .enumerate()
-            .map(|(k, row)| format!("{k}:{}", slug(&row.name)))
-            .collect();
-        let labels: Vec<String> = g
-            .tree
-            .iter()
-            .map(|row| match (&row.kind, &row.trade) {
-                (_, Some(t)) => format!("{} ({:.2}, #{})", row.name, t.total, t.rank),
-                (NodeKind::Concept, None) => row.name.clone(),
-                _ => format!("{} {}", row.code, row.name),
-            })
-            .collect();
-        let mut edges = Vec::new();
-        let mut stack: Vec<usize> = Vec::new();
-        for (k, row) in g.tree.iter().enumerate() {
-            stack.truncate(row.depth);
-            if let Some(&parent) = stack.last() {
-                edges.push((ids[parent].clone(), ids[k].clone()));
-            }
-            stack.push(k);
+/// The genealogy as a graph: nodes labelled with their scores, edges from the tree's depth.
+fn log_genealogy(r: &mut Recorder, g: &GenealogyResults) -> Result<(), String> {
+    let ids: Vec<String> = g
+        .tree
+        .iter()
+        .enumerate()
+        .map(|(k, row)| format!("{k}:{}", slug(&row.name)))
+        .collect();
+    let labels: Vec<String> = g
+        .tree
+        .iter()
+        .map(|row| match (&row.kind, &row.trade) {
+            (_, Some(t)) => format!("{} ({:.2}, #{})", row.name, t.total, t.rank),
+            (NodeKind::Concept, None) => row.name.clone(),
+            _ => format!("{} {}", row.code, row.name),
+        })
+        .collect();
+    let mut edges = Vec::new();
+    let mut stack: Vec<usize> = Vec::new();
+    for (k, row) in g.tree.iter().enumerate() {
+        stack.truncate(row.depth);
+        if let Some(&parent) = stack.last() {
+            edges.push((ids[parent].clone(), ids[k].clone()));
         }
-        r.log_static(
-            "ahp/genealogy",
-            &rerun::GraphNodes::new(ids.iter().map(String::as_str)).with_labels(labels),
-        )?;
-        // Two archetypes on one entity: one flush each (see `Recorder::flush`).
-        r.flush();
-        r.log_static(
-            "ahp/genealogy",
-            &rerun::GraphEdges::new(edges.iter().map(|(a, b)| (a.as_str(), b.as_str())))
-                .with_directed_edges(),
-        )?;
+        stack.push(k);
     }
     r.log_static(
-        "ahp/report",
-        &rerun::TextDocument::new(format!("```\n{}```\n", crate::report::ahp_table(a)))
-            .with_media_type(rerun::MediaType::markdown()),
+        "ahp/genealogy",
+        &rerun::GraphNodes::new(ids.iter().map(String::as_str)).with_labels(labels),
+    )?;
+    // Two archetypes on one entity: one flush each (see `Recorder::flush`).
+    r.flush();
+    r.log_static(
+        "ahp/genealogy",
+        &rerun::GraphEdges::new(edges.iter().map(|(a, b)| (a.as_str(), b.as_str())))
+            .with_directed_edges(),
     )?;
     Ok(())
 }

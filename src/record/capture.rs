@@ -7,7 +7,10 @@
 
 use super::layout::{Node, View};
 use super::Recorder;
+use crate::campaign::Campaign;
 use crate::capture::ellipse::outline;
+use crate::capture::kinematics::Kinematics;
+use crate::capture::window::{PortraitCase, SampleOutcome, TipPath};
 use crate::capture::{CaptureResults, Definition};
 
 /// Colours per variance scaling (100 %, 200 %, 333 %, ...).
@@ -88,8 +91,23 @@ pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(
         "report",
         &rerun::TextDocument::new(crate::report::capture_table(res)),
     )?;
-    // Phase portraits, scaled by 1e4 so strain and strain rate read as numbers of order 1.
-    for p in &res.portraits {
+    log_portraits(r, &res.portraits)?;
+    log_tip_paths(r, &res.tip_paths)?;
+    if let Some(k) = &res.kinematics {
+        log_kinematics(r, k)?;
+    }
+    let Some(c) = &res.campaign else {
+        return Ok(());
+    };
+    for (k, d) in Definition::ALL.iter().enumerate() {
+        log_window(r, res, c, scalings, k, d)?;
+    }
+    Ok(())
+}
+
+/// Phase portraits, scaled by 1e4 so strain and strain rate read as numbers of order 1.
+fn log_portraits(r: &mut Recorder, portraits: &[PortraitCase]) -> Result<(), String> {
+    for p in portraits {
         for (part, pts, col) in [
             (
                 "before",
@@ -117,7 +135,12 @@ pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(
             )?;
         }
     }
-    for (j, p) in res.tip_paths.iter().enumerate() {
+    Ok(())
+}
+
+/// The tip-path survey: each sample's path and its point at capture, and the zero error.
+fn log_tip_paths(r: &mut Recorder, paths: &[TipPath]) -> Result<(), String> {
+    for (j, p) in paths.iter().enumerate() {
         let path: Vec<[f32; 2]> = p
             .points
             .iter()
@@ -137,7 +160,7 @@ pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(
             )?;
         }
     }
-    if !res.tip_paths.is_empty() {
+    if !paths.is_empty() {
         r.log_static(
             "survey/zero_error",
             &rerun::Points2D::new([[0.0f32, 0.0]])
@@ -145,147 +168,159 @@ pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(
                 .with_radii([rerun::Radius::new_ui_points(5.0)]),
         )?;
     }
-    if let Some(k) = &res.kinematics {
-        // rerun's 2-D views draw +y downwards (image convention): y is negated in the
-        // scene and event views so that "up" (local vertical) is up on screen.
-        let km = |v: &[f64; 2]| [(v[0] / 1e3) as f32, (-v[1] / 1e3) as f32];
-        let sc = &k.scene;
+    Ok(())
+}
+
+/// Section A 1.2's scene (tether, ends, tracks) and each path's capture event with the
+/// windows that fit its scale.
+fn log_kinematics(r: &mut Recorder, k: &Kinematics) -> Result<(), String> {
+    // rerun's 2-D views draw +y downwards (image convention): y is negated in the
+    // scene and event views so that "up" (local vertical) is up on screen.
+    let km = |v: &[f64; 2]| [(v[0] / 1e3) as f32, (-v[1] / 1e3) as f32];
+    let sc = &k.scene;
+    r.log_static(
+        "scene/tether",
+        &rerun::LineStrips2D::new([[km(&sc.ballast_m), km(&sc.tip_m)]])
+            .with_colors([rerun::Color::from_rgb(90, 90, 90)])
+            .with_radii([rerun::Radius::new_ui_points(2.0)]),
+    )?;
+    r.log_static(
+        "scene/ends",
+        &rerun::Points2D::new([km(&sc.ballast_m), km(&sc.cm_m), km(&sc.tip_m)])
+            .with_colors([
+                rerun::Color::from_rgb(40, 40, 40),
+                rerun::Color::from_rgb(230, 140, 20),
+                rerun::Color::from_rgb(230, 60, 60),
+            ])
+            .with_radii([rerun::Radius::new_ui_points(5.0)])
+            .with_labels(["ballast", "CM", "tip"]),
+    )?;
+    r.log_static(
+        "scene/tip_track",
+        &rerun::LineStrips2D::new([sc.tip_track_m.iter().map(km).collect::<Vec<_>>()])
+            .with_colors([rerun::Color::from_rgb(230, 60, 60)]),
+    )?;
+    r.log_static(
+        "scene/payload_track",
+        &rerun::LineStrips2D::new([sc.payload_track_m.iter().map(km).collect::<Vec<_>>()])
+            .with_colors([rerun::Color::from_rgb(200, 0, 200)])
+            .with_labels(["payload, +-5 s"]),
+    )?;
+    for (name, p) in [("elastic", &k.elastic), ("rigid", &k.rigid)] {
+        let path: Vec<[f32; 2]> = p
+            .points
+            .iter()
+            .map(|q| [q.x_m as f32, -q.y_m as f32])
+            .collect();
         r.log_static(
-            "scene/tether",
-            &rerun::LineStrips2D::new([[km(&sc.ballast_m), km(&sc.tip_m)]])
-                .with_colors([rerun::Color::from_rgb(90, 90, 90)])
-                .with_radii([rerun::Radius::new_ui_points(2.0)]),
+            &format!("event/{name}/tip_path"),
+            &rerun::LineStrips2D::new([path])
+                .with_colors([rerun::Color::from_rgb(20, 20, 20)])
+                .with_radii([rerun::Radius::new_ui_points(2.0)])
+                .with_labels([format!("tip, {:.1} m/s at capture", p.speed_at_capture_m_s)]),
         )?;
         r.log_static(
-            "scene/ends",
-            &rerun::Points2D::new([km(&sc.ballast_m), km(&sc.cm_m), km(&sc.tip_m)])
-                .with_colors([
-                    rerun::Color::from_rgb(40, 40, 40),
-                    rerun::Color::from_rgb(230, 140, 20),
-                    rerun::Color::from_rgb(230, 60, 60),
-                ])
-                .with_radii([rerun::Radius::new_ui_points(5.0)])
-                .with_labels(["ballast", "CM", "tip"]),
-        )?;
-        r.log_static(
-            "scene/tip_track",
-            &rerun::LineStrips2D::new([sc.tip_track_m.iter().map(km).collect::<Vec<_>>()])
-                .with_colors([rerun::Color::from_rgb(230, 60, 60)]),
-        )?;
-        r.log_static(
-            "scene/payload_track",
-            &rerun::LineStrips2D::new([sc.payload_track_m.iter().map(km).collect::<Vec<_>>()])
+            &format!("event/{name}/payload"),
+            &rerun::Points2D::new([[0.0f32, 0.0]])
                 .with_colors([rerun::Color::from_rgb(200, 0, 200)])
-                .with_labels(["payload, +-5 s"]),
+                .with_radii([rerun::Radius::new_ui_points(5.0)])
+                .with_labels(["payload"]),
         )?;
-        for (name, p) in [("elastic", &k.elastic), ("rigid", &k.rigid)] {
-            let path: Vec<[f32; 2]> = p
-                .points
-                .iter()
-                .map(|q| [q.x_m as f32, -q.y_m as f32])
-                .collect();
-            r.log_static(
-                &format!("event/{name}/tip_path"),
-                &rerun::LineStrips2D::new([path])
-                    .with_colors([rerun::Color::from_rgb(20, 20, 20)])
-                    .with_radii([rerun::Radius::new_ui_points(2.0)])
-                    .with_labels([format!("tip, {:.1} m/s at capture", p.speed_at_capture_m_s)]),
-            )?;
-            r.log_static(
-                &format!("event/{name}/payload"),
-                &rerun::Points2D::new([[0.0f32, 0.0]])
-                    .with_colors([rerun::Color::from_rgb(200, 0, 200)])
-                    .with_radii([rerun::Radius::new_ui_points(5.0)])
-                    .with_labels(["payload"]),
-            )?;
-            // Only the windows that fit the path's scale (a 5 km ellipse would hide a 200 m
-            // path): those no longer than 5 times the path's extent; the table has them all.
-            let extent = (p.x_range_m[1] - p.x_range_m[0]).max(p.y_range_m[1] - p.y_range_m[0]);
-            for (j, w) in k.windows.iter().enumerate() {
-                if w.a_m > 5.0 * extent {
-                    continue;
-                }
-                let o: Vec<[f32; 2]> = outline(
-                    [-w.centre_m[0], -w.centre_m[1]],
-                    w.a_m,
-                    w.b_m,
-                    w.theta_deg,
-                    96,
-                )
-                .iter()
-                .map(|q| [q[0] as f32, -q[1] as f32])
-                .collect();
-                // Entity names say which window (no labels: five would cover the path).
-                let slug: String = w
-                    .label
-                    .split(" (")
-                    .next()
-                    .unwrap_or("window")
-                    .to_lowercase()
-                    .chars()
-                    .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-                    .collect();
-                r.log_static(
-                    &format!("event/{name}/window_{slug}"),
-                    &rerun::LineStrips2D::new([o]).with_colors([colour(j)]),
-                )?;
+        // Only the windows that fit the path's scale (a 5 km ellipse would hide a 200 m
+        // path): those no longer than 5 times the path's extent; the table has them all.
+        let extent = (p.x_range_m[1] - p.x_range_m[0]).max(p.y_range_m[1] - p.y_range_m[0]);
+        for (j, w) in k.windows.iter().enumerate() {
+            if w.a_m > 5.0 * extent {
+                continue;
             }
+            let o: Vec<[f32; 2]> = outline(
+                [-w.centre_m[0], -w.centre_m[1]],
+                w.a_m,
+                w.b_m,
+                w.theta_deg,
+                96,
+            )
+            .iter()
+            .map(|q| [q[0] as f32, -q[1] as f32])
+            .collect();
+            // Entity names say which window (no labels: five would cover the path).
+            let slug: String = w
+                .label
+                .split(" (")
+                .next()
+                .unwrap_or("window")
+                .to_lowercase()
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+                .collect();
+            r.log_static(
+                &format!("event/{name}/window_{slug}"),
+                &rerun::LineStrips2D::new([o]).with_colors([colour(j)]),
+            )?;
         }
     }
-    let Some(c) = &res.campaign else {
-        return Ok(());
-    };
-    for (k, d) in Definition::ALL.iter().enumerate() {
-        let base = format!("window/{}", d.label().to_lowercase());
-        for (j, s) in scalings.iter().enumerate() {
-            let pts: Vec<[f32; 2]> = c
-                .ok()
-                .filter(|(_, o)| o.scaling_pct == *s)
-                .map(|(_, o)| [o.errors[k].x_m as f32, o.errors[k].y_m as f32])
-                .collect();
-            let name = format!("{base}/points_{:.0}pct", s);
-            r.log_static(
-                &name,
-                &rerun::Points2D::new(pts)
-                    .with_colors([colour(j)])
-                    .with_radii([rerun::Radius::new_ui_points(2.5)]),
-            )?;
-            if let Some(w) = res
-                .windows
-                .iter()
-                .find(|w| w.definition == *d && w.scaling_pct == *s)
-            {
-                if let Some(e) = &w.report {
-                    if e.a_m.is_finite() {
-                        let o: Vec<[f32; 2]> = outline(e.centroid_m, e.a_m, e.b_m, e.theta_deg, 96)
-                            .iter()
-                            .map(|p| [p[0] as f32, p[1] as f32])
-                            .collect();
-                        r.log_static(
-                            &format!("{base}/report_ellipse_{:.0}pct", s),
-                            &rerun::LineStrips2D::new([o]).with_colors([colour(j)]),
-                        )?;
-                    }
-                }
-                if let Some(e) = &w.covariance {
-                    let o: Vec<[f32; 2]> = outline(e.mean_m, e.a_m, e.b_m, e.theta_deg, 96)
+    Ok(())
+}
+
+/// One definition's window: the campaign's error points per scaling with the report's and
+/// the covariance ellipse, and the zero error.
+fn log_window(
+    r: &mut Recorder,
+    res: &CaptureResults,
+    c: &Campaign<SampleOutcome>,
+    scalings: &[f64],
+    k: usize,
+    d: &Definition,
+) -> Result<(), String> {
+    let base = format!("window/{}", d.label().to_lowercase());
+    for (j, s) in scalings.iter().enumerate() {
+        let pts: Vec<[f32; 2]> = c
+            .ok()
+            .filter(|(_, o)| o.scaling_pct == *s)
+            .map(|(_, o)| [o.errors[k].x_m as f32, o.errors[k].y_m as f32])
+            .collect();
+        let name = format!("{base}/points_{:.0}pct", s);
+        r.log_static(
+            &name,
+            &rerun::Points2D::new(pts)
+                .with_colors([colour(j)])
+                .with_radii([rerun::Radius::new_ui_points(2.5)]),
+        )?;
+        if let Some(w) = res
+            .windows
+            .iter()
+            .find(|w| w.definition == *d && w.scaling_pct == *s)
+        {
+            if let Some(e) = &w.report {
+                if e.a_m.is_finite() {
+                    let o: Vec<[f32; 2]> = outline(e.centroid_m, e.a_m, e.b_m, e.theta_deg, 96)
                         .iter()
                         .map(|p| [p[0] as f32, p[1] as f32])
                         .collect();
                     r.log_static(
-                        &format!("{base}/covariance_ellipse_{:.0}pct", s),
-                        &rerun::LineStrips2D::new([o])
-                            .with_colors([rerun::Color::from_rgb(120, 120, 120)]),
+                        &format!("{base}/report_ellipse_{:.0}pct", s),
+                        &rerun::LineStrips2D::new([o]).with_colors([colour(j)]),
                     )?;
                 }
             }
+            if let Some(e) = &w.covariance {
+                let o: Vec<[f32; 2]> = outline(e.mean_m, e.a_m, e.b_m, e.theta_deg, 96)
+                    .iter()
+                    .map(|p| [p[0] as f32, p[1] as f32])
+                    .collect();
+                r.log_static(
+                    &format!("{base}/covariance_ellipse_{:.0}pct", s),
+                    &rerun::LineStrips2D::new([o])
+                        .with_colors([rerun::Color::from_rgb(120, 120, 120)]),
+                )?;
+            }
         }
-        r.log_static(
-            &format!("{base}/zero_error"),
-            &rerun::Points2D::new([[0.0f32, 0.0]])
-                .with_colors([rerun::Color::from_rgb(0, 0, 0)])
-                .with_radii([rerun::Radius::new_ui_points(5.0)]),
-        )?;
     }
+    r.log_static(
+        &format!("{base}/zero_error"),
+        &rerun::Points2D::new([[0.0f32, 0.0]])
+            .with_colors([rerun::Color::from_rgb(0, 0, 0)])
+            .with_radii([rerun::Radius::new_ui_points(5.0)]),
+    )?;
     Ok(())
 }

@@ -16,8 +16,11 @@ use std::path::{Path, PathBuf};
 use super::layout::{Node, View};
 use super::{RecordError, RecordSummary, Recorder, RecordingFile};
 use crate::joint::kinematics::{self, V3};
+use crate::joint::loads::LoadsResult;
 use crate::joint::skeleton::{skeleton, Skeleton};
-use crate::joint::{JointBench, JointResults};
+use crate::joint::thrust::ThrustResult;
+use crate::joint::tracking::TrackingResult;
+use crate::joint::{Design, Geometry, JointBench, JointResults, PoseResult};
 use crate::workbench::Recording;
 
 /// At most this many tracking frames are logged.
@@ -406,26 +409,42 @@ fn series_names(r: &mut Recorder, group: &str, unit: &str) -> Result<(), String>
     Ok(())
 }
 
+/// What every part of a joint recording draws with: the joint's geometry, the spacing of
+/// side-by-side joints, and the skeleton of the home pose.
+struct Scene {
+    g: Geometry,
+    spacing: f64,
+    home: Option<Skeleton>,
+}
+
+impl Scene {
+    fn of(d: &Design) -> Self {
+        let g = Geometry {
+            base_radius: d.base_radius,
+            link_length: d.link_length,
+            azimuths: d.leg_azimuths_deg.map(f64::to_radians),
+            zero: d.actuator_zero_deg.map(f64::to_radians),
+            theta_min: d.theta_range_deg[0].to_radians(),
+            theta_max: d.theta_range_deg[1].to_radians(),
+            plunge_min: d.plunge_range[0],
+            plunge_max: d.plunge_range[1],
+            char_length: d.characteristic_length,
+        };
+        // Side-by-side spacing of drawn joints: clear of each other's reach.
+        let spacing = 2.5 * (g.base_radius + g.link_length);
+        let home = kinematics::Pose::from_angles(0.0, 0.0, d.plunge_nominal)
+            .and_then(|p| kinematics::inverse(&g, &p, None).ok())
+            .and_then(|t| skeleton(&g, &t));
+        Self { g, spacing, home }
+    }
+}
+
+/// Log a joint run: static rows first (names, plates, plots, poses), one flush, then the
+/// timed rows (the tracking orbit, the load sweep).
 pub fn log(r: &mut Recorder, res: &JointResults) -> Result<(), String> {
-    let d = &res.design;
-    let g = crate::joint::Geometry {
-        base_radius: d.base_radius,
-        link_length: d.link_length,
-        azimuths: d.leg_azimuths_deg.map(f64::to_radians),
-        zero: d.actuator_zero_deg.map(f64::to_radians),
-        theta_min: d.theta_range_deg[0].to_radians(),
-        theta_max: d.theta_range_deg[1].to_radians(),
-        plunge_min: d.plunge_range[0],
-        plunge_max: d.plunge_range[1],
-        char_length: d.characteristic_length,
-    };
-    // Side-by-side spacing of drawn joints: clear of each other's reach.
-    let spacing = 2.5 * (g.base_radius + g.link_length);
-    // Static rows first (names, plates, plots, poses), one flush, then the timed rows.
-    let home = kinematics::Pose::from_angles(0.0, 0.0, d.plunge_nominal)
-        .and_then(|p| kinematics::inverse(&g, &p, None).ok())
-        .and_then(|t| skeleton(&g, &t));
-    if let Some(h) = &home {
+    let scene = Scene::of(&res.design);
+    let spacing = scene.spacing;
+    if let Some(h) = &scene.home {
         log_base(r, "tracking/joint", h)?;
         log_base(
             r,
@@ -447,246 +466,21 @@ pub fn log(r: &mut Recorder, res: &JointResults) -> Result<(), String> {
             .with_media_type(rerun::MediaType::markdown()),
     )?;
     // The poses, side by side in order, each labelled.
-    for (k, p) in res.poses.iter().enumerate() {
-        let off = pose_offset(k, res.poses.len(), spacing, &g);
-        let root = format!("poses/joint/pose{}", k + 1);
-        let label = format!("{}. {}", k + 1, p.input);
-        let sk = p
-            .theta_deg
-            .and_then(|th| skeleton(&g, &th.map(f64::to_radians)));
-        match sk {
-            Some(s) => {
-                let s = shifted(&s, &off);
-                log_base(r, &root, &s)?;
-                log_skeleton(r, &root, &s, true)?;
-            }
-            None => {
-                if let Some(h) = &home {
-                    log_base(r, &root, &shifted(h, &off))?;
-                }
-            }
-        }
-        r.log_static(
-            &format!("{root}/label"),
-            &rerun::Points3D::new([f(&(off - V3::z() * (0.6 * g.base_radius)))])
-                .with_labels([if p.reachable {
-                    label
-                } else {
-                    format!("{label}: OUT OF REACH")
-                }])
-                .with_radii([rerun::Radius::new_ui_points(2.0)]),
-        )?;
-    }
+    log_poses(r, &scene, &res.poses)?;
     if let Some(l) = &res.loads {
-        // The worst pose of the sweep, static, with its moment.
-        let scale = 1.5 * g.base_radius / l.moment_lbf_in.max(1e-300);
-        if let Some(w) = l.samples.iter().filter(|s| s.reachable).max_by(|a, b| {
-            let m = |s: &crate::joint::loads::LoadSample| {
-                s.torque_lbf_in.iter().fold(0.0_f64, |x, y| x.max(*y))
-            };
-            m(a).total_cmp(&m(b))
-        }) {
-            if let Some(sk) = skeleton(&g, &w.actuator_rad) {
-                log_base(r, "loads/joint/worst", &sk)?;
-                log_skeleton(r, "loads/joint/worst", &sk, true)?;
-                let mv = V3::from(w.worst_moment_dir) * (l.moment_lbf_in * scale);
-                r.log_static(
-                    "loads/joint/worst/moment",
-                    &moment_arrow(
-                        &mv,
-                        &sk.centre,
-                        format!(
-                            "{:.0} lbf·ft; peak torque {:.0} lbf·in at az {:.0}°",
-                            l.moment_lbf_in / 12.0,
-                            l.peak_torque_lbf_in,
-                            w.azimuth_deg
-                        ),
-                    ),
-                )?;
-            }
-        }
-        let pick = |k: fn(&crate::joint::loads::LoadSample) -> [f64; 3]| {
-            (0..3)
-                .map(|i| {
-                    (
-                        format!("leg {}", i + 1),
-                        leg_colour(i),
-                        l.samples
-                            .iter()
-                            .filter(|s| s.reachable)
-                            .map(|s| (s.azimuth_deg, k(s)[i]))
-                            .collect::<Vec<_>>(),
-                    )
-                })
-                .collect::<Vec<_>>()
-        };
-        let top = |v: &[Series]| {
-            v.iter()
-                .flat_map(|x| x.2.iter().map(|p| p.1))
-                .fold(0.0_f64, f64::max)
-        };
-        let az_ticks = [0.0, 90.0, 180.0, 270.0, 360.0];
-        let tq = pick(|s| s.torque_lbf_in);
-        Plot::new([0.0, 360.0], [0.0, top(&tq)]).draw(
-            r,
-            "loads/torque_plot",
-            &az_ticks,
-            "°",
-            &tq,
-        )?;
-        let fo = pick(|s| s.joint_force_lbf);
-        Plot::new([0.0, 360.0], [0.0, top(&fo)]).draw(
-            r,
-            "loads/force_plot",
-            &az_ticks,
-            "°",
-            &fo,
-        )?;
-        if let Some(m) = &l.map {
-            let pts: Vec<(f64, f64)> = m
-                .torque_by_tilt
-                .iter()
-                .filter_map(|(t, v)| v.map(|v| (*t, v)))
-                .collect();
-            let tmax = pts.last().map_or(90.0, |p| p.0).max(1.0);
-            let hi = pts.iter().fold(0.0_f64, |a, p| a.max(p.1));
-            let xt: Vec<f64> = (0..=6)
-                .map(|k| 15.0 * k as f64)
-                .filter(|t| *t <= tmax + 1e-9)
-                .collect();
-            Plot::new([0.0, tmax], [0.0, hi]).draw(
-                r,
-                "loads/tilt_plot",
-                &xt,
-                "°",
-                &[(
-                    format!("plunge {:.3}", m.levels[m.sweep_level].plunge),
-                    rerun::Color::from_rgb(240, 200, 60),
-                    pts,
-                )],
-            )?;
-        }
+        log_load_plots(r, &scene.g, l)?;
     }
     if let Some(t) = &res.thrust {
-        // per tilt row whose every cell is singularity-free: (tilt, best, worst) amplification
-        let rows: Vec<(f64, f64, f64)> = t
-            .cells
-            .iter()
-            .filter_map(|row| {
-                let ks: Vec<f64> = row
-                    .iter()
-                    .filter(|c| c.singularity_free)
-                    .filter_map(|c| c.conditioning.map(|k| k.amplification))
-                    .collect();
-                (ks.len() == row.len()).then(|| {
-                    (
-                        row[0].tilt_deg,
-                        ks.iter().copied().fold(f64::INFINITY, f64::min),
-                        ks.iter().copied().fold(0.0_f64, f64::max),
-                    )
-                })
-            })
-            .collect();
-        let worst: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.2)).collect();
-        let best: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
-        let tmax = worst.last().map_or(90.0, |p| p.0).max(1.0);
-        let hi = worst.iter().fold(1.0_f64, |a, p| a.max(p.1));
-        let xt: Vec<f64> = (0..=8)
-            .map(|k| 15.0 * k as f64)
-            .filter(|x| *x <= tmax + 1e-9)
-            .collect();
-        Plot::new([0.0, tmax], [0.0, hi.ceil()]).draw(
-            r,
-            "thrust/plot",
-            &xt,
-            "°",
-            &[
-                (
-                    "worst az".to_string(),
-                    rerun::Color::from_rgb(230, 80, 80),
-                    worst,
-                ),
-                (
-                    "best az".to_string(),
-                    rerun::Color::from_rgb(80, 200, 80),
-                    best,
-                ),
-            ],
-        )?;
+        log_thrust_plot(r, t)?;
     }
     r.flush();
 
     if let Some(t) = &res.tracking {
-        let every = t.samples.len().div_ceil(MAX_FRAMES).max(1);
-        for s in t.samples.iter().step_by(every) {
-            r.rec.set_duration_secs("orbit_time", s.t_s);
-            if s.reachable {
-                let th = g.from_readings(&s.follower_deg.map(f64::to_radians));
-                if let Some(sk) = skeleton(&g, &th) {
-                    log_skeleton(r, "tracking/joint", &sk, false)?;
-                    let sun = V3::new(s.sun[0], s.sun[1], s.sun[2]) * (2.0 * g.base_radius);
-                    let colour = if s.eclipse {
-                        rerun::Color::from_rgb(90, 90, 90)
-                    } else {
-                        rerun::Color::from_rgb(255, 220, 0)
-                    };
-                    r.log(
-                        "tracking/joint/sun",
-                        &rerun::Arrows3D::from_vectors([f(&sun)])
-                            .with_origins([f(&sk.centre)])
-                            .with_colors([colour])
-                            .with_labels([if s.eclipse { "sun (eclipse)" } else { "sun" }]),
-                    )?;
-                }
-                for i in 0..3 {
-                    r.log(
-                        &format!("tracking/angle/leg{}", i + 1),
-                        &rerun::Scalars::single(s.actuator_deg[i]),
-                    )?;
-                    r.log(
-                        &format!("tracking/rate/leg{}", i + 1),
-                        &rerun::Scalars::single(s.rate_deg_s[i]),
-                    )?;
-                }
-                r.log(
-                    "tracking/error/follower",
-                    &rerun::Scalars::single(s.pointing_error_deg),
-                )?;
-            }
-        }
-        r.rec.reset_time();
+        log_tracking(r, &scene.g, t)?;
     }
 
     if let Some(l) = &res.loads {
-        // The sweep's animation, beside the static worst pose.
-        let scale = 1.5 * g.base_radius / l.moment_lbf_in.max(1e-300);
-        let off = V3::new(spacing, 0.0, 0.0);
-        for s in &l.samples {
-            r.rec
-                .set_time_sequence("load_azimuth_deg", (s.azimuth_deg * 10.0).round() as i64);
-            if !s.reachable {
-                continue;
-            }
-            // the engine's pose and worst moment direction (no kinematics here)
-            if let Some(sk) = skeleton(&g, &s.actuator_rad) {
-                let sk = shifted(&sk, &off);
-                log_skeleton(r, "loads/joint/sweep", &sk, false)?;
-                let mv = V3::from(s.worst_moment_dir) * (l.moment_lbf_in * scale);
-                r.log(
-                    "loads/joint/sweep/moment",
-                    &moment_arrow(
-                        &mv,
-                        &sk.centre,
-                        format!(
-                            "az {:.0}°: worst torque {:.0} lbf·in",
-                            s.azimuth_deg,
-                            s.torque_lbf_in.iter().fold(0.0_f64, |a, x| a.max(*x))
-                        ),
-                    ),
-                )?;
-            }
-        }
-        r.rec.reset_time();
+        log_sweep(r, &scene, l)?;
     }
     Ok(())
 }
@@ -722,4 +516,251 @@ impl Recording<JointBench> for JointRecording {
             Err(e) => Err(f.abandon(format!("logging failed: {e}"))),
         }
     }
+}
+
+/// The poses, side by side in order, each labelled (out of reach: the base alone).
+fn log_poses(r: &mut Recorder, scene: &Scene, poses: &[PoseResult]) -> Result<(), String> {
+    let (g, spacing) = (&scene.g, scene.spacing);
+    for (k, p) in poses.iter().enumerate() {
+        let off = pose_offset(k, poses.len(), spacing, g);
+        let root = format!("poses/joint/pose{}", k + 1);
+        let label = format!("{}. {}", k + 1, p.input);
+        let sk = p
+            .theta_deg
+            .and_then(|th| skeleton(g, &th.map(f64::to_radians)));
+        match sk {
+            Some(s) => {
+                let s = shifted(&s, &off);
+                log_base(r, &root, &s)?;
+                log_skeleton(r, &root, &s, true)?;
+            }
+            None => {
+                if let Some(h) = &scene.home {
+                    log_base(r, &root, &shifted(h, &off))?;
+                }
+            }
+        }
+        r.log_static(
+            &format!("{root}/label"),
+            &rerun::Points3D::new([f(&(off - V3::z() * (0.6 * g.base_radius)))])
+                .with_labels([if p.reachable {
+                    label
+                } else {
+                    format!("{label}: OUT OF REACH")
+                }])
+                .with_radii([rerun::Radius::new_ui_points(2.0)]),
+        )?;
+    }
+    Ok(())
+}
+
+/// The loads' static rows: the sweep's worst pose with its moment, torque and joint force
+/// against azimuth, and the worst torque against tilt over the workspace map.
+fn log_load_plots(r: &mut Recorder, g: &Geometry, l: &LoadsResult) -> Result<(), String> {
+    // The worst pose of the sweep, static, with its moment.
+    let scale = 1.5 * g.base_radius / l.moment_lbf_in.max(1e-300);
+    if let Some(w) = l.samples.iter().filter(|s| s.reachable).max_by(|a, b| {
+        let m = |s: &crate::joint::loads::LoadSample| {
+            s.torque_lbf_in.iter().fold(0.0_f64, |x, y| x.max(*y))
+        };
+        m(a).total_cmp(&m(b))
+    }) {
+        if let Some(sk) = skeleton(g, &w.actuator_rad) {
+            log_base(r, "loads/joint/worst", &sk)?;
+            log_skeleton(r, "loads/joint/worst", &sk, true)?;
+            let mv = V3::from(w.worst_moment_dir) * (l.moment_lbf_in * scale);
+            r.log_static(
+                "loads/joint/worst/moment",
+                &moment_arrow(
+                    &mv,
+                    &sk.centre,
+                    format!(
+                        "{:.0} lbf·ft; peak torque {:.0} lbf·in at az {:.0}°",
+                        l.moment_lbf_in / 12.0,
+                        l.peak_torque_lbf_in,
+                        w.azimuth_deg
+                    ),
+                ),
+            )?;
+        }
+    }
+    let pick = |k: fn(&crate::joint::loads::LoadSample) -> [f64; 3]| {
+        (0..3)
+            .map(|i| {
+                (
+                    format!("leg {}", i + 1),
+                    leg_colour(i),
+                    l.samples
+                        .iter()
+                        .filter(|s| s.reachable)
+                        .map(|s| (s.azimuth_deg, k(s)[i]))
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let top = |v: &[Series]| {
+        v.iter()
+            .flat_map(|x| x.2.iter().map(|p| p.1))
+            .fold(0.0_f64, f64::max)
+    };
+    let az_ticks = [0.0, 90.0, 180.0, 270.0, 360.0];
+    let tq = pick(|s| s.torque_lbf_in);
+    Plot::new([0.0, 360.0], [0.0, top(&tq)]).draw(r, "loads/torque_plot", &az_ticks, "°", &tq)?;
+    let fo = pick(|s| s.joint_force_lbf);
+    Plot::new([0.0, 360.0], [0.0, top(&fo)]).draw(r, "loads/force_plot", &az_ticks, "°", &fo)?;
+    if let Some(m) = &l.map {
+        let pts: Vec<(f64, f64)> = m
+            .torque_by_tilt
+            .iter()
+            .filter_map(|(t, v)| v.map(|v| (*t, v)))
+            .collect();
+        let tmax = pts.last().map_or(90.0, |p| p.0).max(1.0);
+        let hi = pts.iter().fold(0.0_f64, |a, p| a.max(p.1));
+        let xt: Vec<f64> = (0..=6)
+            .map(|k| 15.0 * k as f64)
+            .filter(|t| *t <= tmax + 1e-9)
+            .collect();
+        Plot::new([0.0, tmax], [0.0, hi]).draw(
+            r,
+            "loads/tilt_plot",
+            &xt,
+            "°",
+            &[(
+                format!("plunge {:.3}", m.levels[m.sweep_level].plunge),
+                rerun::Color::from_rgb(240, 200, 60),
+                pts,
+            )],
+        )?;
+    }
+    Ok(())
+}
+
+/// The thrust conditioning: best and worst amplification per tilt row against tilt.
+fn log_thrust_plot(r: &mut Recorder, t: &ThrustResult) -> Result<(), String> {
+    // per tilt row whose every cell is singularity-free: (tilt, best, worst) amplification
+    let rows: Vec<(f64, f64, f64)> = t
+        .cells
+        .iter()
+        .filter_map(|row| {
+            let ks: Vec<f64> = row
+                .iter()
+                .filter(|c| c.singularity_free)
+                .filter_map(|c| c.conditioning.map(|k| k.amplification))
+                .collect();
+            (ks.len() == row.len()).then(|| {
+                (
+                    row[0].tilt_deg,
+                    ks.iter().copied().fold(f64::INFINITY, f64::min),
+                    ks.iter().copied().fold(0.0_f64, f64::max),
+                )
+            })
+        })
+        .collect();
+    let worst: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.2)).collect();
+    let best: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
+    let tmax = worst.last().map_or(90.0, |p| p.0).max(1.0);
+    let hi = worst.iter().fold(1.0_f64, |a, p| a.max(p.1));
+    let xt: Vec<f64> = (0..=8)
+        .map(|k| 15.0 * k as f64)
+        .filter(|x| *x <= tmax + 1e-9)
+        .collect();
+    Plot::new([0.0, tmax], [0.0, hi.ceil()]).draw(
+        r,
+        "thrust/plot",
+        &xt,
+        "°",
+        &[
+            (
+                "worst az".to_string(),
+                rerun::Color::from_rgb(230, 80, 80),
+                worst,
+            ),
+            (
+                "best az".to_string(),
+                rerun::Color::from_rgb(80, 200, 80),
+                best,
+            ),
+        ],
+    )?;
+    Ok(())
+}
+
+/// The Sun-tracking animation over orbit time: the follower's pose and the Sun, and the
+/// actuator angles, rates and pointing error.
+fn log_tracking(r: &mut Recorder, g: &Geometry, t: &TrackingResult) -> Result<(), String> {
+    let every = t.samples.len().div_ceil(MAX_FRAMES).max(1);
+    for s in t.samples.iter().step_by(every) {
+        r.rec.set_duration_secs("orbit_time", s.t_s);
+        if s.reachable {
+            let th = g.from_readings(&s.follower_deg.map(f64::to_radians));
+            if let Some(sk) = skeleton(g, &th) {
+                log_skeleton(r, "tracking/joint", &sk, false)?;
+                let sun = V3::new(s.sun[0], s.sun[1], s.sun[2]) * (2.0 * g.base_radius);
+                let colour = if s.eclipse {
+                    rerun::Color::from_rgb(90, 90, 90)
+                } else {
+                    rerun::Color::from_rgb(255, 220, 0)
+                };
+                r.log(
+                    "tracking/joint/sun",
+                    &rerun::Arrows3D::from_vectors([f(&sun)])
+                        .with_origins([f(&sk.centre)])
+                        .with_colors([colour])
+                        .with_labels([if s.eclipse { "sun (eclipse)" } else { "sun" }]),
+                )?;
+            }
+            for i in 0..3 {
+                r.log(
+                    &format!("tracking/angle/leg{}", i + 1),
+                    &rerun::Scalars::single(s.actuator_deg[i]),
+                )?;
+                r.log(
+                    &format!("tracking/rate/leg{}", i + 1),
+                    &rerun::Scalars::single(s.rate_deg_s[i]),
+                )?;
+            }
+            r.log(
+                "tracking/error/follower",
+                &rerun::Scalars::single(s.pointing_error_deg),
+            )?;
+        }
+    }
+    r.rec.reset_time();
+    Ok(())
+}
+
+/// The load sweep's animation over azimuth, beside the static worst pose.
+fn log_sweep(r: &mut Recorder, scene: &Scene, l: &LoadsResult) -> Result<(), String> {
+    let (g, spacing) = (&scene.g, scene.spacing);
+    // The sweep's animation, beside the static worst pose.
+    let scale = 1.5 * g.base_radius / l.moment_lbf_in.max(1e-300);
+    let off = V3::new(spacing, 0.0, 0.0);
+    for s in &l.samples {
+        r.rec
+            .set_time_sequence("load_azimuth_deg", (s.azimuth_deg * 10.0).round() as i64);
+        if !s.reachable {
+            continue;
+        }
+        // the engine's pose and worst moment direction (no kinematics here)
+        if let Some(sk) = skeleton(g, &s.actuator_rad) {
+            let sk = shifted(&sk, &off);
+            log_skeleton(r, "loads/joint/sweep", &sk, false)?;
+            let mv = V3::from(s.worst_moment_dir) * (l.moment_lbf_in * scale);
+            r.log(
+                "loads/joint/sweep/moment",
+                &moment_arrow(
+                    &mv,
+                    &sk.centre,
+                    format!(
+                        "az {:.0}°: worst torque {:.0} lbf·in",
+                        s.azimuth_deg,
+                        s.torque_lbf_in.iter().fold(0.0_f64, |a, x| a.max(*x))
+                    ),
+                ),
+            )?;
+        }
+    }
+    r.rec.reset_time();
+    Ok(())
 }
