@@ -635,24 +635,13 @@ fn kv(k: &str, v: String) -> Line<'static> {
 
 fn setup(f: &mut Frame, area: Rect, app: &Screen) {
     let Some(s) = app.scenario.clone() else {
-        let msg = match app.entry {
-            Some(e) => match &e.loaded {
-                Err(err) => format!("this file does not load:\n\n{err}"),
-                Ok(_) => "not a tether scenario".into(),
-            },
-            None => "press o to pick a tether scenario (or a to run the validation table)".into(),
-        };
-        f.render_widget(
-            Paragraph::new(msg)
-                .wrap(Wrap { trim: false })
-                .block(Block::bordered()),
-            area,
-        );
+        no_setup(f, area, app);
         return;
     };
     let cfl = tether::cfl_estimate(&s);
     let o = &app.tab.overrides;
-    let t = &s.tether;
+    // What decides a run first (fits 80×24): model, step, length, stability; then the
+    // physical set-up.
     let mut lines = vec![
         Line::from(s.description.clone()).italic(),
         Line::from(vec![
@@ -665,8 +654,155 @@ fn setup(f: &mut Frame, area: Rect, app: &Screen) {
         ]),
         kv(
             "Δs",
-            format!("{} m (L = {} m)", sig(cfl.ds_m), sig(t.length_m)),
+            format!("{} m (L = {} m)", sig(cfl.ds_m), sig(s.tether.length_m)),
         ),
+    ];
+    lines.extend(run_lines(&s, o));
+    lines.push(stability_line(&cfl));
+    if !cfl.note.is_empty() {
+        lines.push(Line::from(cfl.note.clone()).dim());
+    }
+    lines.push(kv(
+        "axial wave",
+        format!(
+            "c = {} m/s, Δs/c = {} s, ω_max = {} rad/s",
+            sig(cfl.wave_speed_m_s),
+            sig(cfl.courant_dt_s),
+            sig(cfl.omega_max_rad_s)
+        ),
+    ));
+    if let Some(c) = &s.case {
+        lines.push(kv(
+            "validation case",
+            format!("{c:?} (Enter runs it: base run charts, then the checks)"),
+        ));
+    }
+    lines.push(
+        Line::from(
+            "i integrator · n/N nodes · d/D Δt · t/T run length · * = changed here · r runs",
+        )
+        .dim(),
+    );
+    // In orbit: the Table 3 set-up and the rendezvous it implies (last: it is context).
+    lines.extend(orbit_lines(&s));
+    lines.extend(physical_lines(&s));
+    f.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: true })
+            .block(Block::bordered().title(format!(" setup · {} ", s.name))),
+        area,
+    );
+}
+
+/// The setup view without a tether scenario: why (the file does not load, or is another
+/// workbench's), or what to press.
+fn no_setup(f: &mut Frame, area: Rect, app: &Screen) {
+    let msg = match app.entry {
+        Some(e) => match &e.loaded {
+            Err(err) => format!("this file does not load:\n\n{err}"),
+            Ok(_) => "not a tether scenario".into(),
+        },
+        None => "press o to pick a tether scenario (or a to run the validation table)".into(),
+    };
+    f.render_widget(
+        Paragraph::new(msg)
+            .wrap(Wrap { trim: false })
+            .block(Block::bordered()),
+        area,
+    );
+}
+
+/// The integrator and the run length, with the overrides marked.
+fn run_lines(s: &TetherScenario, o: &Overrides) -> [Line<'static>; 2] {
+    [
+        Line::from(vec![
+            Span::styled(format!("{:<18}", "integrator"), Style::new().bold()),
+            Span::raw(format!("{:?}", s.integrator.method)),
+            changed(o.method.is_some()),
+            Span::raw(format!(", Δt {} s", sig(s.integrator.dt_s))),
+            changed(o.dt_s.is_some()),
+            Span::raw(format!(
+                ", rtol {} atol {}",
+                sig(s.integrator.rtol),
+                sig(s.integrator.atol)
+            )),
+        ]),
+        Line::from(vec![
+            Span::styled(format!("{:<18}", "run length"), Style::new().bold()),
+            Span::raw(format!(
+                "{} s, a sample every {} s",
+                sig(s.duration_s),
+                sig(s.sample_interval_s)
+            )),
+            changed(o.duration_s.is_some()),
+        ]),
+    ]
+}
+
+/// The explicit step's stability bound (CFL), red when the step exceeds it.
+fn stability_line(cfl: &tether::CflEstimate) -> Line<'static> {
+    let stab = match cfl.stable_dt_s {
+        Some(d) => format!("stable explicit Δt ≤ {} s", sig(d)),
+        None => "adaptive / implicit: the method picks its step".into(),
+    };
+    let st = if cfl.exceeds {
+        Style::new().fg(Color::White).bg(Color::Red).bold()
+    } else {
+        Style::new().fg(Color::Green)
+    };
+    Line::from(vec![
+        Span::styled(format!("{:<18}", "stability (CFL)"), Style::new().bold()),
+        Span::styled(
+            if cfl.exceeds {
+                format!(" Δt {} s EXCEEDS {stab} ", sig(cfl.dt_s))
+            } else {
+                stab
+            },
+            st,
+        ),
+    ])
+}
+
+/// In orbit: the Table 3 set-up and the rendezvous it implies (none in free space).
+fn orbit_lines(s: &TetherScenario) -> Vec<Line<'static>> {
+    let mut lines = Vec::new();
+    match tether::orbit_setup(s) {
+        Some(Ok(o)) => {
+            let k = &o.mu_printed.orbit;
+            lines.push(kv(
+                "orbit (Table 3)",
+                format!(
+                    "P {} s, e {}, v_p {} m/s, v_a {} m/s (μ {} as printed; the tables' digits need μ 3.9860044e14)",
+                    sig(k.period_s),
+                    sig(k.eccentricity),
+                    sig(k.perigee_speed_m_s),
+                    sig(k.apogee_speed_m_s),
+                    sig(k.mu_m3_s2)
+                ),
+            ));
+            let r = &o.mu_printed;
+            lines.push(kv(
+                "rendezvous",
+                format!(
+                    "payload orbit r {} m; rigid tip {} m above it, {} m/s faster; elastic tip {} m above it",
+                    sig(o.payload_radius_m),
+                    sig(r.tip_radius_m - o.payload_radius_m),
+                    sig(r.speed_mismatch_m_s),
+                    sig(o.elastic_tip_radius_m - o.payload_radius_m)
+                ),
+            ));
+        }
+        Some(Err(e)) => lines.push(kv("orbit set-up", format!("cannot compute: {e}"))),
+        None => {}
+    }
+    lines
+}
+
+/// The physical set-up: the tether's properties, damping, end bodies, environment and the
+/// initial state.
+fn physical_lines(s: &TetherScenario) -> Vec<Line<'static>> {
+    let t = &s.tether;
+    vec![
         kv(
             "tether",
             format!(
@@ -730,128 +866,7 @@ fn setup(f: &mut Frame, area: Rect, app: &Screen) {
                 ))
             ),
         ),
-        Line::from(vec![
-            Span::styled(format!("{:<18}", "integrator"), Style::new().bold()),
-            Span::raw(format!("{:?}", s.integrator.method)),
-            changed(o.method.is_some()),
-            Span::raw(format!(", Δt {} s", sig(s.integrator.dt_s))),
-            changed(o.dt_s.is_some()),
-            Span::raw(format!(
-                ", rtol {} atol {}",
-                sig(s.integrator.rtol),
-                sig(s.integrator.atol)
-            )),
-        ]),
-        Line::from(vec![
-            Span::styled(format!("{:<18}", "run length"), Style::new().bold()),
-            Span::raw(format!(
-                "{} s, a sample every {} s",
-                sig(s.duration_s),
-                sig(s.sample_interval_s)
-            )),
-            changed(o.duration_s.is_some()),
-        ]),
-        kv(
-            "axial wave",
-            format!(
-                "c = {} m/s, Δs/c = {} s, ω_max = {} rad/s",
-                sig(cfl.wave_speed_m_s),
-                sig(cfl.courant_dt_s),
-                sig(cfl.omega_max_rad_s)
-            ),
-        ),
-    ];
-    let stab = match cfl.stable_dt_s {
-        Some(d) => format!("stable explicit Δt ≤ {} s", sig(d)),
-        None => "adaptive / implicit: the method picks its step".into(),
-    };
-    let st = if cfl.exceeds {
-        Style::new().fg(Color::White).bg(Color::Red).bold()
-    } else {
-        Style::new().fg(Color::Green)
-    };
-    lines.push(Line::from(vec![
-        Span::styled(format!("{:<18}", "stability (CFL)"), Style::new().bold()),
-        Span::styled(
-            if cfl.exceeds {
-                format!(" Δt {} s EXCEEDS {stab} ", sig(cfl.dt_s))
-            } else {
-                stab
-            },
-            st,
-        ),
-    ]));
-    if !cfl.note.is_empty() {
-        lines.push(Line::from(cfl.note.clone()).dim());
-    }
-    if let Some(c) = &s.case {
-        lines.push(kv(
-            "validation case",
-            format!("{c:?} (Enter runs it: base run charts, then the checks)"),
-        ));
-    }
-    lines.push(
-        Line::from(
-            "i integrator · n/N nodes · d/D Δt · t/T run length · * = changed here · r runs",
-        )
-        .dim(),
-    );
-    // What decides a run first (fits 80×24): model, step, length, stability; then the
-    // physical set-up.
-    let keys = lines.pop();
-    let case = if s.case.is_some() { lines.pop() } else { None };
-    let note = if cfl.note.is_empty() {
-        None
-    } else {
-        lines.pop()
-    };
-    let stab = lines.pop();
-    let mut rest = lines.split_off(3); // tether .. axial wave
-    let axial = rest.pop();
-    let run_len = rest.pop();
-    let integ = rest.pop();
-    lines.extend(
-        [integ, run_len, stab, note, axial, case, keys]
-            .into_iter()
-            .flatten(),
-    );
-    // In orbit: the Table 3 set-up and the rendezvous it implies (last: it is context).
-    match tether::orbit_setup(&s) {
-        Some(Ok(o)) => {
-            let k = &o.mu_printed.orbit;
-            lines.push(kv(
-                "orbit (Table 3)",
-                format!(
-                    "P {} s, e {}, v_p {} m/s, v_a {} m/s (μ {} as printed; the tables' digits need μ 3.9860044e14)",
-                    sig(k.period_s),
-                    sig(k.eccentricity),
-                    sig(k.perigee_speed_m_s),
-                    sig(k.apogee_speed_m_s),
-                    sig(k.mu_m3_s2)
-                ),
-            ));
-            let r = &o.mu_printed;
-            lines.push(kv(
-                "rendezvous",
-                format!(
-                    "payload orbit r {} m; rigid tip {} m above it, {} m/s faster; elastic tip {} m above it",
-                    sig(o.payload_radius_m),
-                    sig(r.tip_radius_m - o.payload_radius_m),
-                    sig(r.speed_mismatch_m_s),
-                    sig(o.elastic_tip_radius_m - o.payload_radius_m)
-                ),
-            ));
-        }
-        Some(Err(e)) => lines.push(kv("orbit set-up", format!("cannot compute: {e}"))),
-        None => {}
-    }
-    lines.extend(rest);
-    f.render_widget(
-        Paragraph::new(lines)
-            .wrap(Wrap { trim: true })
-            .block(Block::bordered().title(format!(" setup · {} ", s.name))),
-        area,
-    );
+    ]
 }
 
 /// One chart line: legend name, colour, points.
@@ -1126,75 +1141,7 @@ fn validation(f: &mut Frame, area: Rect, app: &Screen) {
     let [top, bottom] =
         Layout::vertical([Constraint::Min(5), Constraint::Percentage(45)]).areas(area);
     let wide = area.width >= 110;
-    let rows: Vec<Row> = cases
-        .iter()
-        .map(|&i| {
-            let e = &app.entries[i];
-            let name = e
-                .scenario::<TetherBench>()
-                .map_or(String::new(), |t| t.name.clone());
-            let (fig, bound, verdict, st) = match app.tab.cases.get(&i) {
-                None => (
-                    "-".to_string(),
-                    "-".to_string(),
-                    "not run".to_string(),
-                    Style::new().dim(),
-                ),
-                Some(Err(err)) => (
-                    "-".into(),
-                    "-".into(),
-                    format!("ERROR {}", err.chars().take(30).collect::<String>()),
-                    Style::new().fg(Color::Red),
-                ),
-                Some(Ok(k)) => {
-                    let first = k.checks.iter().find(|c| !c.passed).or(k.checks.first());
-                    let (m, b) = first.map_or(("-".into(), "-".into()), |c| {
-                        let u = if c.unit.is_empty() {
-                            String::new()
-                        } else {
-                            format!(" {}", c.unit)
-                        };
-                        let bound = match &c.rule {
-                            Rule::AtMost => format!("≤ {}{u}", num4(c.bound)),
-                            Rule::AtLeast => format!("≥ {}{u}", num4(c.bound)),
-                            Rule::Near { target } => {
-                                format!("{}±{}{u}", num4(*target), num4(c.bound))
-                            }
-                        };
-                        (format!("{}{u}", num4(c.measured)), bound)
-                    });
-                    let pass = k.checks.iter().filter(|c| c.passed).count();
-                    let v = format!(
-                        "{} {}/{}",
-                        if k.passed { "PASS" } else { "FAIL" },
-                        pass,
-                        k.checks.len()
-                    );
-                    (
-                        m,
-                        b,
-                        v,
-                        if k.passed {
-                            Style::new().fg(Color::Green)
-                        } else {
-                            Style::new().fg(Color::Red)
-                        },
-                    )
-                }
-            };
-            let mut cells = vec![Cell::from(if wide {
-                name
-            } else {
-                e.file_name().trim_end_matches(".ron").to_string()
-            })];
-            cells.extend([
-                Cell::from(fig),
-                Cell::from(bound),
-                Cell::from(verdict).style(st),
-            ]);
-            Row::new(cells)
-        })
-        .collect();
+    let rows: Vec<Row> = cases.iter().map(|&i| case_row(app, i, wide)).collect();
     let name_w = area.width.saturating_sub(52).clamp(12, 44);
     let t = Table::new(
         rows,
@@ -1216,6 +1163,104 @@ fn validation(f: &mut Frame, area: Rect, app: &Screen) {
     f.render_stateful_widget(t, top, &mut st);
 
     let i = cases[app.sel[3].min(cases.len() - 1)];
+    let lines = case_lines(app, i);
+    let title =
+        app.entries[i]
+            .scenario::<TetherBench>()
+            .map_or(String::new(), |t: &TetherScenario| {
+                format!(
+                    " {} ",
+                    t.description
+                        .chars()
+                        .take((area.width as usize).saturating_sub(6))
+                        .collect::<String>()
+                )
+            });
+    f.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: true })
+            .block(Block::bordered().title(title)),
+        bottom,
+    );
+}
+
+/// One row of the validation matrix: the case's name (its file name when narrow), the
+/// first failing (else the first) check's measured figure and bound, and the verdict.
+fn case_row<'a>(app: &Screen, i: usize, wide: bool) -> Row<'a> {
+    let e = &app.entries[i];
+    let name = e
+        .scenario::<TetherBench>()
+        .map_or(String::new(), |t| t.name.clone());
+    let (fig, bound, verdict, st) = case_cells(app.tab.cases.get(&i));
+    let mut cells = vec![Cell::from(if wide {
+        name
+    } else {
+        e.file_name().trim_end_matches(".ron").to_string()
+    })];
+    cells.extend([
+        Cell::from(fig),
+        Cell::from(bound),
+        Cell::from(verdict).style(st),
+    ]);
+    Row::new(cells)
+}
+
+/// The measured figure, bound, verdict and verdict style of a case's cells.
+fn case_cells(k: Option<&Result<Box<CaseReport>, String>>) -> (String, String, String, Style) {
+    match k {
+        None => (
+            "-".to_string(),
+            "-".to_string(),
+            "not run".to_string(),
+            Style::new().dim(),
+        ),
+        Some(Err(err)) => (
+            "-".into(),
+            "-".into(),
+            format!("ERROR {}", err.chars().take(30).collect::<String>()),
+            Style::new().fg(Color::Red),
+        ),
+        Some(Ok(k)) => {
+            let first = k.checks.iter().find(|c| !c.passed).or(k.checks.first());
+            let (m, b) = first.map_or(("-".into(), "-".into()), |c| {
+                let u = if c.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}", c.unit)
+                };
+                let bound = match &c.rule {
+                    Rule::AtMost => format!("≤ {}{u}", num4(c.bound)),
+                    Rule::AtLeast => format!("≥ {}{u}", num4(c.bound)),
+                    Rule::Near { target } => {
+                        format!("{}±{}{u}", num4(*target), num4(c.bound))
+                    }
+                };
+                (format!("{}{u}", num4(c.measured)), bound)
+            });
+            let pass = k.checks.iter().filter(|c| c.passed).count();
+            let v = format!(
+                "{} {}/{}",
+                if k.passed { "PASS" } else { "FAIL" },
+                pass,
+                k.checks.len()
+            );
+            (
+                m,
+                b,
+                v,
+                if k.passed {
+                    Style::new().fg(Color::Green)
+                } else {
+                    Style::new().fg(Color::Red)
+                },
+            )
+        }
+    }
+}
+
+/// The selected case's detail: its checks, the report's claims and figures (the beating
+/// study's verdict first, when the current run has one), or why there are none.
+fn case_lines(app: &Screen, i: usize) -> Vec<Line<'static>> {
     let mut lines: Vec<Line> = Vec::new();
     match app.tab.cases.get(&i) {
         None => lines
@@ -1260,27 +1305,7 @@ fn validation(f: &mut Frame, area: Rect, app: &Screen) {
             }
             if let Some(b) = &tr.beating {
                 beating_shown = true;
-                let mut v = vec![
-                    Line::from(format!("beating: {}", b.header)).bold(),
-                    Line::from(b.verdict.clone()),
-                    Line::from(format!("dip: {}", b.dip_criterion)).dim(),
-                ];
-                // The refinement table, one line per run of the study.
-                for r in &b.runs {
-                    let first = r
-                        .dips
-                        .first()
-                        .map_or("-".to_string(), |d| format!("{:.0} s", d.t_s));
-                    v.push(Line::from(format!(
-                        "  {:<28} median swing {:>7} m · {:>2} dips, first {first:>7} · deepest {:>6} m · whole run {:>7} m",
-                        r.label,
-                        num4(r.median_swing_m),
-                        r.dips.len(),
-                        num4(r.min_swing_m),
-                        num4(r.whole_run_swing_m),
-                    )));
-                }
-                v.extend(b.evidence.iter().map(|e| Line::from(format!("· {e}"))));
+                let mut v = beating_lines(b);
                 v.extend(std::mem::take(&mut lines));
                 lines = v;
             }
@@ -1289,22 +1314,32 @@ fn validation(f: &mut Frame, area: Rect, app: &Screen) {
     if is_beating_case && !beating_shown {
         lines.push(Line::from("beating verdict: Enter on this case runs the beating study (refinement and both formulations)").dim());
     }
-    let title =
-        app.entries[i]
-            .scenario::<TetherBench>()
-            .map_or(String::new(), |t: &TetherScenario| {
-                format!(
-                    " {} ",
-                    t.description
-                        .chars()
-                        .take((area.width as usize).saturating_sub(6))
-                        .collect::<String>()
-                )
-            });
-    f.render_widget(
-        Paragraph::new(lines)
-            .wrap(Wrap { trim: true })
-            .block(Block::bordered().title(title)),
-        bottom,
-    );
+    lines
+}
+
+/// The beating study's verdict: header, verdict, dip criterion, the refinement table (one
+/// line per run) and the evidence.
+fn beating_lines(b: &tether::BeatingVerdict) -> Vec<Line<'static>> {
+    let mut v = vec![
+        Line::from(format!("beating: {}", b.header)).bold(),
+        Line::from(b.verdict.clone()),
+        Line::from(format!("dip: {}", b.dip_criterion)).dim(),
+    ];
+    // The refinement table, one line per run of the study.
+    for r in &b.runs {
+        let first = r
+            .dips
+            .first()
+            .map_or("-".to_string(), |d| format!("{:.0} s", d.t_s));
+        v.push(Line::from(format!(
+            "  {:<28} median swing {:>7} m · {:>2} dips, first {first:>7} · deepest {:>6} m · whole run {:>7} m",
+            r.label,
+            num4(r.median_swing_m),
+            r.dips.len(),
+            num4(r.min_swing_m),
+            num4(r.whole_run_swing_m),
+        )));
+    }
+    v.extend(b.evidence.iter().map(|e| Line::from(format!("· {e}"))));
+    v
 }
