@@ -129,7 +129,7 @@ fn bar_table(
     t
 }
 
-fn markdown(r: &mut Recorder, path: &str, text: String) -> Result<(), String> {
+fn markdown(r: &mut Recorder, path: &str, text: String) -> Result<(), super::LogError> {
     r.log_static(
         path,
         &rerun::TextDocument::new(text).with_media_type(rerun::MediaType::markdown()),
@@ -137,7 +137,7 @@ fn markdown(r: &mut Recorder, path: &str, text: String) -> Result<(), String> {
 }
 
 /// Log an AHP run: the bar tables, the sensitivity sweeps, the genealogy and the report.
-pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
+pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), super::LogError> {
     log_weights(r, &a.criteria)?;
     log_totals(r, a)?;
     log_monte_carlo(r, a)?;
@@ -154,7 +154,7 @@ pub fn log(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
 }
 
 /// The criteria weights by the three methods, as a bar table.
-fn log_weights(r: &mut Recorder, c: &MatrixAnalysis) -> Result<(), String> {
+fn log_weights(r: &mut Recorder, c: &MatrixAnalysis) -> Result<(), super::LogError> {
     markdown(
         r,
         "ahp/weights",
@@ -177,7 +177,7 @@ fn log_weights(r: &mut Recorder, c: &MatrixAnalysis) -> Result<(), String> {
 }
 
 /// The total score per concept in rank order (recomputed, and as printed), as a bar table.
-fn log_totals(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
+fn log_totals(r: &mut Recorder, a: &AhpResults) -> Result<(), super::LogError> {
     // Concepts in rank order (the study method's), best at the top.
     let order = a.order_by(a.method);
     let names: Vec<String> = order
@@ -227,7 +227,7 @@ fn log_totals(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
 }
 
 /// P(first place) from the Monte Carlo over perturbed judgements, as a bar table.
-fn log_monte_carlo(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
+fn log_monte_carlo(r: &mut Recorder, a: &AhpResults) -> Result<(), super::LogError> {
     let mc = &a.sensitivity.monte_carlo;
     // The concepts that ever rank first, most often first at the top.
     let mut by_p: Vec<usize> = (0..a.concepts.len()).collect();
@@ -257,7 +257,7 @@ fn log_monte_carlo(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
 }
 
 /// The sensitivity sweeps: one series per (criterion, concept) on the `weight_step` timeline.
-fn log_sweeps(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
+fn log_sweeps(r: &mut Recorder, a: &AhpResults) -> Result<(), super::LogError> {
     // Sweeps: one series per (criterion, concept); the timeline step p is weight x = p/(N-1).
     // Names first, then a flush, then the values (see `Recorder::flush`).
     for s in &a.sensitivity.sweeps {
@@ -286,7 +286,7 @@ fn log_sweeps(r: &mut Recorder, a: &AhpResults) -> Result<(), String> {
 }
 
 /// The genealogy as a graph: nodes labelled with their scores, edges from the tree's depth.
-fn log_genealogy(r: &mut Recorder, g: &GenealogyResults) -> Result<(), String> {
+fn log_genealogy(r: &mut Recorder, g: &GenealogyResults) -> Result<(), super::LogError> {
     let ids: Vec<String> = g
         .tree
         .iter()

@@ -89,7 +89,7 @@ pub fn layout(res: &CaptureResults) -> Node {
 }
 
 /// Log the whole campaign.
-pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(), String> {
+pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(), super::LogError> {
     r.log_static(
         "report",
         &rerun::TextDocument::new(crate::report::capture_table(res)),
@@ -109,7 +109,7 @@ pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(
 }
 
 /// Phase portraits, scaled by 1e4 so strain and strain rate read as numbers of order 1.
-fn log_portraits(r: &mut Recorder, portraits: &[PortraitCase]) -> Result<(), String> {
+fn log_portraits(r: &mut Recorder, portraits: &[PortraitCase]) -> Result<(), super::LogError> {
     for p in portraits {
         for (part, pts, col) in [
             (
@@ -142,7 +142,7 @@ fn log_portraits(r: &mut Recorder, portraits: &[PortraitCase]) -> Result<(), Str
 }
 
 /// The tip-path survey: each sample's path and its point at capture, and the zero error.
-fn log_tip_paths(r: &mut Recorder, paths: &[TipPath]) -> Result<(), String> {
+fn log_tip_paths(r: &mut Recorder, paths: &[TipPath]) -> Result<(), super::LogError> {
     for (j, p) in paths.iter().enumerate() {
         let path: Vec<[f32; 2]> = p
             .points
@@ -176,7 +176,7 @@ fn log_tip_paths(r: &mut Recorder, paths: &[TipPath]) -> Result<(), String> {
 
 /// Section A 1.2's scene (tether, ends, tracks) and each path's capture event with the
 /// windows that fit its scale.
-fn log_kinematics(r: &mut Recorder, k: &Kinematics) -> Result<(), String> {
+fn log_kinematics(r: &mut Recorder, k: &Kinematics) -> Result<(), super::LogError> {
     // rerun's 2-D views draw +y downwards (image convention): y is negated in the
     // scene and event views so that "up" (local vertical) is up on screen.
     let km = |v: &[f64; 2]| [(v[0] / 1e3) as f32, (-v[1] / 1e3) as f32];
@@ -274,7 +274,7 @@ fn log_window(
     scalings: &[f64],
     k: usize,
     d: &Definition,
-) -> Result<(), String> {
+) -> Result<(), super::LogError> {
     let base = format!("window/{}", d.label().to_lowercase());
     for (j, s) in scalings.iter().enumerate() {
         let pts: Vec<[f32; 2]> = c

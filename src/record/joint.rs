@@ -226,7 +226,7 @@ impl Plot {
         xticks: &[f64],
         xunit: &str,
         series: &[Series],
-    ) -> Result<(), String> {
+    ) -> Result<(), super::LogError> {
         let grey = rerun::Color::from_rgb(110, 110, 110);
         let frame = vec![
             self.at(self.x[0], self.y[0]),
@@ -344,7 +344,7 @@ fn shifted(s: &Skeleton, d: &V3) -> Skeleton {
     }
 }
 
-fn log_skeleton(r: &mut Recorder, root: &str, s: &Skeleton, fixed: bool) -> Result<(), String> {
+fn log_skeleton(r: &mut Recorder, root: &str, s: &Skeleton, fixed: bool) -> Result<(), super::LogError> {
     let log = |r: &mut Recorder, path: String, arch: &dyn rerun::AsComponents| {
         if fixed {
             r.log_static(&path, arch)
@@ -391,7 +391,7 @@ fn log_skeleton(r: &mut Recorder, root: &str, s: &Skeleton, fixed: bool) -> Resu
     Ok(())
 }
 
-fn log_base(r: &mut Recorder, root: &str, s: &Skeleton) -> Result<(), String> {
+fn log_base(r: &mut Recorder, root: &str, s: &Skeleton) -> Result<(), super::LogError> {
     r.log_static(
         &format!("{root}/base_plate"),
         &rerun::LineStrips3D::new([s.base_circle.iter().map(f).collect::<Vec<_>>()])
@@ -399,7 +399,7 @@ fn log_base(r: &mut Recorder, root: &str, s: &Skeleton) -> Result<(), String> {
     )
 }
 
-fn series_names(r: &mut Recorder, group: &str, unit: &str) -> Result<(), String> {
+fn series_names(r: &mut Recorder, group: &str, unit: &str) -> Result<(), super::LogError> {
     for i in 1..=3 {
         r.log_static(
             &format!("{group}/leg{i}"),
@@ -441,7 +441,7 @@ impl Scene {
 
 /// Log a joint run: static rows first (names, plates, plots, poses), one flush, then the
 /// timed rows (the tracking orbit, the load sweep).
-pub fn log(r: &mut Recorder, res: &JointResults) -> Result<(), String> {
+pub fn log(r: &mut Recorder, res: &JointResults) -> Result<(), super::LogError> {
     let scene = Scene::of(&res.design);
     let spacing = scene.spacing;
     if let Some(h) = &scene.home {
@@ -519,7 +519,7 @@ impl Recording<JointBench> for JointRecording {
 }
 
 /// The poses, side by side in order, each labelled (out of reach: the base alone).
-fn log_poses(r: &mut Recorder, scene: &Scene, poses: &[PoseResult]) -> Result<(), String> {
+fn log_poses(r: &mut Recorder, scene: &Scene, poses: &[PoseResult]) -> Result<(), super::LogError> {
     let (g, spacing) = (&scene.g, scene.spacing);
     for (k, p) in poses.iter().enumerate() {
         let off = pose_offset(k, poses.len(), spacing, g);
@@ -556,7 +556,7 @@ fn log_poses(r: &mut Recorder, scene: &Scene, poses: &[PoseResult]) -> Result<()
 
 /// The loads' static rows: the sweep's worst pose with its moment, torque and joint force
 /// against azimuth, and the worst torque against tilt over the workspace map.
-fn log_load_plots(r: &mut Recorder, g: &Geometry, l: &LoadsResult) -> Result<(), String> {
+fn log_load_plots(r: &mut Recorder, g: &Geometry, l: &LoadsResult) -> Result<(), super::LogError> {
     // The worst pose of the sweep, static, with its moment.
     let scale = 1.5 * g.base_radius / l.moment_lbf_in.max(1e-300);
     if let Some(w) = l.samples.iter().filter(|s| s.reachable).max_by(|a, b| {
@@ -637,7 +637,7 @@ fn log_load_plots(r: &mut Recorder, g: &Geometry, l: &LoadsResult) -> Result<(),
 }
 
 /// The thrust conditioning: best and worst amplification per tilt row against tilt.
-fn log_thrust_plot(r: &mut Recorder, t: &ThrustResult) -> Result<(), String> {
+fn log_thrust_plot(r: &mut Recorder, t: &ThrustResult) -> Result<(), super::LogError> {
     // per tilt row whose every cell is singularity-free: (tilt, best, worst) amplification
     let rows: Vec<(f64, f64, f64)> = t
         .cells
@@ -688,7 +688,7 @@ fn log_thrust_plot(r: &mut Recorder, t: &ThrustResult) -> Result<(), String> {
 
 /// The Sun-tracking animation over orbit time: the follower's pose and the Sun, and the
 /// actuator angles, rates and pointing error.
-fn log_tracking(r: &mut Recorder, g: &Geometry, t: &TrackingResult) -> Result<(), String> {
+fn log_tracking(r: &mut Recorder, g: &Geometry, t: &TrackingResult) -> Result<(), super::LogError> {
     let every = t.samples.len().div_ceil(MAX_FRAMES).max(1);
     for s in t.samples.iter().step_by(every) {
         r.rec.set_duration_secs("orbit_time", s.t_s);
@@ -731,7 +731,7 @@ fn log_tracking(r: &mut Recorder, g: &Geometry, t: &TrackingResult) -> Result<()
 }
 
 /// The load sweep's animation over azimuth, beside the static worst pose.
-fn log_sweep(r: &mut Recorder, scene: &Scene, l: &LoadsResult) -> Result<(), String> {
+fn log_sweep(r: &mut Recorder, scene: &Scene, l: &LoadsResult) -> Result<(), super::LogError> {
     let (g, spacing) = (&scene.g, scene.spacing);
     // The sweep's animation, beside the static worst pose.
     let scale = 1.5 * g.base_radius / l.moment_lbf_in.max(1e-300);

@@ -250,7 +250,12 @@ fn log_node(
 
 /// Send `root` as the recording's active and default layout, under ids derived from
 /// `recording_id`.
-pub fn send(rec: &RecordingStream, root: &Node, recording_id: &str) -> Result<(), String> {
+pub fn send(
+    rec: &RecordingStream,
+    root: &Node,
+    recording_id: &str,
+) -> Result<(), super::LogError> {
+    use super::LogError;
     let bp_rid = format!("{recording_id}-blueprint");
     let (bp, storage) = RecordingStreamBuilder::new(APP_ID)
         .recording_id(bp_rid.clone())
@@ -258,7 +263,7 @@ pub fn send(rec: &RecordingStream, root: &Node, recording_id: &str) -> Result<()
         .blueprint()
         .batcher_config(super::BATCHING)
         .memory()
-        .map_err(|e| e.to_string())?;
+        .map_err(LogError::at("the layout's stream"))?;
     bp.set_log_time_enabled(false);
     bp.set_log_tick_enabled(false);
     // The viewer finds blueprint data on this timeline.
@@ -267,16 +272,17 @@ pub fn send(rec: &RecordingStream, root: &Node, recording_id: &str) -> Result<()
     let root_id = uuid(&bp_rid, "root");
     match root {
         Node::View(_) => {
-            let vpath = log_node(&bp, &bp_rid, "root/0", root).map_err(|e| e.to_string())?;
+            let vpath =
+                log_node(&bp, &bp_rid, "root/0", root).map_err(LogError::at("layout root/0"))?;
             bp.log(
                 format!("container/{}", uuid_text(&root_id)),
                 &ContainerBlueprint::new(ContainerKind::Tabs)
                     .with_contents([IncludedContent(vpath.into())]),
             )
-            .map_err(|e| e.to_string())?;
+            .map_err(LogError::at("layout root container"))?;
         }
         _ => {
-            log_node(&bp, &bp_rid, "root", root).map_err(|e| e.to_string())?;
+            log_node(&bp, &bp_rid, "root", root).map_err(LogError::at("layout root"))?;
         }
     }
     bp.log(
@@ -284,7 +290,7 @@ pub fn send(rec: &RecordingStream, root: &Node, recording_id: &str) -> Result<()
         &ViewportBlueprint::new()
             .with_root_container(RootContainer(datatypes::Uuid { bytes: root_id })),
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(LogError::at("viewport"))?;
     let msgs: Vec<_> = storage
         .take()
         .into_iter()
@@ -293,7 +299,7 @@ pub fn send(rec: &RecordingStream, root: &Node, recording_id: &str) -> Result<()
     let id = msgs
         .first()
         .map(|m| m.store_id().clone())
-        .ok_or("the layout produced no messages")?;
+        .ok_or(LogError::EmptyLayout)?;
     rec.send_blueprint(
         msgs,
         BlueprintActivationCommand {

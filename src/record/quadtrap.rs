@@ -82,7 +82,7 @@ impl QuadTrapRecording {
     pub fn create(out: &std::path::Path, s: &QuadTrapScenario) -> Result<Self, RecordError> {
         let mut file = RecordingFile::create(out, &s.name, layout(s))?;
         let r = &mut file.recorder;
-        let statics = (|| -> Result<(), String> {
+        let statics = (|| -> Result<(), super::LogError> {
             if shows_shot(s) {
                 for (g, _, chans) in SENSORS {
                     for c in chans {
@@ -106,7 +106,7 @@ impl QuadTrapRecording {
             Ok(())
         })();
         if let Err(e) = statics {
-            return Err(file.abandon(e));
+            return Err(file.abandon(e.to_string()));
         }
         file.recorder.flush();
         Ok(Self {
@@ -119,7 +119,7 @@ impl QuadTrapRecording {
         })
     }
 
-    fn frame(&mut self, f: &ShotFrame) -> Result<(), String> {
+    fn frame(&mut self, f: &ShotFrame) -> Result<(), super::LogError> {
         let r = &mut self.file.recorder;
         r.rec.set_duration_secs("sim_time", f.t_s);
         let bars: Vec<Vec<[f32; 3]>> = f.bars.iter().map(|b| vec![v3(&b[0]), v3(&b[1])]).collect();
@@ -208,7 +208,7 @@ impl QuadTrapRecording {
         Ok(())
     }
 
-    fn finish_inner(&mut self, res: &QuadTrapResults) -> Result<(), String> {
+    fn finish_inner(&mut self, res: &QuadTrapResults) -> Result<(), super::LogError> {
         let r = &mut self.file.recorder;
         // The frames' rows go out before the record's (one kind of row per flush).
         r.flush();
@@ -275,7 +275,7 @@ fn axis_name(c: usize) -> &'static str {
 
 /// The map's evaluated points in its first two axes (a third axis: the points at its value
 /// nearest 0), green captured, red missed.
-fn log_map(r: &mut Recorder, m: &AcceptanceMap) -> Result<(), String> {
+fn log_map(r: &mut Recorder, m: &AcceptanceMap) -> Result<(), super::LogError> {
     if m.axes.len() < 2 || m.points.is_empty() {
         return Ok(());
     }
@@ -331,7 +331,7 @@ impl Recording<QuadTrapBench> for QuadTrapRecording {
     fn live(&mut self, f: &ShotFrame) {
         if self.failed.is_none() {
             if let Err(e) = self.frame(f) {
-                self.failed = Some(e);
+                self.failed = Some(e.to_string());
             }
         }
     }

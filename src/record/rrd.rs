@@ -50,6 +50,42 @@ fn hint_suffix(h: &str) -> String {
     }
 }
 
+/// A row or a layout that rerun would not take.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// Rerun refused a row: which entity (or layout part), and rerun's error.
+    #[error("{entity}: {source}")]
+    Rerun {
+        entity: String,
+        #[source]
+        source: rerun::RecordingStreamError,
+    },
+    /// The layout's blueprint stream produced no message to send.
+    #[error("the layout produced no blueprint messages")]
+    EmptyLayout,
+}
+
+impl LogError {
+    /// Wrap rerun's error for `entity`.
+    pub fn at(entity: impl Into<String>) -> impl FnOnce(rerun::RecordingStreamError) -> Self {
+        let entity = entity.into();
+        move |source| LogError::Rerun { entity, source }
+    }
+}
+
+/// An `.rrd` file that could not be read back.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadRrdError {
+    #[error("{path}: cannot open ({source})")]
+    Open {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: cannot decode ({cause})")]
+    Decode { path: String, cause: String },
+}
+
 /// What was written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordSummary {
@@ -90,17 +126,17 @@ impl Recorder {
         &mut self,
         path: &str,
         arch: &A,
-    ) -> Result<(), String> {
+    ) -> Result<(), LogError> {
         self.counted(path);
-        self.rec.log(path, arch).map_err(|e| e.to_string())
+        self.rec.log(path, arch).map_err(LogError::at(path))
     }
     pub fn log_static<A: ?Sized + rerun::AsComponents>(
         &mut self,
         path: &str,
         arch: &A,
-    ) -> Result<(), String> {
+    ) -> Result<(), LogError> {
         self.counted(path);
-        self.rec.log_static(path, arch).map_err(|e| e.to_string())
+        self.rec.log_static(path, arch).map_err(LogError::at(path))
     }
 }
 
@@ -198,7 +234,7 @@ impl RecordingFile {
         // the viewer shows the recording as the scenario, not `<unknown>`.
         if let Err(e) = rec
             .send_recording_name(scenario_name)
-            .map_err(|e| e.to_string())
+            .map_err(LogError::at("the recording's name"))
             .and_then(|()| layout::send(&rec, &layout, &id))
         {
             drop(rec);
@@ -304,18 +340,27 @@ fn chunk_digest(chunk: &rerun::log::Chunk) -> String {
 }
 
 /// Decode an `.rrd` file with rerun's own decoder.
-pub fn read_rrd(path: &Path) -> Result<RrdContents, String> {
+pub fn read_rrd(path: &Path) -> Result<RrdContents, ReadRrdError> {
     use std::collections::{BTreeMap, BTreeSet};
-    let f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let file = path.display().to_string();
+    let decode = |cause: String| ReadRrdError::Decode {
+        path: file.clone(),
+        cause,
+    };
+    let f = std::fs::File::open(path).map_err(|source| ReadRrdError::Open {
+        path: file.clone(),
+        source,
+    })?;
     let mut entities = BTreeSet::new();
     let mut timelines: BTreeMap<String, BTreeSet<i64>> = BTreeMap::new();
     let mut has_blueprint = false;
     let mut chunks = Vec::new();
     let mut blueprint_chunks = Vec::new();
     for msg in re_log_encoding::DecoderApp::decode_lazy(std::io::BufReader::new(f)) {
-        let msg = msg.map_err(|e| format!("{}: cannot decode: {e}", path.display()))?;
+        let msg = msg.map_err(|e| decode(e.to_string()))?;
         if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg {
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| e.to_string())?;
+            let chunk =
+                rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| decode(e.to_string()))?;
             if !store.is_recording() {
                 has_blueprint = true;
                 blueprint_chunks.push(chunk_digest(&chunk));

@@ -83,7 +83,7 @@ pub struct TetherLog {
 
 impl TetherLog {
     /// `expected_samples`: how many samples the run will emit (duration / interval + 1).
-    pub fn new(r: &mut Recorder, expected_samples: usize) -> Result<TetherLog, String> {
+    pub fn new(r: &mut Recorder, expected_samples: usize) -> Result<TetherLog, super::LogError> {
         r.log_static(
             "earth",
             &rerun::Ellipsoids3D::from_radii([crate::tether::EARTH_RADIUS_M as f32])
@@ -107,7 +107,7 @@ impl TetherLog {
         })
     }
 
-    pub fn sample(&mut self, r: &mut Recorder, s: &Sample) -> Result<(), String> {
+    pub fn sample(&mut self, r: &mut Recorder, s: &Sample) -> Result<(), super::LogError> {
         let k = self.seen;
         self.seen += 1;
         let first = self.first.get_or_insert_with(|| s.clone()).clone();
@@ -182,7 +182,7 @@ impl TetherLog {
 
     /// Log the whole CM track once, as static data (a growing strip per sample would cost
     /// O(n²)).
-    pub fn finish(&mut self, r: &mut Recorder) -> Result<(), String> {
+    pub fn finish(&mut self, r: &mut Recorder) -> Result<(), super::LogError> {
         r.rec.reset_time();
         if self.track.len() > 1 {
             let step = self.track.len().div_ceil(5000).max(1);
@@ -210,7 +210,7 @@ impl TetherRecording {
                 log,
                 failed: None,
             }),
-            Err(e) => Err(file.abandon(e)),
+            Err(e) => Err(file.abandon(e.to_string())),
         }
     }
 
@@ -218,7 +218,7 @@ impl TetherRecording {
     pub fn sample(&mut self, s: &crate::tether::Sample) {
         if self.failed.is_none() {
             if let Err(e) = self.log.sample(&mut self.file.recorder, s) {
-                self.failed = Some(e);
+                self.failed = Some(e.to_string());
             }
         }
     }

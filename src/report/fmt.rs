@@ -1,6 +1,6 @@
 //! Number and check formatting shared by every workbench's text rendering.
 
-use crate::tether::{CheckLine, Rule};
+use crate::check::{CheckLine, Rule};
 
 /// `Some(x)` to `decimals`, `None` as "-".
 pub fn fmt_opt(v: Option<f64>, decimals: usize) -> String {
