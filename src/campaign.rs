@@ -10,7 +10,8 @@
 //! - A failed sample is kept with its reason ([`Sample::outcome`] = `Err`), a panicking one
 //!   too; neither sinks the campaign.
 //! - Progress goes to the [`Monitor`]; cancelling stops new samples from starting and keeps
-//!   every finished one ([`Campaign::complete`] = false).
+//!   every finished one ([`Campaign::complete`] = false). A sample whose error says it was
+//!   cancelled ([`SampleError::is_cancelled`]) is unfinished, not failed: it is left out.
 //! - [`Shard`] `i/N` runs a contiguous block of indices; [`merge`] checks that shards of
 //!   one campaign (same [`Campaign::hash`], seed and size) cover every index exactly once
 //!   and gives the unsharded result bit for bit.
@@ -37,11 +38,9 @@ impl Shard {
     pub const ALL: Shard = Shard { index: 0, count: 1 };
 
     /// Parse `i/N`. The error says what is accepted.
-    pub fn parse(text: &str) -> Result<Shard, String> {
-        let bad = || {
-            format!(
-                "shard `{text}` is not of the form i/N with 0 <= i < N (e.g. 0/4 .. 3/4 for four shards)"
-            )
+    pub fn parse(text: &str) -> Result<Shard, ShardParseError> {
+        let bad = || ShardParseError {
+            text: text.to_string(),
         };
         let (i, n) = text.split_once('/').ok_or_else(bad)?;
         let index: usize = i.trim().parse().map_err(|_| bad())?;
@@ -63,9 +62,41 @@ impl Shard {
     }
 }
 
+/// A shard that is not `i/N` with `0 <= i < N`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("shard `{text}` is not of the form i/N with 0 <= i < N (e.g. 0/4 .. 3/4 for four shards)")]
+pub struct ShardParseError {
+    /// What was given.
+    pub text: String,
+}
+
 impl std::fmt::Display for Shard {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Why a sample has no result: its engine's error or its panic, kept as the message (text,
+/// so that a shard file carries it and a merge gives it back unchanged; serialised as a
+/// plain string).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[serde(transparent)]
+#[error("{message}")]
+pub struct SampleFailure {
+    pub message: String,
+}
+
+/// The error type a campaign's samples return: shown as text in [`SampleFailure`], and a
+/// cancel is told apart from a failure.
+pub trait SampleError: std::fmt::Display {
+    /// The sample stopped because the campaign was cancelled (unfinished, not failed).
+    fn is_cancelled(&self) -> bool;
+}
+
+/// Samples that cannot fail.
+impl SampleError for std::convert::Infallible {
+    fn is_cancelled(&self) -> bool {
+        match *self {}
     }
 }
 
@@ -74,7 +105,7 @@ impl std::fmt::Display for Shard {
 pub struct Sample<T> {
     pub index: usize,
     /// The sample's result, or why it failed (an engine error, or a panic's message).
-    pub outcome: Result<T, String>,
+    pub outcome: Result<T, SampleFailure>,
 }
 
 /// A campaign's samples (or one shard's), in index order.
@@ -102,18 +133,32 @@ impl<T> Campaign<T> {
     }
     /// The samples that failed, with their reasons.
     pub fn failed(&self) -> impl Iterator<Item = (usize, &str)> {
-        self.samples
-            .iter()
-            .filter_map(|s| s.outcome.as_ref().err().map(|e| (s.index, e.as_str())))
+        self.samples.iter().filter_map(|s| {
+            s.outcome
+                .as_ref()
+                .err()
+                .map(|e| (s.index, e.message.as_str()))
+        })
     }
 }
 
+/// A value with no JSON form (a map with non-string keys, a failing `Serialize`), so no
+/// campaign hash.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct HashError(#[from] serde_json::Error);
+
 /// A stable 64-bit FNV-1a hash of a value's JSON form: the campaign hash of a scenario (the
 /// same inputs give the same hash in every build and on every machine; field order is the
-/// struct's declaration order).
-pub fn hash_of<T: Serialize>(value: &T) -> u64 {
-    fnv1a(serde_json::to_string(value).unwrap_or_default().as_bytes())
+/// struct's declaration order). A value that does not serialise is an error, not the hash of
+/// the empty string (which every such value would share).
+pub fn hash_of<T: Serialize>(value: &T) -> Result<u64, HashError> {
+    Ok(fnv1a(serde_json::to_string(value)?.as_bytes()))
 }
+
+/// The hash of a campaign that is never sharded or merged (a quad-trap series, an AHP
+/// perturbation study): it identifies nothing, so it is not computed.
+pub const UNSHARDED: u64 = 0;
 
 /// 64-bit FNV-1a (Fowler, Noll, Vo; offset basis 0xcbf29ce484222325, prime 0x100000001b3).
 pub fn fnv1a(bytes: &[u8]) -> u64 {
@@ -129,7 +174,9 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 /// that index's own stream. `on_done` sees every finished sample as it finishes (from a
 /// worker thread, in completion order: for live views); the returned campaign holds them in
 /// index order. Runs on the current rayon pool (`ThreadPool::install` picks the threads).
-pub fn run<T, F>(
+/// A sample whose error [`SampleError::is_cancelled`] is dropped (unfinished: the campaign
+/// is then not complete); any other error, or a panic, is kept as its [`SampleFailure`].
+pub fn run<T, E, F>(
     hash: u64,
     seed: u64,
     total: usize,
@@ -140,7 +187,8 @@ pub fn run<T, F>(
 ) -> Campaign<T>
 where
     T: Send,
-    F: Fn(usize, &mut Rng) -> Result<T, String> + Sync,
+    E: SampleError,
+    F: Fn(usize, &mut Rng) -> Result<T, E> + Sync,
 {
     let range = range.start.min(total)..range.end.min(total);
     let n = range.len();
@@ -158,8 +206,14 @@ where
             let outcome =
                 match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(index, &mut rng)))
                 {
-                    Ok(r) => r,
-                    Err(p) => Err(format!("sample {index} panicked: {}", panic_text(&p))),
+                    Ok(Ok(v)) => Ok(v),
+                    Ok(Err(e)) if e.is_cancelled() => return None,
+                    Ok(Err(e)) => Err(SampleFailure {
+                        message: e.to_string(),
+                    }),
+                    Err(p) => Err(SampleFailure {
+                        message: format!("sample {index} panicked: {}", panic_text(&p)),
+                    }),
                 };
             let s = Sample { index, outcome };
             on_done(&s);
@@ -304,13 +358,34 @@ mod tests {
         assert_eq!(Shard::parse("2/4"), Ok(Shard { index: 2, count: 4 }));
         for bad in ["4/4", "0/0", "-1/3", "a/b", "3", "1/"] {
             let e = Shard::parse(bad).unwrap_err();
-            assert!(e.contains("i/N"), "{e}");
+            assert!(e.to_string().contains("i/N"), "{e}");
+            assert_eq!(e.text, bad);
         }
     }
 
-    fn work(i: usize, r: &mut Rng) -> Result<f64, String> {
+    /// A test sample's error: a failure, or a cancel.
+    #[derive(Debug)]
+    enum WorkError {
+        Bad,
+        Cancelled,
+    }
+    impl std::fmt::Display for WorkError {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            match self {
+                WorkError::Bad => write!(f, "sample 3 is bad on purpose"),
+                WorkError::Cancelled => write!(f, "cancelled"),
+            }
+        }
+    }
+    impl SampleError for WorkError {
+        fn is_cancelled(&self) -> bool {
+            matches!(self, WorkError::Cancelled)
+        }
+    }
+
+    fn work(i: usize, r: &mut Rng) -> Result<f64, WorkError> {
         if i == 3 {
-            return Err("sample 3 is bad on purpose".into());
+            return Err(WorkError::Bad);
         }
         if i == 5 {
             panic!("sample 5 panics on purpose");
@@ -336,6 +411,7 @@ mod tests {
             .outcome
             .as_ref()
             .unwrap_err()
+            .message
             .contains("panics on purpose"));
         // Four shards, merged in scrambled order, give the same campaign bit for bit.
         let parts: Vec<Campaign<f64>> = [2, 0, 3, 1]
@@ -399,7 +475,30 @@ mod tests {
         assert_eq!(fnv1a(b""), 0xcbf29ce484222325);
         assert_eq!(fnv1a(b"a"), 0xaf63dc4c8601ec8c);
         assert_eq!(fnv1a(b"foobar"), 0x85944171f73967e8);
-        assert_eq!(hash_of(&vec![1, 2]), fnv1a(b"[1,2]"));
-        assert_ne!(hash_of(&vec![1, 2]), hash_of(&vec![2, 1]));
+        assert_eq!(hash_of(&vec![1, 2]).unwrap(), fnv1a(b"[1,2]"));
+        assert_ne!(hash_of(&vec![1, 2]).unwrap(), hash_of(&vec![2, 1]).unwrap());
+    }
+
+    #[test]
+    fn a_value_without_a_json_form_has_no_hash() {
+        // JSON object keys must be strings: a map keyed by pairs does not serialise. Before,
+        // such a value hashed as the empty string, shared by every other such value.
+        let m: std::collections::BTreeMap<(u8, u8), u8> = [((1, 2), 3)].into_iter().collect();
+        let e = hash_of(&m).unwrap_err();
+        assert!(e.to_string().contains("key must be a string"), "{e}");
+    }
+
+    #[test]
+    fn a_cancelled_sample_is_unfinished_not_failed() {
+        let c = run(1, 7, 10, 0..10, &NoMonitor, &|_| {}, |i, _| {
+            if i >= 6 {
+                Err(WorkError::Cancelled)
+            } else {
+                Ok(i)
+            }
+        });
+        assert!(!c.complete);
+        assert_eq!(c.samples.len(), 6);
+        assert_eq!(c.failed().count(), 0);
     }
 }

@@ -258,7 +258,8 @@ fn shard_files_merge_to_the_unsharded_results_and_refuse_bad_sets() {
     );
     // Missing and duplicated indices, another campaign, a file that is not a shard.
     let e = mxer::capture::shard::merge_files(vec![parse(&texts[0], "a"), parse(&texts[2], "c")])
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("in no shard result"), "{e}");
     let e = mxer::capture::shard::merge_files(vec![
         parse(&texts[0], "a"),
@@ -266,7 +267,8 @@ fn shard_files_merge_to_the_unsharded_results_and_refuse_bad_sets() {
         parse(&texts[1], "b"),
         parse(&texts[2], "c"),
     ])
-    .unwrap_err();
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("more than one shard"), "{e}");
     let mut other = s.clone();
     other.campaign.seed += 1;
@@ -276,12 +278,15 @@ fn shard_files_merge_to_the_unsharded_results_and_refuse_bad_sets() {
         parse(&foreign, "foreign.ron"),
         parse(&texts[2], "c"),
     ])
-    .unwrap_err();
+    .unwrap_err()
+    .to_string();
     assert!(
         e.starts_with("foreign.ron: from a different scenario"),
         "{e}"
     );
-    let e = mxer::capture::shard::from_text("Capture(name: \"x\")", "x.ron").unwrap_err();
+    let e = mxer::capture::shard::from_text("Capture(name: \"x\")", "x.ron")
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("x.ron:1:") && e.contains("not a capture shard file"),
         "{e}"
@@ -380,11 +385,15 @@ fn window_export_round_trips_and_holds_every_sample() {
         back.tip_acceleration_m_s2
     );
     // Bad files say what is wrong.
-    let err = from_json("{\"format\": 3}", "w.json").unwrap_err();
+    let err = from_json("{\"format\": 3}", "w.json")
+        .unwrap_err()
+        .to_string();
     assert!(err.starts_with("w.json:1:"), "{err}");
     let mut other = e.clone();
     other.version = 7;
-    let err = from_json(&to_json(&other).unwrap(), "w.json").unwrap_err();
+    let err = from_json(&to_json(&other).unwrap(), "w.json")
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("version 7, expected"), "{err}");
 }
 

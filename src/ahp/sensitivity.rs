@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use super::matrix::{priorities, saaty_position, saaty_value, PriorityMethod};
 use crate::monitor::Monitor;
+use std::convert::Infallible;
 
 /// Totals `T_j = Σ_i w_i S_ij`; `scores[j][i]` is alternative j under criterion i.
 pub fn totals(weights: &[f64], scores: &[Vec<f64>]) -> Vec<f64> {
@@ -208,7 +209,7 @@ pub fn monte_carlo(
         let t = totals(&w, scores);
         let ranks = super::matrix::ranks_desc(&t);
         let bad = cr_of(&a).is_some_and(|c| c > cr_threshold);
-        Ok((leader(&t), ranks, bad))
+        Ok::<_, Infallible>((leader(&t), ranks, bad))
     });
     let mut first = vec![0usize; m];
     let mut rank_sum = vec![0usize; m];

@@ -118,7 +118,7 @@ impl Workbench for CaptureBench {
                     r.error.clone().unwrap_or_default()
                 ))
             })?;
-            let text = super::shard::to_text(&f).map_err(CliError::internal)?;
+            let text = super::shard::to_text(&f).map_err(|e| CliError::internal(e.to_string()))?;
             write_atomically(&path, text.as_bytes())?;
             lines.push(format!(
                 "wrote shard {} ({} samples, indices {}..{}) to {}",
@@ -189,11 +189,15 @@ impl Workbench for CaptureBench {
             let text = std::fs::read_to_string(p).map_err(|e| {
                 CliError::bad_input(format!("{file}: cannot read ({e})\n  hint: check the path"))
             })?;
-            let f = super::shard::from_text(&text, &file).map_err(CliError::bad_input)?;
+            let f = super::shard::from_text(&text, &file)
+                .map_err(|e| CliError::bad_input(e.to_string()))?;
             parts.push((file, f));
         }
         let scenario = parts.first().map(|(_, f)| f.scenario.clone());
-        let r = super::shard::merge_files(parts).map_err(CliError::bad_input)?;
+        let r = super::shard::merge_files(parts).map_err(|e| CliError {
+            message: e.to_string(),
+            bad_input: e.is_bad_input(),
+        })?;
         if let Some(path) = args.get_one::<std::path::PathBuf>("csv") {
             write_csv(path, &r)?;
         }
@@ -231,7 +235,7 @@ fn write_window(
         ));
     }
     let e = super::export::WindowExport::of(s, r).ok_or_else(|| not("no nominal run"))?;
-    let text = super::export::to_json(&e).map_err(CliError::internal)?;
+    let text = super::export::to_json(&e).map_err(|e| CliError::internal(e.to_string()))?;
     write_atomically(path, text.as_bytes())?;
     Ok(format!(
         "wrote {} windows (campaign {}) to {}",
@@ -324,7 +328,7 @@ fn write_csv(path: &std::path::Path, r: &CaptureResults) -> Result<usize, CliErr
             Err(why) => CsvRow {
                 index: smp.index,
                 scaling_pct: f64::NAN,
-                failed: why.clone(),
+                failed: why.message.clone(),
                 d_capture_mass: f64::NAN,
                 d_ballast_mass: f64::NAN,
                 d_length: f64::NAN,

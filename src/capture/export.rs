@@ -19,6 +19,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::error::CaptureError;
 use super::scenario::CaptureScenario;
 use super::window::{CaptureResults, Definition};
 
@@ -142,7 +143,7 @@ impl WindowExport {
                         Err(e) if scaling_of(sc, s.index) == Some(w.scaling_pct) => {
                             Some(FailedSample {
                                 index: s.index,
-                                reason: e.clone(),
+                                reason: e.message.clone(),
                             })
                         }
                         _ => None,
@@ -210,31 +211,50 @@ fn scaling_of(sc: &CaptureScenario, index: usize) -> Option<f64> {
     sc.campaign.variance_scalings_pct.get(index / n).copied()
 }
 
+/// Why an export could not be written as JSON.
+#[derive(Debug, thiserror::Error)]
+#[error("window export: {0}")]
+pub struct ExportWriteError(#[from] serde_json::Error);
+
 /// JSON text of an export (pretty, every f64 written so it parses back to the same bits).
-pub fn to_json(e: &WindowExport) -> Result<String, String> {
-    serde_json::to_string_pretty(e).map_err(|e| format!("window export: {e}"))
+pub fn to_json(e: &WindowExport) -> Result<String, ExportWriteError> {
+    Ok(serde_json::to_string_pretty(e)?)
 }
 
 /// Parse an export's JSON text; `file` names it in errors.
-pub fn from_json(text: &str, file: &str) -> Result<WindowExport, String> {
+pub fn from_json(text: &str, file: &str) -> Result<WindowExport, CaptureError> {
+    let bad = |at, reason: String, hint: &str| CaptureError::File {
+        file: file.into(),
+        at,
+        reason,
+        hint: hint.into(),
+    };
     let e: WindowExport = serde_json::from_str(text).map_err(|e| {
-        format!(
-            "{file}:{}:{}: not a capture-window export: {e}\n  hint: write one with `mxer run scenarios/capture_quick.ron --window-out FILE.json`",
-            e.line(),
-            e.column()
+        bad(
+            Some((e.line(), e.column())),
+            format!("not a capture-window export: {e}"),
+            "write one with `mxer run scenarios/capture_quick.ron --window-out FILE.json`",
         )
     })?;
     if e.format != FORMAT || e.version != VERSION {
-        return Err(format!(
-            "{file}: format {:?} version {}, expected {FORMAT:?} version {VERSION}\n  hint: re-export the window with this build",
-            e.format, e.version
+        return Err(bad(
+            None,
+            format!(
+                "format {:?} version {}, expected {FORMAT:?} version {VERSION}",
+                e.format, e.version
+            ),
+            "re-export the window with this build",
         ));
     }
     for w in &e.windows {
         if !["EOP", "CAP", "ORB"].contains(&w.definition.as_str()) {
-            return Err(format!(
-                "{file}: window definition {:?}: expected one of EOP, CAP, ORB",
-                w.definition
+            return Err(bad(
+                None,
+                format!(
+                    "window definition {:?}: expected one of EOP, CAP, ORB",
+                    w.definition
+                ),
+                "",
             ));
         }
         if let Some(s) = w
@@ -242,9 +262,13 @@ pub fn from_json(text: &str, file: &str) -> Result<WindowExport, String> {
             .iter()
             .find(|s| !(s.x_axial_m.is_finite() && s.y_transverse_m.is_finite()))
         {
-            return Err(format!(
-                "{file}: {} window at {} %: sample {} is not finite",
-                w.definition, w.variance_scale_pct, s.index
+            return Err(bad(
+                None,
+                format!(
+                    "{} window at {} %: sample {} is not finite",
+                    w.definition, w.variance_scale_pct, s.index
+                ),
+                "",
             ));
         }
     }
@@ -252,9 +276,13 @@ pub fn from_json(text: &str, file: &str) -> Result<WindowExport, String> {
 }
 
 /// Read an export file.
-pub fn read_window_export(path: &std::path::Path) -> Result<WindowExport, String> {
+pub fn read_window_export(path: &std::path::Path) -> Result<WindowExport, CaptureError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{file}: cannot read the window export ({e})\n  hint: check the path (relative to the scenario file)"))?;
+    let text = std::fs::read_to_string(path).map_err(|source| CaptureError::Io {
+        path: file.clone(),
+        what: "cannot read the window export".into(),
+        source,
+        hint: "check the path (relative to the scenario file)".into(),
+    })?;
     from_json(&text, &file)
 }

@@ -26,6 +26,7 @@
 
 mod bench;
 pub mod ellipse;
+pub mod error;
 pub mod export;
 pub mod flight;
 pub mod kinematics;
@@ -35,11 +36,12 @@ pub mod window;
 
 pub use bench::{CaptureBench, CaptureLive};
 pub use ellipse::{CovarianceEllipse, ReportEllipse};
+pub use error::CaptureError;
 pub use flight::{fly, Flight, FlightPlan, Payload, SampleParams};
 pub use scenario::{
     AreaMassCoupling, CampaignConfig, CaptureModel, CaptureScenario, CaptureSystem,
     ConvergenceConfig, Dispersions, SearchConfig, MAX_SAMPLES, PARAMETERS,
 };
 pub use window::{
-    study, CaptureError, CaptureResults, Definition, Nominal, SampleOutcome, Table2, Window,
+    study, CaptureResults, Definition, Nominal, SampleOutcome, Table2, TipError, Window,
 };

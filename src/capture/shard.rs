@@ -11,6 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::error::CaptureError;
 use super::window::{finish, table2, CaptureResults, Nominal, SampleOutcome};
 use super::CaptureScenario;
 use crate::campaign::{self, Campaign, Shard};
@@ -41,58 +42,90 @@ pub fn shard_file(s: &CaptureScenario, r: &CaptureResults) -> Option<ShardFile> 
     })
 }
 
+/// Why a shard file could not be written as text.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write the shard file: {0}")]
+pub struct ShardWriteError(#[from] ron::Error);
+
 /// Serialise a shard file.
-pub fn to_text(f: &ShardFile) -> Result<String, String> {
-    ron::ser::to_string_pretty(f, ron::ser::PrettyConfig::default()).map_err(|e| e.to_string())
+pub fn to_text(f: &ShardFile) -> Result<String, ShardWriteError> {
+    Ok(ron::ser::to_string_pretty(
+        f,
+        ron::ser::PrettyConfig::default(),
+    )?)
 }
 
 /// Parse a shard file; the error names the file and what is wrong.
-pub fn from_text(text: &str, file: &str) -> Result<ShardFile, String> {
-    let f: ShardFile = ron::Options::default().from_str(text).map_err(|e| {
-        format!(
-            "{file}:{}:{}: not a capture shard file ({})\n  hint: pass files written by `mxer run CAMPAIGN --shard i/N --shard-out FILE`",
-            e.position.line, e.position.col, e.code
-        )
-    })?;
+pub fn from_text(text: &str, file: &str) -> Result<ShardFile, CaptureError> {
+    let f: ShardFile = ron::Options::default()
+        .from_str(text)
+        .map_err(|e| CaptureError::File {
+            file: file.into(),
+            at: Some((e.position.line, e.position.col)),
+            reason: format!("not a capture shard file ({})", e.code),
+            hint: "pass files written by `mxer run CAMPAIGN --shard i/N --shard-out FILE`".into(),
+        })?;
     if f.format != SHARD_FORMAT {
-        return Err(format!(
-            "{file}: shard format `{}`, expected `{SHARD_FORMAT}`\n  hint: re-run the shard with this mxer",
-            f.format
-        ));
+        return Err(CaptureError::File {
+            file: file.into(),
+            at: None,
+            reason: format!("shard format `{}`, expected `{SHARD_FORMAT}`", f.format),
+            hint: "re-run the shard with this mxer".into(),
+        });
     }
     Ok(f)
 }
 
 /// Merge shard files (name, contents) into the campaign's results: the windows of the whole
 /// campaign, equal bit for bit to an unsharded run's.
-pub fn merge_files(parts: Vec<(String, ShardFile)>) -> Result<CaptureResults, String> {
+pub fn merge_files(parts: Vec<(String, ShardFile)>) -> Result<CaptureResults, CaptureError> {
     let Some((first_name, first)) = parts.first().cloned() else {
-        return Err("no shard files given\n  hint: mxer merge a.ron b.ron ...".into());
+        return Err(CaptureError::Merge {
+            reason: "no shard files given".into(),
+            hint: "mxer merge a.ron b.ron ...".into(),
+        });
     };
     for (name, p) in &parts[1..] {
         if p.scenario != first.scenario {
-            return Err(format!(
-                "{name}: from a different scenario than {first_name} (campaign hash {:016x} vs {:016x})\n  hint: merge only the shards of one campaign file",
-                campaign::hash_of(&p.scenario),
-                campaign::hash_of(&first.scenario)
-            ));
+            return Err(CaptureError::File {
+                file: name.clone(),
+                at: None,
+                reason: format!(
+                    "from a different scenario than {first_name} (campaign hash {:016x} vs \
+                     {:016x})",
+                    campaign::hash_of(&p.scenario)?,
+                    campaign::hash_of(&first.scenario)?
+                ),
+                hint: "merge only the shards of one campaign file".into(),
+            });
         }
         if p.nominal != first.nominal {
-            return Err(format!(
-                "{name}: its nominal run differs from {first_name}'s (another build or machine?)\n  hint: run every shard with the same mxer binary"
-            ));
+            return Err(CaptureError::File {
+                file: name.clone(),
+                at: None,
+                reason: format!(
+                    "its nominal run differs from {first_name}'s (another build or machine?)"
+                ),
+                hint: "run every shard with the same mxer binary".into(),
+            });
         }
     }
     let names: Vec<String> = parts.iter().map(|(n, _)| n.clone()).collect();
     let merged =
         campaign::merge(parts.into_iter().map(|(_, p)| p.campaign).collect()).map_err(|e| {
-            let msg = e.to_string();
+            let reason = e.to_string();
             match e {
                 campaign::MergeError::Mismatch { part, .. }
-                | campaign::MergeError::Incomplete { part } => {
-                    format!("{}: {msg}", names.get(part).cloned().unwrap_or_default())
-                }
-                _ => msg,
+                | campaign::MergeError::Incomplete { part } => CaptureError::File {
+                    file: names.get(part).cloned().unwrap_or_default(),
+                    at: None,
+                    reason,
+                    hint: String::new(),
+                },
+                _ => CaptureError::Merge {
+                    reason,
+                    hint: String::new(),
+                },
             }
         })?;
     let sc = first.scenario;

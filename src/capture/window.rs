@@ -5,9 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::ellipse::{CovarianceEllipse, EllipseFit, ReportEllipse};
+use super::error::CaptureError;
 use super::flight::{
     fly, portrait, Approach, FlightPlan, Payload, Portrait, SampleParams, SeriesPoint, Snapshot,
-    CANCELLED,
 };
 use super::kinematics::{
     kinematics, shape_in_payload_frame, Kinematics, KinematicsInput, WindowShape,
@@ -42,11 +42,11 @@ impl Definition {
     }
 }
 
-/// A capture error in the tip frame: x along the sample's own tether chord (ballast to
+/// A capture error (miss) in the tip frame: x along the sample's own tether chord (ballast to
 /// tip) at its capture instant, y = z x x in the orbit plane; the vector from the payload
 /// to the tip.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CaptureError {
+pub struct TipError {
     /// Capture instant, s.
     pub t_s: f64,
     pub x_m: f64,
@@ -67,7 +67,7 @@ pub struct SampleOutcome {
     /// Relative deviation of each Table 1 parameter (PARAMETERS order), dimensionless.
     pub deviations: [f64; 7],
     /// EOP, CAP, ORB.
-    pub errors: [CaptureError; 3],
+    pub errors: [TipError; 3],
     /// Integrator steps.
     pub steps: u64,
 }
@@ -178,7 +178,7 @@ pub struct Convergence {
     /// halves with the cell, so n cannot double at the same dt).
     pub resolutions: Vec<(usize, f64)>,
     /// Per resolution, per sample: EOP, CAP, ORB errors.
-    pub errors: Vec<Vec<[CaptureError; 3]>>,
+    pub errors: Vec<Vec<[TipError; 3]>>,
     /// Per definition: max over the samples of |e(dt/2) - e(dt)|, m (time error).
     pub dt_change_m: [f64; 3],
     /// Per definition: max over the samples of |e(2n-1, dt/2) - e(n, dt/2)|, m (space error).
@@ -272,10 +272,9 @@ pub fn perturbed(sc: &CaptureScenario, dev: &[f64; 7]) -> SampleParams {
 }
 
 /// Capture time (one facility orbit with the scenario's mu) and the search half-width.
-pub fn timing(sc: &CaptureScenario) -> Result<(f64, f64), String> {
+pub fn timing(sc: &CaptureScenario) -> Result<(f64, f64), CaptureError> {
     let s = &sc.system;
-    let k = KeplerOrbit::from_perigee_apogee(s.perigee_radius_m, s.apogee_radius_m, s.mu_m3_s2)
-        .map_err(|e| e.to_string())?;
+    let k = KeplerOrbit::from_perigee_apogee(s.perigee_radius_m, s.apogee_radius_m, s.mu_m3_s2)?;
     let w = sc
         .search
         .half_window_s
@@ -284,7 +283,7 @@ pub fn timing(sc: &CaptureScenario) -> Result<(f64, f64), String> {
 }
 
 /// The flight plan of the scenario (phase and payloads filled in by the caller).
-pub fn base_plan(sc: &CaptureScenario) -> Result<FlightPlan, String> {
+pub fn base_plan(sc: &CaptureScenario) -> Result<FlightPlan, CaptureError> {
     let (tc, w) = timing(sc)?;
     let s = &sc.system;
     Ok(FlightPlan {
@@ -354,7 +353,7 @@ pub fn start_phase(
     plan: &FlightPlan,
     p: &SampleParams,
     monitor: &dyn Monitor,
-) -> Result<(f64, f64), String> {
+) -> Result<(f64, f64), CaptureError> {
     let tau = 2.0 * std::f64::consts::PI;
     let guess = wrap(-sc.system.spin_rate_rad_s * plan.t_capture_s);
     let mut coarse = plan.clone();
@@ -362,10 +361,10 @@ pub fn start_phase(
     coarse.integrator.dt_s = plan.integrator.dt_s.max(0.5);
     coarse.half_window_s = 0.0;
     coarse.payloads.clear();
-    let res = |pl: &FlightPlan, phi: f64| -> Result<f64, String> {
+    let res = |pl: &FlightPlan, phi: f64| -> Result<f64, CaptureError> {
         let mut q = pl.clone();
         q.phase_rad = phi;
-        let f = fly(&q, p, monitor).map_err(|e| format!("nominal run: {e}"))?;
+        let f = fly(&q, p, monitor).map_err(|e| nominal_run(e.into()))?;
         Ok(tip_from_down(&f.eop))
     };
     let m = 24;
@@ -423,16 +422,21 @@ pub fn start_phase(
         }
         return Ok((wrap(best.0), sgn * best.1));
     }
-    Err(format!(
-        "no start spin phase puts the nominal tip at its lowest point at t_c = {:.1} s (scanned {m} phases); check the spin rate and the orbit",
-        plan.t_capture_s
-    ))
+    Err(CaptureError::NoStartPhase {
+        t_capture_s: plan.t_capture_s,
+        scanned: m,
+    })
+}
+
+/// A failure of the nominal run.
+fn nominal_run(e: CaptureError) -> CaptureError {
+    CaptureError::in_step("nominal run", e)
 }
 
 /// The nominal run: iterate the start spin phase so the nominal tip is at its lowest point
 /// at the capture time (phi <- phi - residual), then fly it with the payloads through its
 /// tip to check that every definition gives zero error.
-pub fn nominal(sc: &CaptureScenario, monitor: &dyn Monitor) -> Result<Nominal, String> {
+pub fn nominal(sc: &CaptureScenario, monitor: &dyn Monitor) -> Result<Nominal, CaptureError> {
     let mut plan = base_plan(sc)?;
     let p = nominal_params(sc);
     let tc = plan.t_capture_s;
@@ -441,10 +445,10 @@ pub fn nominal(sc: &CaptureScenario, monitor: &dyn Monitor) -> Result<Nominal, S
     let mut cal = plan.clone();
     cal.phase_rad = phase;
     plan.phase_rad = cal.phase_rad;
-    let f0 = fly(&cal, &p, monitor).map_err(|e| format!("nominal run: {e}"))?;
+    let f0 = fly(&cal, &p, monitor).map_err(|e| nominal_run(e.into()))?;
     let pay = payloads(sc, &f0.eop);
     plan.payloads = pay.to_vec();
-    let f = fly(&plan, &p, monitor).map_err(|e| format!("nominal run: {e}"))?;
+    let f = fly(&plan, &p, monitor).map_err(|e| nominal_run(e.into()))?;
     let errs = errors(&f.eop, &f.approaches, &pay, &f0.eop);
     let (_, pv) = pay[1].state(tc);
     let dv = [
@@ -476,7 +480,7 @@ pub fn nominal(sc: &CaptureScenario, monitor: &dyn Monitor) -> Result<Nominal, S
 }
 
 /// The error of a tip state against a payload position and velocity, in the tip frame.
-fn tip_error(at: &Snapshot, pr: [f64; 3], pv: [f64; 3], at_edge: bool) -> CaptureError {
+fn tip_error(at: &Snapshot, pr: [f64; 3], pv: [f64; 3], at_edge: bool) -> TipError {
     let c = [
         at.tip_r_m[0] - at.ballast_r_m[0],
         at.tip_r_m[1] - at.ballast_r_m[1],
@@ -489,7 +493,7 @@ fn tip_error(at: &Snapshot, pr: [f64; 3], pv: [f64; 3], at_edge: bool) -> Captur
         at.tip_r_m[2] - pr[2],
     ];
     let dv = [at.tip_v_m_s[0] - pv[0], at.tip_v_m_s[1] - pv[1]];
-    CaptureError {
+    TipError {
         t_s: at.t_s,
         x_m: ux * d[0] + uy * d[1],
         y_m: -uy * d[0] + ux * d[1],
@@ -506,7 +510,7 @@ fn errors(
     approaches: &[Approach],
     pay: &[Payload; 2],
     zero: &Snapshot,
-) -> [CaptureError; 3] {
+) -> [TipError; 3] {
     let (_, pv) = pay[1].state(eop.t_s);
     let e0 = tip_error(eop, zero.tip_r_m, pv, false);
     let ap = |a: &Approach| tip_error(&a.at, a.payload_r_m, a.payload_v_m_s, a.at_edge);
@@ -521,7 +525,7 @@ pub fn run_sample(
     zero: &Snapshot,
     index: usize,
     monitor: &dyn Monitor,
-) -> Result<SampleOutcome, String> {
+) -> Result<SampleOutcome, CaptureError> {
     let n = sc.campaign.samples;
     let scaling = sc.campaign.variance_scalings_pct[index / n];
     let dev = deviations(sc, index % n, scaling);
@@ -543,29 +547,23 @@ pub fn run_campaign(
     range: std::ops::Range<usize>,
     monitor: &dyn Monitor,
     on_done: &(dyn Fn(&Sample<SampleOutcome>) + Sync),
-) -> Result<Campaign<SampleOutcome>, String> {
+) -> Result<Campaign<SampleOutcome>, CaptureError> {
     let mut plan = base_plan(sc)?;
     plan.phase_rad = nom.phase_rad;
     plan.payloads = payloads(sc, &nom.at_capture).to_vec();
     let total = sc.total_samples();
     let zero = nom.at_capture.clone();
-    let mut c = campaign::run(
-        campaign::hash_of(&sc.unsharded()),
+    // Samples stopped mid-flight by a cancel are unfinished, not failed: the runner drops
+    // them (`CaptureError::Cancelled`) and the campaign is not complete.
+    Ok(campaign::run(
+        campaign::hash_of(&sc.unsharded())?,
         sc.campaign.seed,
         total,
         range,
         monitor,
         on_done,
         |i, _rng| run_sample(sc, &plan, &zero, i, monitor),
-    );
-    // Samples stopped mid-flight by a cancel are unfinished, not failed.
-    let before = c.samples.len();
-    c.samples
-        .retain(|s| s.outcome.as_ref().err().is_none_or(|e| e != CANCELLED));
-    if c.samples.len() < before {
-        c.complete = false;
-    }
-    Ok(c)
+    ))
 }
 
 /// Time a straight pass at relative velocity `v` (tip frame) through the centre of `e`
@@ -591,7 +589,7 @@ pub fn windows(
     let mut out = Vec::new();
     for &s in &sc.campaign.variance_scalings_pct {
         for (k, &d) in Definition::ALL.iter().enumerate() {
-            let errs: Vec<&CaptureError> = c
+            let errs: Vec<&TipError> = c
                 .ok()
                 .filter(|(_, o)| o.scaling_pct == s)
                 .map(|(_, o)| &o.errors[k])
@@ -622,7 +620,7 @@ pub fn windows(
 }
 
 /// Table 2's derived entries for the scenario's system (rigid rod, both mu).
-pub fn table2(sc: &CaptureScenario) -> Result<Table2, String> {
+pub fn table2(sc: &CaptureScenario) -> Result<Table2, CaptureError> {
     let s = &sc.system;
     let spec = RigidTetherSpec {
         length_m: s.length_m,
@@ -631,9 +629,7 @@ pub fn table2(sc: &CaptureScenario) -> Result<Table2, String> {
         tip_mass_kg: s.capture_mass_kg,
         spin_rate_rad_s: s.spin_rate_rad_s,
     };
-    let f = |mu| {
-        rendezvous(s.perigee_radius_m, s.apogee_radius_m, mu, &spec).map_err(|e| e.to_string())
-    };
+    let f = |mu| rendezvous(s.perigee_radius_m, s.apogee_radius_m, mu, &spec);
     Ok(Table2 {
         mu_printed: f(MU_EARTH_REPORT)?,
         mu_tables: f(MU_EARTH_TABLES)?,
@@ -683,7 +679,7 @@ pub fn study(
     let nom = match nominal(sc, monitor) {
         Ok(n) => n,
         Err(e) => {
-            r.error = Some(e);
+            r.error = Some(e.to_string());
             return r;
         }
     };
@@ -692,7 +688,7 @@ pub fn study(
     let camp = match run_campaign(sc, &nom, range, monitor, on_done) {
         Ok(c) => c,
         Err(e) => {
-            r.error = Some(e);
+            r.error = Some(e.to_string());
             r.nominal = Some(nom);
             return r;
         }
@@ -776,7 +772,7 @@ pub fn tip_path_survey(
     camp: &Campaign<SampleOutcome>,
     k: usize,
     monitor: &dyn Monitor,
-) -> Result<Vec<TipPath>, String> {
+) -> Result<Vec<TipPath>, CaptureError> {
     let mut plan = base_plan(sc)?;
     plan.phase_rad = nom.phase_rad;
     let zero = &nom.at_capture;
@@ -801,13 +797,14 @@ pub fn tip_path_survey(
     let l = c[0].hypot(c[1]);
     let (ux, uy) = (c[0] / l, c[1] / l);
     let frame = |v: [f64; 3]| [ux * v[0] + uy * v[1], -uy * v[0] + ux * v[1]];
-    let paths: Vec<Result<TipPath, String>> = {
+    let paths: Vec<Result<TipPath, CaptureError>> = {
         use rayon::prelude::*;
         chosen
             .par_iter()
             .map(|&(i, o)| {
                 let p = perturbed(sc, &o.deviations);
-                let f = fly(&plan, &p, monitor).map_err(|e| format!("sample {i}: {e}"))?;
+                let f = fly(&plan, &p, monitor)
+                    .map_err(|e| CaptureError::in_step(format!("sample {i}"), e.into()))?;
                 let rel = |s: &Snapshot| {
                     let d = [
                         s.tip_r_m[0] - zero.tip_r_m[0],
@@ -892,7 +889,7 @@ pub fn event_kinematics(
     nom: &Nominal,
     windows: &[Window],
     monitor: &dyn Monitor,
-) -> Result<Kinematics, String> {
+) -> Result<Kinematics, CaptureError> {
     let mut plan = base_plan(sc)?;
     plan.phase_rad = nom.phase_rad;
     let tc = plan.t_capture_s;
@@ -935,14 +932,13 @@ pub fn event_kinematics(
         sc.system.perigee_radius_m,
         sc.system.apogee_radius_m,
         sc.system.mu_m3_s2,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let rigid_arm_m = if sc.system.mu_m3_s2 == MU_EARTH_TABLES {
         t2.mu_tables.implied_cm_to_tip_m
     } else {
         t2.mu_printed.implied_cm_to_tip_m
     };
-    kinematics(&KinematicsInput {
+    Ok(kinematics(&KinematicsInput {
         track: &f.track,
         t_capture_s: tc,
         payload: &pay[1],
@@ -952,10 +948,10 @@ pub fn event_kinematics(
         table_half_s: TABLE_HALF_S,
         windows: shapes,
         at_capture: at,
-    })
+    })?)
 }
 
-fn dist(a: &CaptureError, b: &CaptureError) -> f64 {
+fn dist(a: &TipError, b: &TipError) -> f64 {
     (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
 }
 
@@ -964,7 +960,7 @@ pub fn convergence(
     sc: &CaptureScenario,
     k: usize,
     monitor: &dyn Monitor,
-) -> Result<Convergence, String> {
+) -> Result<Convergence, CaptureError> {
     let n = sc.model.nodes;
     let dt = sc.model.integrator.dt_s;
     let resolutions = vec![(n, dt), (n, 0.5 * dt), (2 * n - 1, 0.5 * dt)];
@@ -980,7 +976,7 @@ pub fn convergence(
         plan.phase_rad = nom.phase_rad;
         plan.payloads = payloads(&s, &nom.at_capture).to_vec();
         let c = campaign::run(
-            campaign::hash_of(&s),
+            campaign::hash_of(&s)?,
             s.campaign.seed,
             s.campaign.samples,
             0..k,
@@ -992,7 +988,10 @@ pub fn convergence(
         for smp in c.samples {
             e.push(
                 smp.outcome
-                    .map_err(|why| format!("sample {}: {why}", smp.index))?
+                    .map_err(|why| CaptureError::Sample {
+                        index: smp.index,
+                        reason: why.message,
+                    })?
                     .errors,
             );
         }
@@ -1084,7 +1083,7 @@ pub fn portraits(
     nom: &Nominal,
     camp: &Campaign<SampleOutcome>,
     monitor: &dyn Monitor,
-) -> Result<Vec<PortraitCase>, String> {
+) -> Result<Vec<PortraitCase>, CaptureError> {
     let s0 = sc.campaign.variance_scalings_pct[0];
     let mut ranked: Vec<(usize, &SampleOutcome)> =
         camp.ok().filter(|(_, o)| o.scaling_pct == s0).collect();
@@ -1110,7 +1109,7 @@ pub fn portraits(
     let mut out = Vec::new();
     for (label, k) in picks {
         if monitor.is_cancelled() {
-            return Err(CANCELLED.into());
+            return Err(CaptureError::Cancelled);
         }
         let (i, o) = ranked[k];
         let t = o.errors[2].t_s;

@@ -17,8 +17,9 @@ use serde::Serialize;
 
 use super::scenario::{AcceptanceStudy, Axis, AxisRange, QuadTrapScenario, ShotErrors};
 use super::shot::{launch, run_shot, ShotDraw, ShotOptions};
-use crate::campaign::{self, hash_of};
+use crate::campaign;
 use crate::monitor::Monitor;
+use std::convert::Infallible;
 
 /// One evaluated point of the map.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -134,7 +135,8 @@ pub fn build(
     for_each_index(&cell_counts, &mut |idx| {
         cells.push(idx.iter().map(|i| i * step0).collect());
     });
-    let hash = hash_of(&(s, study));
+    // Never sharded: no campaign hash.
+    let hash = campaign::UNSHARDED;
     let mut level = 0u32;
     loop {
         // Evaluate `todo`.
@@ -171,7 +173,7 @@ pub fn build(
             };
             let draw = ShotDraw::from_errors(&sc, &e);
             let r = run_shot(&sc, &draw, &opts, &crate::monitor::NoMonitor, &mut |_| {});
-            Ok((r.captured(), r.outcome.label().to_string()))
+            Ok::<_, Infallible>((r.captured(), r.outcome.label().to_string()))
         });
         if !c.complete {
             complete = false;

@@ -56,6 +56,7 @@ pub mod capture;
 pub mod closure;
 pub mod contact;
 pub mod design;
+pub mod error;
 pub mod geometry;
 pub mod model;
 pub mod ranger;

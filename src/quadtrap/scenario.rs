@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::contact::{nonneg, ContactLaw, Friction};
 use super::design::DesignInputs;
+use super::error::QuadTrapError;
 use super::ranger::Ranger;
 use crate::validate::{Checker, Validate};
 
@@ -596,14 +597,18 @@ pub struct ResolvedExport {
 /// The export definitions a window may name.
 pub const WINDOW_DEFINITIONS: [&str; 3] = ["EOP", "CAP", "ORB"];
 
+/// The hint of a window-export error that brings none of its own.
+pub const WINDOW_EXPORT_HINT: &str = "the path is relative to the scenario file; write an export \
+                                      with `mxer run scenarios/capture_quick.ron --window-out F.json`";
+
 /// Read the window export a capture study names (if it names one), relative to `dir` (the
-/// scenario file's directory), and put its samples into the scenario. Errors: the field path
-/// (`study.window.file` etc.), what is wrong, and what is available. Called by the scenario
-/// loader, not by the engine.
+/// scenario file's directory), and put its samples into the scenario. Errors:
+/// [`QuadTrapError::Invalid`] with the field path (`study.window.file` etc.), what is wrong
+/// and what is available, and a hint. Called by the scenario loader, not by the engine.
 pub fn resolve_window_export(
     s: &mut QuadTrapScenario,
     dir: &std::path::Path,
-) -> Result<(), (String, String)> {
+) -> Result<(), QuadTrapError> {
     let Study::Capture(k) = &mut s.study else {
         return Ok(());
     };
@@ -620,12 +625,21 @@ pub fn resolve_window_export(
         else {
             continue;
         };
+        let invalid = |path: String, reason: String, hint: &str| QuadTrapError::Invalid {
+            path,
+            reason,
+            hint: if hint.is_empty() {
+                WINDOW_EXPORT_HINT.into()
+            } else {
+                hint.into()
+            },
+        };
         let path = dir.join(&*file);
         let e = crate::capture::export::read_window_export(&path)
-            .map_err(|m| (format!("{field}.file"), m))?;
+            .map_err(|e| invalid(format!("{field}.file"), e.problem(), e.hint()))?;
         let win = e.window(definition, *variance_scale_pct).ok_or_else(|| {
             let def_ok = e.windows.iter().any(|w| &w.definition == definition);
-            (
+            invalid(
                 format!(
                     "{field}.{}",
                     if def_ok {
@@ -639,10 +653,11 @@ pub fn resolve_window_export(
                     path.display(),
                     e.available()
                 ),
+                "",
             )
         })?;
         if win.samples.is_empty() {
-            return Err((
+            return Err(invalid(
                 format!("{field}.definition"),
                 format!(
                     "{}: the {definition} window at {variance_scale_pct} % has no samples ({} \
@@ -650,6 +665,7 @@ pub fn resolve_window_export(
                     path.display(),
                     win.failed.len()
                 ),
+                "",
             ));
         }
         *resolved = Some(ResolvedExport {

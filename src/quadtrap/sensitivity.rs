@@ -5,10 +5,11 @@
 
 use serde::Serialize;
 
+use super::error::QuadTrapError;
 use super::scenario::{QuadTrapScenario, SensitivityStudy};
 use super::shot::{ideal_release, run_shot, ShotDraw, ShotOptions};
 use super::stats::Proportion;
-use crate::campaign::{self, hash_of};
+use crate::campaign;
 use crate::monitor::Monitor;
 
 /// One variation's results.
@@ -120,7 +121,8 @@ pub fn run(
             cases.push((name.to_string(), unit.to_string(), *fac, Some(*f)));
         }
     }
-    let hash = hash_of(&(s, k));
+    // Never sharded: no campaign hash.
+    let hash = campaign::UNSHARDED;
     let c = campaign::run(
         hash,
         k.seed,
@@ -138,14 +140,10 @@ pub fn run(
             let mut chk = crate::validate::Checker::new();
             crate::validate::Validate::validate(&sc, &mut chk);
             if !chk.is_ok() {
-                return Err(format!(
-                    "{name} x {fac}: the varied scenario is invalid: {}",
-                    chk.violations
-                        .iter()
-                        .map(|v| v.to_string())
-                        .collect::<Vec<_>>()
-                        .join("; ")
-                ));
+                return Err(QuadTrapError::InvalidCase {
+                    case: format!("{name} x {fac}"),
+                    violations: chk.violations,
+                });
             }
             let (ideal, closure) = ideal_release(&sc);
             let opts = ShotOptions {
@@ -210,7 +208,7 @@ pub fn run(
                 unit: cases[smp.index].1.clone(),
                 closure_s: None,
                 release_angle_deg: f64::NAN,
-                outcome: e,
+                outcome: e.message,
                 first_impact_s: None,
                 first_part: None,
                 node_impacts_true_g: f64::NAN,

@@ -10,9 +10,10 @@ use super::shot::{
     ShotResult,
 };
 use super::stats::{Proportion, Summary};
-use crate::campaign::{self, hash_of, Campaign};
+use crate::campaign::{self, Campaign};
 use crate::check::{CheckLine, Checks};
 use crate::monitor::Monitor;
+use std::convert::Infallible;
 
 /// One shot of a series, without its traces.
 #[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
@@ -226,7 +227,8 @@ pub fn run(
         ideal_release_s: Some(ideal),
         ..Default::default()
     };
-    let hash = hash_of(s);
+    // Never sharded: no campaign hash.
+    let hash = campaign::UNSHARDED;
     let scaled = crate::monitor::Scaled {
         inner: monitor,
         lo: 0.0,
@@ -235,7 +237,7 @@ pub fn run(
     let c = campaign::run(hash, seed, shots, 0..shots, &scaled, &|_| {}, |_, rng| {
         let draw = ShotDraw::draw(s, rng);
         let r = run_shot(s, &draw, &opts, &crate::monitor::NoMonitor, &mut |_| {});
-        Ok(ShotSummary::of(&r))
+        Ok::<_, Infallible>(ShotSummary::of(&r))
     });
     // Convergence: the first shots again at half and a quarter of the tolerances.
     let mut convergence = Vec::new();

@@ -287,27 +287,11 @@ pub fn load(path: &Path) -> Result<Scenario, LoadError> {
     // scenario file's directory: read here, so the engines stay pure.
     if let Scenario::QuadTrap(q) = &mut s {
         let dir = path.parent().unwrap_or(Path::new("."));
-        crate::quadtrap::scenario::resolve_window_export(q, dir).map_err(|(field, msg)| {
-            let (problem, hint) = match msg.split_once("\n  hint: ") {
-                Some((p, h)) => (p.to_string(), h.to_string()),
-                None => (
-                    msg,
-                    "the path is relative to the scenario file; write an export with `mxer run \
-                     scenarios/capture_quick.ron --window-out F.json`"
-                        .into(),
-                ),
-            };
+        crate::quadtrap::scenario::resolve_window_export(q, dir).map_err(|e| {
+            let v = e.to_violation("a window export file holding the named window");
             LoadError::Invalid {
                 file: file.clone(),
-                violations: vec![(
-                    locate::locate(&text, &field),
-                    Violation {
-                        path: field,
-                        problem,
-                        expected: "a window export file holding the named window".into(),
-                        hint,
-                    },
-                )],
+                violations: vec![(locate::locate(&text, &v.path), v)],
             }
         })?;
     }
