@@ -68,12 +68,32 @@ pub struct CcmCode {
     pub mode: Option<Mode>,
 }
 
-fn parse_group(body: &str, side: Side, seg: &str) -> Result<Group, String> {
+/// Why a CCM code cannot be read (section E's code grammar `CCM.Txxyz.Pxxyz.P/A`).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CodeError {
+    #[error("is empty")]
+    Empty,
+    #[error("{raw:?} has no group after the CCM prefix")]
+    NoGroup { raw: String },
+    #[error("{raw:?}: {seg:?} follows the P/A suffix, which must come last")]
+    AfterMode { raw: String, seg: String },
+    /// Two groups of one side (`tether` or `payload`).
+    #[error("{raw:?} has two {side} groups")]
+    TwoGroups { raw: String, side: &'static str },
+    #[error("{raw:?}: cannot read {seg:?} (expected Txxyz, Pxxyz, or a final P or A)")]
+    Unreadable { raw: String, seg: String },
+    #[error("group {seg:?} needs two family digits (01-09 or the placeholder xx)")]
+    ShortGroup { seg: String },
+    #[error("group {seg:?}: family {family:?} is not two digits or xx")]
+    BadFamily { seg: String, family: String },
+    #[error("group {seg:?}: {bad:?} is not a letter or digit")]
+    BadChar { seg: String, bad: char },
+}
+
+fn parse_group(body: &str, side: Side, seg: &str) -> Result<Group, CodeError> {
     let chars: Vec<char> = body.chars().collect();
     if chars.len() < 2 {
-        return Err(format!(
-            "group {seg:?} needs two family digits (01-09 or the placeholder xx)"
-        ));
+        return Err(CodeError::ShortGroup { seg: seg.into() });
     }
     let fam: String = chars[..2].iter().collect();
     let family = if fam.eq_ignore_ascii_case("xx") {
@@ -81,13 +101,17 @@ fn parse_group(body: &str, side: Side, seg: &str) -> Result<Group, String> {
     } else if fam.chars().all(|c| c.is_ascii_digit()) {
         Some(fam)
     } else {
-        return Err(format!(
-            "group {seg:?}: family {fam:?} is not two digits or xx"
-        ));
+        return Err(CodeError::BadFamily {
+            seg: seg.into(),
+            family: fam,
+        });
     };
     let rest = &chars[2..];
     if let Some(bad) = rest.iter().find(|c| !c.is_ascii_alphanumeric()) {
-        return Err(format!("group {seg:?}: {bad:?} is not a letter or digit"));
+        return Err(CodeError::BadChar {
+            seg: seg.into(),
+            bad: *bad,
+        });
     }
     if family.is_none() && !rest.is_empty() && rest.iter().collect::<String>() != "x" {
         // `Txx` with a sub-group makes no sense, but the chart never prints it; accept it.
@@ -113,10 +137,10 @@ fn parse_group(body: &str, side: Side, seg: &str) -> Result<Group, String> {
 
 impl CcmCode {
     /// Parse any form the report prints; Err says what cannot be read.
-    pub fn parse(raw: &str) -> Result<CcmCode, String> {
+    pub fn parse(raw: &str) -> Result<CcmCode, CodeError> {
         let s = raw.trim();
         if s.is_empty() {
-            return Err("is empty".into());
+            return Err(CodeError::Empty);
         }
         let (has_prefix, rest) = match s.strip_prefix("CCM") {
             Some(r) => (true, r),
@@ -124,7 +148,7 @@ impl CcmCode {
         };
         let segs: Vec<&str> = rest.split('.').filter(|p| !p.is_empty()).collect();
         if segs.is_empty() {
-            return Err(format!("{raw:?} has no group after the CCM prefix"));
+            return Err(CodeError::NoGroup { raw: raw.into() });
         }
         let mut code = CcmCode {
             raw: raw.to_string(),
@@ -137,9 +161,10 @@ impl CcmCode {
         for (k, seg) in segs.iter().enumerate() {
             let last = k + 1 == segs.len();
             if code.mode.is_some() {
-                return Err(format!(
-                    "{raw:?}: {seg:?} follows the P/A suffix, which must come last"
-                ));
+                return Err(CodeError::AfterMode {
+                    raw: raw.into(),
+                    seg: seg.to_string(),
+                });
             }
             match *seg {
                 "P" | "A" if last && k > 0 => {
@@ -151,13 +176,19 @@ impl CcmCode {
                 }
                 _ if seg.starts_with('T') => {
                     if code.tether.is_some() {
-                        return Err(format!("{raw:?} has two tether groups"));
+                        return Err(CodeError::TwoGroups {
+                            raw: raw.into(),
+                            side: "tether",
+                        });
                     }
                     code.tether = Some(parse_group(&seg[1..], Side::Tether, seg)?);
                 }
                 _ if seg.starts_with('P') => {
                     if code.payload.is_some() {
-                        return Err(format!("{raw:?} has two payload groups"));
+                        return Err(CodeError::TwoGroups {
+                            raw: raw.into(),
+                            side: "payload",
+                        });
                     }
                     code.payload = Some(parse_group(&seg[1..], Side::Payload, seg)?);
                 }
@@ -165,9 +196,10 @@ impl CcmCode {
                     code.label = Some(parse_group(seg, Side::Unmarked, seg)?);
                 }
                 _ => {
-                    return Err(format!(
-                        "{raw:?}: cannot read {seg:?} (expected Txxyz, Pxxyz, or a final P or A)"
-                    ))
+                    return Err(CodeError::Unreadable {
+                        raw: raw.into(),
+                        seg: seg.to_string(),
+                    })
                 }
             }
         }
@@ -320,7 +352,7 @@ impl Validate for GenealogyChart {
             if let Err(e) = CcmCode::parse(&k.code) {
                 c.fail(
                     &format!("concepts[{i}].code"),
-                    e,
+                    e.to_string(),
                     "a CCM code such as CCM.T074b.P03x.P",
                     "",
                 );

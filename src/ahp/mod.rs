@@ -11,6 +11,7 @@
 
 pub mod audit;
 mod bench;
+pub mod error;
 pub mod genealogy;
 pub mod matrix;
 pub mod sensitivity;
@@ -19,6 +20,7 @@ pub mod study;
 use serde::Serialize;
 
 pub use bench::AhpBench;
+pub use error::AhpError;
 pub use study::AhpStudy;
 
 use crate::monitor::Monitor;

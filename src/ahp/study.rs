@@ -389,7 +389,7 @@ impl Validate for AhpStudy {
                     if let Err(e) = CcmCode::parse(&con.code) {
                         c.fail(
                             &format!("alternatives.concepts[{j}].code"),
-                            e,
+                            e.to_string(),
                             "a CCM code such as CCM.T074b.P03x.P",
                             "",
                         );
