@@ -17,8 +17,22 @@ pub enum JobEvent<T> {
         message: String,
     },
     Done(T),
-    /// The worker panicked; the message is what it said.
-    Failed(String),
+    /// The worker panicked, or could not start.
+    Failed(JobError),
+}
+
+/// Why a job gave no result.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum JobError {
+    /// The worker panicked; `message` is what it said.
+    #[error("{message}")]
+    Panicked { message: String },
+    /// No worker thread could be started (the system's reason).
+    #[error("cannot start a worker thread: {reason}")]
+    NoThread { reason: String },
+    /// The worker's channel closed without a result.
+    #[error("worker ended without a result")]
+    NoResult,
 }
 
 struct ChannelMonitor<T> {
@@ -80,21 +94,22 @@ impl<T: Send + 'static> Job<T> {
                 let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(&monitor)));
                 let ev = match out {
                     Ok(v) => JobEvent::Done(v),
-                    Err(p) => JobEvent::Failed(
-                        p.downcast_ref::<String>()
+                    Err(p) => JobEvent::Failed(JobError::Panicked {
+                        message: p
+                            .downcast_ref::<String>()
                             .cloned()
                             .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
                             .unwrap_or_else(|| "worker panicked".into()),
-                    ),
+                    }),
                 };
                 let _ = tx.send(ev);
                 wake();
             })
             .map_err(|e| {
                 // No thread: say so, so the UI does not wait for ever.
-                let _ = fail_tx.send(JobEvent::Failed(format!(
-                    "cannot start a worker thread: {e}"
-                )));
+                let _ = fail_tx.send(JobEvent::Failed(JobError::NoThread {
+                    reason: e.to_string(),
+                }));
             })
             .ok();
         Job {
@@ -130,8 +145,8 @@ impl<T: Send + 'static> Job<T> {
     }
 
     /// Block until the job ends; returns its result (or the panic message).
-    pub fn wait(mut self) -> Result<T, String> {
-        let mut result = Err("worker ended without a result".to_string());
+    pub fn wait(mut self) -> Result<T, JobError> {
+        let mut result = Err(JobError::NoResult);
         for ev in self.events.iter() {
             match ev {
                 JobEvent::Done(v) => {
@@ -194,6 +209,11 @@ mod tests {
     #[test]
     fn panic_becomes_failed() {
         let job: Job<()> = Job::spawn(|_| panic!("boom"), Arc::new(|| {}));
-        assert_eq!(job.wait(), Err("boom".to_string()));
+        assert_eq!(
+            job.wait(),
+            Err(JobError::Panicked {
+                message: "boom".to_string()
+            })
+        );
     }
 }

@@ -203,12 +203,14 @@ pub fn pointing_from_angles(tilt: f64, azimuth: f64) -> V3 {
 }
 
 /// Why forward kinematics has no distal pose.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum FkFailure {
     /// The three midpoints are (nearly) collinear: no unique midplane.
+    #[error("the midpoints are collinear: no midplane")]
     DegenerateMidplane,
     /// The midplane is vertical (tilt 180°) or the distal plate would sit at or below the
     /// base (h ≤ 0).
+    #[error("the midplane leaves no distal plate above the base")]
     NoDistalPlate,
 }
 
@@ -231,16 +233,20 @@ pub fn forward(g: &Geometry, theta: &[f64; 3]) -> Result<Pose, FkFailure> {
     Ok(Pose { n, h })
 }
 
-/// Why a pose is out of reach.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+/// Why a pose is out of reach (Display: one line for people, legs numbered from 1).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize, thiserror::Error)]
 pub enum Unreachable {
     /// Leg `leg` (0-based) cannot reach the midplane: |C/ρ| = `ratio` > 1.
+    #[error("leg {} cannot reach the midplane (|C/ρ| = {ratio:.4} > 1)", leg + 1)]
     LegTooShort { leg: usize, ratio: f64 },
     /// Leg `leg` would need θ = `theta_deg`, outside the actuator limits.
+    #[error("leg {} needs θ = {theta_deg:.2}°, beyond the actuator limits", leg + 1)]
     ActuatorLimit { leg: usize, theta_deg: f64 },
     /// The plunge lies outside the design's range.
+    #[error("plunge {plunge:.4} outside the design's range")]
     PlungeRange { plunge: f64 },
     /// Tilt 180° (pointing along −ẑ): the midplane is undefined.
+    #[error("tilt 180°: the midplane is undefined")]
     Undefined,
 }
 

@@ -7,6 +7,7 @@
 //! - [`workspace`], [`tracking`], [`loads`], [`thrust`], [`operator`]: the studies.
 
 pub mod bench;
+pub mod error;
 pub mod kinematics;
 pub mod loads;
 pub mod operator;
@@ -19,35 +20,12 @@ pub mod workspace;
 use serde::{Deserialize, Serialize};
 
 pub use bench::JointBench;
+pub use error::JointError;
 pub use kinematics::{Geometry, Measures, Pose, Unreachable};
 pub use scenario::{JointScenario, LengthUnit, PoseSpec};
 
 use crate::check::CheckLine;
 use crate::monitor::Monitor;
-
-impl Unreachable {
-    /// One line for people.
-    pub fn describe(&self) -> String {
-        match self {
-            Unreachable::LegTooShort { leg, ratio } => {
-                format!(
-                    "leg {} cannot reach the midplane (|C/ρ| = {ratio:.4} > 1)",
-                    leg + 1
-                )
-            }
-            Unreachable::ActuatorLimit { leg, theta_deg } => {
-                format!(
-                    "leg {} needs θ = {theta_deg:.2}°, beyond the actuator limits",
-                    leg + 1
-                )
-            }
-            Unreachable::PlungeRange { plunge } => {
-                format!("plunge {plunge:.4} outside the design's range")
-            }
-            Unreachable::Undefined => "tilt 180°: the midplane is undefined".into(),
-        }
-    }
-}
 
 /// The design as run (angles in degrees), for the report.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -124,10 +102,10 @@ pub fn evaluate(g: &Geometry, spec: &PoseSpec, plunge_nominal: f64, margin: f64)
             let input = format!("tilt {tilt_deg}°, az {azimuth_deg}°, P {}", unit_free(p));
             let solved = match Pose::from_angles(tilt_deg.to_radians(), azimuth_deg.to_radians(), p)
             {
-                None => Err(Unreachable::Undefined.describe()),
+                None => Err(JointError::from(Unreachable::Undefined)),
                 Some(pose) => kinematics::reach(g, &pose, None)
                     .map(|th| (th, pose))
-                    .map_err(|e| e.describe()),
+                    .map_err(JointError::from),
             };
             (input, solved)
         }
@@ -136,26 +114,20 @@ pub fn evaluate(g: &Geometry, spec: &PoseSpec, plunge_nominal: f64, margin: f64)
             let input = format!("actuators [{}, {}, {}]°", deg[0], deg[1], deg[2]);
             let theta = g.from_readings(&deg.map(f64::to_radians));
             let solved = match kinematics::forward(g, &theta) {
-                Err(kinematics::FkFailure::DegenerateMidplane) => {
-                    Err("the midpoints are collinear: no midplane".to_string())
-                }
-                Err(kinematics::FkFailure::NoDistalPlate) => {
-                    Err("the midplane leaves no distal plate above the base".to_string())
-                }
+                Err(e) => Err(JointError::from(e)),
                 Ok(pose) => {
                     let outside = theta
                         .iter()
                         .position(|t| *t < g.theta_min || *t > g.theta_max);
                     match outside {
-                        Some(i) => Err(Unreachable::ActuatorLimit {
+                        Some(i) => Err(JointError::from(Unreachable::ActuatorLimit {
                             leg: i,
                             theta_deg: theta[i].to_degrees(),
-                        }
-                        .describe()),
+                        })),
                         None => {
                             let p = pose.plunge();
                             if p < g.plunge_min || p > g.plunge_max {
-                                Err(Unreachable::PlungeRange { plunge: p }.describe())
+                                Err(JointError::from(Unreachable::PlungeRange { plunge: p }))
                             } else {
                                 Ok((theta, pose))
                             }
@@ -187,7 +159,7 @@ pub fn evaluate(g: &Geometry, spec: &PoseSpec, plunge_nominal: f64, margin: f64)
         Err(why) => PoseResult {
             input,
             reachable: false,
-            why: Some(why),
+            why: Some(why.to_string()),
             actuator_deg: None,
             theta_deg: None,
             centre: None,
