@@ -28,10 +28,27 @@ pub fn render(r: &Results, format: Format) -> String {
     match format {
         Format::Table => r.table(),
         Format::Json => {
-            let mut s = serde_json::to_string_pretty(r)
-                .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+            let mut s =
+                serde_json::to_string_pretty(r).unwrap_or_else(|e| error_json(&e.to_string()));
             s.push('\n');
             s
         }
+    }
+}
+
+/// `{"error": message}` as JSON, the message escaped (quotes, backslashes, newlines), so a
+/// failed rendering still gives a JSON reader a valid document.
+fn error_json(message: &str) -> String {
+    serde_json::json!({ "error": message }).to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_json_fall_back_escapes_its_message() {
+        let m = "key \"a\" at C:\\x\nsecond line";
+        let text = super::error_json(m);
+        let back: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
+        assert_eq!(back["error"], m);
     }
 }

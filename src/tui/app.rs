@@ -84,8 +84,11 @@ pub struct App {
 impl App {
     /// An app over the scenarios of `dir`, plus `extra` (a file named on the command line).
     pub fn new(dir: &Path, extra: Option<PathBuf>) -> App {
-        let mut entries: Vec<Entry> = scenario::list_dir(dir)
-            .unwrap_or_default()
+        let (listed, unreadable) = match scenario::list_dir(dir) {
+            Ok(v) => (v, None),
+            Err(e) => (Vec::new(), Some(e)),
+        };
+        let mut entries: Vec<Entry> = listed
             .into_iter()
             .map(|(path, loaded)| Entry { path, loaded })
             .collect();
@@ -98,7 +101,12 @@ impl App {
                 entries.len() - 1
             }));
         }
-        let status = if entries.is_empty() {
+        let status = if let Some(e) = unreadable {
+            format!(
+                "cannot read the scenario folder {} ({e}); pass one: mxer tui FILE",
+                dir.display()
+            )
+        } else if entries.is_empty() {
             format!("no scenarios in {}; pass one: mxer tui FILE", dir.display())
         } else {
             "press ? for help, o to pick a scenario".to_string()
@@ -698,5 +706,20 @@ fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => a == b,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn an_unreadable_scenario_folder_is_shown_not_dropped() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("no-such-folder");
+        let app = super::App::new(&dir, None);
+        assert!(
+            app.status.starts_with("cannot read the scenario folder")
+                && app.status.contains("no-such-folder"),
+            "{}",
+            app.status
+        );
     }
 }
