@@ -32,5 +32,6 @@ pub mod scenario;
 pub mod signal;
 pub mod tether;
 pub mod tui;
+pub mod units;
 pub mod validate;
 pub mod workbench;

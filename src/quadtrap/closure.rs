@@ -217,7 +217,7 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> ClosureRun {
         y1.copy_from_slice(yy);
         let (pb, dy) = probe_model.probe(&y1);
         if first {
-            out.z_reading_after_release_g = pb.node1.z / 9.80665;
+            out.z_reading_after_release_g = pb.node1.z / crate::units::STANDARD_GRAVITY_M_S2;
             first = false;
         }
         if t <= 0.02 {
@@ -225,7 +225,8 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> ClosureRun {
                 out.min_tension_after_release_n = out.min_tension_after_release_n.min(tw);
             }
         }
-        out.history.push((t, y1[S], pb.node1.z / 9.80665));
+        out.history
+            .push((t, y1[S], pb.node1.z / crate::units::STANDARD_GRAVITY_M_S2));
         if let Some((t0, y0, dy0)) = &prev {
             for (c, h) in hit.iter_mut().enumerate() {
                 let x0 = y0[S + c] - p.a_min;

@@ -23,7 +23,8 @@ pub const LB_N: f64 = 4.448_221_615_260_5;
 pub const LB_KG: f64 = 0.453_592_37;
 pub const SLUG_KG: f64 = 14.593_902_937;
 pub const IN_M: f64 = 0.0254;
-pub const G0: f64 = 9.80665;
+/// Standard gravity (one definition, [`crate::units`]).
+pub const G0: f64 = crate::units::STANDARD_GRAVITY_M_S2;
 /// g in in/s² (for lb-in-s mass units).
 pub const G_IN: f64 = G0 / IN_M;
 

@@ -63,7 +63,7 @@ pub struct Daq {
     pub record: Record,
 }
 
-const G0: f64 = 9.80665;
+use crate::units::STANDARD_GRAVITY_M_S2 as G0;
 
 impl Daq {
     /// `bandwidth_hz` 0 = no filter; `noise_g` rms; `seed` for the noise.

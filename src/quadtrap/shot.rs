@@ -45,7 +45,7 @@ use crate::integrate::{
 use crate::monitor::Monitor;
 use crate::rng::Rng;
 
-const G0: f64 = 9.80665;
+use crate::units::STANDARD_GRAVITY_M_S2 as G0;
 
 /// The drawn launch errors and trigger error of one shot.
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -478,7 +478,7 @@ fn setup(f: &mut Frame, area: Rect, sc: Option<&QuadTrapScenario>, r: Option<&Qu
             format!(
                 "{} m/s² ({:.2} g)",
                 sig(s.gravity_m_s2),
-                s.gravity_m_s2 / 9.80665
+                s.gravity_m_s2 / crate::units::STANDARD_GRAVITY_M_S2
             ),
         ),
         kv(
