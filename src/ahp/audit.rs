@@ -126,31 +126,15 @@ pub struct AuditInputs<'a> {
     pub consistency: &'a super::matrix::Consistency,
 }
 
-pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
-    let crit: Vec<&str> = inp.study.criteria.iter().map(|c| c.name.as_str()).collect();
-    let n = crit.len();
-    let p = inp.printed;
+/// Fig. 3.3-1's findings: per part (column sums, normalised matrix, ranking column) whether
+/// every printed cell follows from the criteria matrix.
+fn figure_findings(
+    crit: &[&str],
+    column_sums: &[Cell],
+    normalized_matrix: &[Vec<Cell>],
+    ranking: &[Cell],
+) -> Vec<Finding> {
     let mut findings = Vec::new();
-
-    // Fig. 3.3-1: column sums, normalised matrix, ranking column.
-    let column_sums: Vec<Cell> = p
-        .column_sums
-        .iter()
-        .zip(inp.column_sums)
-        .map(|(s, v)| cell(s, *v, *v))
-        .collect();
-    let normalized_matrix: Vec<Vec<Cell>> = p
-        .normalized_matrix
-        .iter()
-        .zip(inp.normalized)
-        .map(|(pr, cr)| pr.iter().zip(cr).map(|(s, v)| cell(s, *v, *v)).collect())
-        .collect();
-    let ranking: Vec<Cell> = p
-        .ranking
-        .iter()
-        .zip(inp.weights)
-        .map(|(s, v)| cell(s, *v, *v))
-        .collect();
     let fig_checks: [(&str, Vec<(String, &Cell)>); 3] = [
         (
             "column sums",
@@ -213,40 +197,50 @@ pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
         }
     }
 
-    if let Some(cr) = inp.consistency.cr {
-        findings.push(Finding {
-            severity: if inp.consistency.exceeds_threshold { Severity::Warning } else { Severity::Ok },
-            what: format!(
-                "the report states no consistency figure; recomputed λmax = {:.4}, CI = {:.4}, CR = {:.4} ({} {:.2}, RI {})",
-                inp.consistency.lambda_max,
-                inp.consistency.ci,
-                cr,
-                if inp.consistency.exceeds_threshold { "above" } else { "within" },
-                inp.consistency.threshold,
-                inp.consistency.ri_source
-            ),
-            cells: vec![],
-            cause: if inp.consistency.exceeds_threshold {
-                "the criteria judgements are more inconsistent than Saaty's 10% rule allows".into()
-            } else {
-                String::new()
-            },
-        });
-    }
+    findings
+}
 
-    // Tables 4-5: weighted scores. Infer the weight each criterion row applied.
-    let idx: Vec<Option<usize>> = p
-        .concepts
-        .iter()
-        .map(|pc| inp.concept_names.iter().position(|nm| nm == &pc.name))
-        .collect();
+/// The criteria matrix's consistency (the report states none): λmax, CI and CR against the
+/// threshold.
+fn consistency_finding(inp: &AuditInputs) -> Option<Finding> {
+    let cr = inp.consistency.cr?;
+    Some(Finding {
+        severity: if inp.consistency.exceeds_threshold { Severity::Warning } else { Severity::Ok },
+        what: format!(
+            "the report states no consistency figure; recomputed λmax = {:.4}, CI = {:.4}, CR = {:.4} ({} {:.2}, RI {})",
+            inp.consistency.lambda_max,
+            inp.consistency.ci,
+            cr,
+            if inp.consistency.exceeds_threshold { "above" } else { "within" },
+            inp.consistency.threshold,
+            inp.consistency.ri_source
+        ),
+        cells: vec![],
+        cause: if inp.consistency.exceeds_threshold {
+            "the criteria judgements are more inconsistent than Saaty's 10% rule allows".into()
+        } else {
+            String::new()
+        },
+    })
+}
+
+/// Tables 4-5: the weight each criterion row of the printed weighted scores applied,
+/// inferred from the median ratio printed / raw score and snapped to the criterion weight it
+/// matches; with the name of that criterion (or the implied value when none matches).
+fn applied_weights(
+    inp: &AuditInputs,
+    crit: &[&str],
+    idx: &[Option<usize>],
+) -> (Vec<f64>, Vec<String>) {
+    let p = inp.printed;
+    let n = crit.len();
     let mut applied = inp.weights.to_vec();
     let mut applied_from: Vec<String> = crit.iter().map(|s| s.to_string()).collect();
     for i in 0..n {
         let mut ratios: Vec<f64> = p
             .concepts
             .iter()
-            .zip(&idx)
+            .zip(idx)
             .filter_map(|(pc, j)| {
                 let s = inp.scores[(*j)?][i];
                 let v = printed_value(pc.wtd_scores.get(i)?)?;
@@ -275,6 +269,18 @@ pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
         }
     }
 
+    (applied, applied_from)
+}
+
+/// The printed concepts reproduced: each weighted score with the applied weights and with
+/// the own weights, the totals, and the printed and recomputed ranks.
+fn printed_concepts(
+    inp: &AuditInputs,
+    idx: &[Option<usize>],
+    applied: &[f64],
+) -> Vec<PrintedConceptView> {
+    let p = inp.printed;
+    let n = inp.study.criteria.len();
     let recomputed_totals: Vec<f64> = inp
         .scores
         .iter()
@@ -283,7 +289,7 @@ pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
     let reproduced_totals: Vec<f64> = inp
         .scores
         .iter()
-        .map(|s| s.iter().zip(&applied).map(|(a, b)| a * b).sum())
+        .map(|s| s.iter().zip(applied).map(|(a, b)| a * b).sum())
         .collect();
     let printed_totals: Vec<f64> = p
         .concepts
@@ -298,7 +304,7 @@ pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
     let recomputed_ranks = super::matrix::ranks_desc(&recomputed_subset);
 
     let mut concepts = Vec::new();
-    for (k, (pc, j)) in p.concepts.iter().zip(&idx).enumerate() {
+    for (k, (pc, j)) in p.concepts.iter().zip(idx).enumerate() {
         let Some(j) = *j else { continue };
         let wtd = (0..n)
             .map(|i| {
@@ -322,6 +328,20 @@ pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
         });
     }
 
+    concepts
+}
+
+/// Per weighted-score row: whether its cells follow, and when not, the cause (another
+/// criterion's weight applied, or a weight that matches none).
+fn row_findings(
+    inp: &AuditInputs,
+    crit: &[&str],
+    concepts: &[PrintedConceptView],
+    applied: &[f64],
+    applied_from: &[String],
+) -> Vec<Finding> {
+    let n = crit.len();
+    let mut findings = Vec::new();
     for i in 0..n {
         let bad: Vec<CellDiff> = concepts
             .iter()
@@ -372,6 +392,19 @@ pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
         });
     }
 
+    findings
+}
+
+/// The totals: the printed ones against the sum of their printed weighted scores, against
+/// the recomputed ones, the best possible total the applied weights allow, and the ranks
+/// that move.
+fn total_findings(
+    inp: &AuditInputs,
+    concepts: &[PrintedConceptView],
+    applied: &[f64],
+) -> Vec<Finding> {
+    let p = inp.printed;
+    let mut findings = Vec::new();
     // Totals: internal consistency (sum of printed wtd scores) and correctness.
     let internal_bad: Vec<CellDiff> = p
         .concepts
@@ -484,13 +517,19 @@ pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
         });
     }
 
-    // Naming: trade-study codes against the genealogy chart.
+    findings
+}
+
+/// Naming: the trade study's codes against the genealogy chart (conflicts, swapped codes),
+/// and codes the chart uses twice.
+fn naming_findings(study: &AhpStudy) -> Vec<Finding> {
+    let mut findings = Vec::new();
     if let (
         Some(g),
         Alternatives::Ratings {
             concepts: rated, ..
         },
-    ) = (&inp.study.genealogy, &inp.study.alternatives)
+    ) = (&study.genealogy, &study.alternatives)
     {
         let chart_code = |name: &str| {
             g.concepts
@@ -573,6 +612,50 @@ pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
             }
         }
     }
+
+    findings
+}
+
+/// Audit the report's printed tables (Fig. 3.3-1, Tables 4-5, the genealogy codes) against
+/// their recomputation: the printed view cell by cell, and the findings in the order of the
+/// steps (figure, consistency, weighted-score rows, totals and ranks, naming).
+pub fn audit(inp: &AuditInputs) -> (PrintedView, Vec<Finding>) {
+    let crit: Vec<&str> = inp.study.criteria.iter().map(|c| c.name.as_str()).collect();
+    let p = inp.printed;
+
+    // Fig. 3.3-1: column sums, normalised matrix, ranking column.
+    let column_sums: Vec<Cell> = p
+        .column_sums
+        .iter()
+        .zip(inp.column_sums)
+        .map(|(s, v)| cell(s, *v, *v))
+        .collect();
+    let normalized_matrix: Vec<Vec<Cell>> = p
+        .normalized_matrix
+        .iter()
+        .zip(inp.normalized)
+        .map(|(pr, cr)| pr.iter().zip(cr).map(|(s, v)| cell(s, *v, *v)).collect())
+        .collect();
+    let ranking: Vec<Cell> = p
+        .ranking
+        .iter()
+        .zip(inp.weights)
+        .map(|(s, v)| cell(s, *v, *v))
+        .collect();
+    let mut findings = figure_findings(&crit, &column_sums, &normalized_matrix, &ranking);
+    findings.extend(consistency_finding(inp));
+
+    // Tables 4-5: weighted scores. Infer the weight each criterion row applied.
+    let idx: Vec<Option<usize>> = p
+        .concepts
+        .iter()
+        .map(|pc| inp.concept_names.iter().position(|nm| nm == &pc.name))
+        .collect();
+    let (applied, applied_from) = applied_weights(inp, &crit, &idx);
+    let concepts = printed_concepts(inp, &idx, &applied);
+    findings.extend(row_findings(inp, &crit, &concepts, &applied, &applied_from));
+    findings.extend(total_findings(inp, &concepts, &applied));
+    findings.extend(naming_findings(inp.study));
 
     let mut total_cells = 0;
     let mut reproduced_cells = 0;

@@ -438,27 +438,12 @@ fn place(chart: &GenealogyChart, code: &CcmCode) -> Option<usize> {
     best.map(|b| b.1)
 }
 
-/// Build the tree: families, sub-groups nested by code prefix, concepts under the deepest
-/// family or sub-group that matches either of their groups (tether first on ties), or under
-/// their explicit `parent`. `links` maps chart names to trade-study results.
-pub fn build_tree(chart: &GenealogyChart, links: &[(String, TradeLink)]) -> Vec<TreeRow> {
+/// The tree's sub-group edges: the children of each node (families `0..nf`, then the
+/// sub-groups). A sub-group's parent is the longest other sub-group code that is a proper
+/// prefix of its own, else its family.
+fn subgroup_children(chart: &GenealogyChart) -> Vec<Vec<usize>> {
     let nf = chart.families.len();
-    let ns = chart.subgroups.len();
-    let name_to_node = |name: &str| -> Option<usize> {
-        chart
-            .families
-            .iter()
-            .position(|f| f.name == name)
-            .or_else(|| {
-                chart
-                    .subgroups
-                    .iter()
-                    .position(|s| s.name == name)
-                    .map(|i| nf + i)
-            })
-    };
-    // Parent of each sub-group: longest other sub-group code that is a proper prefix, else its family.
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); nf + ns];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); nf + chart.subgroups.len()];
     for (si, s) in chart.subgroups.iter().enumerate() {
         let mut parent = chart
             .families
@@ -479,7 +464,27 @@ pub fn build_tree(chart: &GenealogyChart, links: &[(String, TradeLink)]) -> Vec<
             children[p].push(nf + si);
         }
     }
-    let mut concept_children: Vec<Vec<usize>> = vec![Vec::new(); nf + ns];
+    children
+}
+
+/// The concepts under each node (by their named parent, else by their code), and those no
+/// node takes.
+fn place_concepts(chart: &GenealogyChart) -> (Vec<Vec<usize>>, Vec<usize>) {
+    let nf = chart.families.len();
+    let name_to_node = |name: &str| -> Option<usize> {
+        chart
+            .families
+            .iter()
+            .position(|f| f.name == name)
+            .or_else(|| {
+                chart
+                    .subgroups
+                    .iter()
+                    .position(|s| s.name == name)
+                    .map(|i| nf + i)
+            })
+    };
+    let mut concept_children: Vec<Vec<usize>> = vec![Vec::new(); nf + chart.subgroups.len()];
     let mut unplaced = Vec::new();
     for (ci, k) in chart.concepts.iter().enumerate() {
         let node = match &k.parent {
@@ -491,6 +496,56 @@ pub fn build_tree(chart: &GenealogyChart, links: &[(String, TradeLink)]) -> Vec<
             None => unplaced.push(ci),
         }
     }
+    (concept_children, unplaced)
+}
+
+/// The row of concept `ci` at `depth` under a node of family `node_family`: what its code
+/// lacks, and the other families its groups cross into.
+fn concept_row(
+    chart: &GenealogyChart,
+    link: &dyn Fn(&str) -> Option<TradeLink>,
+    ci: usize,
+    depth: usize,
+    node_family: Option<&str>,
+) -> TreeRow {
+    let k = &chart.concepts[ci];
+    let parsed = CcmCode::parse(&k.code).ok();
+    let missing = parsed
+        .as_ref()
+        .map(|c| c.missing())
+        .unwrap_or_else(|| vec!["unreadable code".into()]);
+    let crosses = parsed
+        .iter()
+        .flat_map(|c| [&c.tether, &c.payload])
+        .flatten()
+        .filter_map(|g| g.family.clone())
+        .filter(|f| Some(f.as_str()) != node_family)
+        .filter_map(|f| {
+            chart
+                .families
+                .iter()
+                .find(|x| x.code == f)
+                .map(|x| format!("{} {}", x.code, x.name))
+        })
+        .collect();
+    TreeRow {
+        depth,
+        kind: NodeKind::Concept,
+        name: k.name.clone(),
+        code: k.code.clone(),
+        missing,
+        crosses,
+        trade: link(&k.name),
+    }
+}
+
+/// Build the tree: families, sub-groups nested by code prefix, concepts under the deepest
+/// family or sub-group that matches either of their groups (tether first on ties), or under
+/// their explicit `parent`. `links` maps chart names to trade-study results.
+pub fn build_tree(chart: &GenealogyChart, links: &[(String, TradeLink)]) -> Vec<TreeRow> {
+    let nf = chart.families.len();
+    let children = subgroup_children(chart);
+    let (concept_children, unplaced) = place_concepts(chart);
     let link = |name: &str| {
         links
             .iter()
@@ -498,36 +553,8 @@ pub fn build_tree(chart: &GenealogyChart, links: &[(String, TradeLink)]) -> Vec<
             .map(|(_, l)| l.clone())
     };
     let mut rows = Vec::new();
-    let concept_row = |ci: usize, depth: usize, node_family: Option<&str>| {
-        let k = &chart.concepts[ci];
-        let parsed = CcmCode::parse(&k.code).ok();
-        let missing = parsed
-            .as_ref()
-            .map(|c| c.missing())
-            .unwrap_or_else(|| vec!["unreadable code".into()]);
-        let crosses = parsed
-            .iter()
-            .flat_map(|c| [&c.tether, &c.payload])
-            .flatten()
-            .filter_map(|g| g.family.clone())
-            .filter(|f| Some(f.as_str()) != node_family)
-            .filter_map(|f| {
-                chart
-                    .families
-                    .iter()
-                    .find(|x| x.code == f)
-                    .map(|x| format!("{} {}", x.code, x.name))
-            })
-            .collect();
-        TreeRow {
-            depth,
-            kind: NodeKind::Concept,
-            name: k.name.clone(),
-            code: k.code.clone(),
-            missing,
-            crosses,
-            trade: link(&k.name),
-        }
+    let row_of = |ci: usize, depth: usize, node_family: Option<&str>| {
+        concept_row(chart, &link, ci, depth, node_family)
     };
     struct Walk<'a> {
         chart: &'a GenealogyChart,
@@ -572,7 +599,7 @@ pub fn build_tree(chart: &GenealogyChart, links: &[(String, TradeLink)]) -> Vec<
         chart,
         children: &children,
         concept_children: &concept_children,
-        concept_row: &concept_row,
+        concept_row: &row_of,
         link: &link,
     };
     for fi in 0..nf {
@@ -589,7 +616,7 @@ pub fn build_tree(chart: &GenealogyChart, links: &[(String, TradeLink)]) -> Vec<
             trade: None,
         });
         for ci in unplaced {
-            rows.push(concept_row(ci, 1, None));
+            rows.push(row_of(ci, 1, None));
         }
     }
     rows

@@ -166,17 +166,11 @@ type AltData = (
     Option<PairwiseSynthesis>,
 );
 
-/// Run the study. Cancelling (through `monitor`) cuts the Monte Carlo short; the results
-/// then say so (`sensitivity.monte_carlo.complete == false`).
-pub fn run(study: &AhpStudy, monitor: &dyn Monitor) -> AhpResults {
-    let labels: Vec<String> = study.criteria.iter().map(|c| c.name.clone()).collect();
-    monitor.report(0.0, "criteria weights");
-    let crit = analyse(&labels, &study.criteria_matrix, study);
-    let method = study.priority_method;
-    let weights = crit.weights.get(method).clone();
-
-    // score matrix S[j][i] and synthesis
-    let (names, codes, tables, scores, pairwise): AltData = match &study.alternatives {
+/// The alternatives' score matrix `S[j][i]` (rated concepts: their scores; pairwise
+/// alternatives: their local priorities under each criterion) and, for pairwise ones, the
+/// distributive and ideal synthesis with the criteria `weights`.
+fn alternatives(study: &AhpStudy, method: PriorityMethod, weights: &[f64]) -> AltData {
+    match &study.alternatives {
         Alternatives::Ratings { concepts, .. } => (
             concepts.iter().map(|c| c.name.clone()).collect(),
             concepts.iter().map(|c| c.code.clone()).collect(),
@@ -190,7 +184,7 @@ pub fn run(study: &AhpStudy, monitor: &dyn Monitor) -> AhpResults {
             let s: Vec<Vec<f64>> = (0..names.len())
                 .map(|j| local.iter().map(|la| la.weights.get(method)[j]).collect())
                 .collect();
-            let distributive = sensitivity::totals(&weights, &s);
+            let distributive = sensitivity::totals(weights, &s);
             let ideal_s: Vec<Vec<f64>> = (0..names.len())
                 .map(|j| {
                     local
@@ -202,7 +196,7 @@ pub fn run(study: &AhpStudy, monitor: &dyn Monitor) -> AhpResults {
                         .collect()
                 })
                 .collect();
-            let raw_ideal = sensitivity::totals(&weights, &ideal_s);
+            let raw_ideal = sensitivity::totals(weights, &ideal_s);
             let sum: f64 = raw_ideal.iter().sum();
             let ideal: Vec<f64> = raw_ideal.iter().map(|v| v / sum).collect();
             let syn = PairwiseSynthesis {
@@ -220,7 +214,80 @@ pub fn run(study: &AhpStudy, monitor: &dyn Monitor) -> AhpResults {
                 Some(syn),
             )
         }
+    }
+}
+
+/// The genealogy part (section E): every code's gaps against the full form, and the chart's
+/// tree with the rated concepts' totals and ranks by `method` where they link into it.
+fn genealogy_results(
+    study: &AhpStudy,
+    g: &genealogy::GenealogyChart,
+    concepts: &[ConceptResult],
+    method: PriorityMethod,
+) -> GenealogyResults {
+    let mut codes = Vec::new();
+    let mut push = |source: &str, name: &str, code: &str| {
+        let missing = match genealogy::CcmCode::parse(code) {
+            Ok(c) => c.missing(),
+            Err(e) => vec![format!("unreadable: {e}")],
+        };
+        codes.push(CodeReport {
+            source: source.into(),
+            name: name.into(),
+            code: code.into(),
+            missing,
+        });
     };
+    for c in &g.concepts {
+        push("chart", &c.name, &c.code);
+    }
+    if let Alternatives::Ratings {
+        concepts: rated, ..
+    } = &study.alternatives
+    {
+        for c in rated {
+            if !c.code.is_empty() {
+                push(&c.table, &c.name, &c.code);
+            }
+        }
+    }
+    let links: Vec<(String, genealogy::TradeLink)> = match &study.alternatives {
+        Alternatives::Ratings {
+            concepts: rated, ..
+        } => rated
+            .iter()
+            .enumerate()
+            .filter_map(|(j, c)| {
+                c.genealogy.clone().map(|l| {
+                    (
+                        l,
+                        genealogy::TradeLink {
+                            concept: c.name.clone(),
+                            total: concepts[j].totals.get(method).to_owned(),
+                            rank: *concepts[j].ranks.get(method),
+                        },
+                    )
+                })
+            })
+            .collect(),
+        Alternatives::Pairwise { .. } => Vec::new(),
+    };
+    GenealogyResults {
+        codes,
+        tree: genealogy::build_tree(g, &links),
+    }
+}
+
+/// Run the study. Cancelling (through `monitor`) cuts the Monte Carlo short; the results
+/// then say so (`sensitivity.monte_carlo.complete == false`).
+pub fn run(study: &AhpStudy, monitor: &dyn Monitor) -> AhpResults {
+    let labels: Vec<String> = study.criteria.iter().map(|c| c.name.clone()).collect();
+    monitor.report(0.0, "criteria weights");
+    let crit = analyse(&labels, &study.criteria_matrix, study);
+    let method = study.priority_method;
+    let weights = crit.weights.get(method).clone();
+
+    let (names, codes, tables, scores, pairwise) = alternatives(study, method, &weights);
     let totals_by: ByMethod<Vec<f64>> =
         ByMethod::build(|m| sensitivity::totals(crit.weights.get(m), &scores));
     let ranks_by: ByMethod<Vec<usize>> = ByMethod::build(|m| ranks_desc(totals_by.get(m)));
@@ -284,59 +351,10 @@ pub fn run(study: &AhpStudy, monitor: &dyn Monitor) -> AhpResults {
     );
     let lead = sensitivity::leader(&sensitivity::totals(&weights, &scores));
 
-    let genealogy = study.genealogy.as_ref().map(|g| {
-        let mut codes = Vec::new();
-        let mut push = |source: &str, name: &str, code: &str| {
-            let missing = match genealogy::CcmCode::parse(code) {
-                Ok(c) => c.missing(),
-                Err(e) => vec![format!("unreadable: {e}")],
-            };
-            codes.push(CodeReport {
-                source: source.into(),
-                name: name.into(),
-                code: code.into(),
-                missing,
-            });
-        };
-        for c in &g.concepts {
-            push("chart", &c.name, &c.code);
-        }
-        if let Alternatives::Ratings {
-            concepts: rated, ..
-        } = &study.alternatives
-        {
-            for c in rated {
-                if !c.code.is_empty() {
-                    push(&c.table, &c.name, &c.code);
-                }
-            }
-        }
-        let links: Vec<(String, genealogy::TradeLink)> = match &study.alternatives {
-            Alternatives::Ratings {
-                concepts: rated, ..
-            } => rated
-                .iter()
-                .enumerate()
-                .filter_map(|(j, c)| {
-                    c.genealogy.clone().map(|l| {
-                        (
-                            l,
-                            genealogy::TradeLink {
-                                concept: c.name.clone(),
-                                total: concepts[j].totals.get(method).to_owned(),
-                                rank: *concepts[j].ranks.get(method),
-                            },
-                        )
-                    })
-                })
-                .collect(),
-            Alternatives::Pairwise { .. } => Vec::new(),
-        };
-        GenealogyResults {
-            codes,
-            tree: genealogy::build_tree(g, &links),
-        }
-    });
+    let genealogy = study
+        .genealogy
+        .as_ref()
+        .map(|g| genealogy_results(study, g, &concepts, method));
     let catalogue = study
         .criteria_catalogue
         .iter()

@@ -397,6 +397,25 @@ impl Validate for GeometrySpec {
     fn validate(&self, c: &mut Checker) {
         let r_ok = c.positive("base_radius", self.base_radius, "");
         let l_ok = c.positive("link_length", self.link_length, "");
+        self.validate_legs(c);
+        let lo = kinematics::ANGLE_LO.to_degrees();
+        c.finite_in("theta_min_deg", self.theta_min_deg, lo, lo + 360.0, "deg");
+        c.finite_in("theta_max_deg", self.theta_max_deg, lo, lo + 360.0, "deg");
+        if self.theta_min_deg >= self.theta_max_deg {
+            c.fail(
+                "theta_max_deg",
+                format!("is not above theta_min_deg ({})", self.theta_min_deg),
+                "theta_min_deg < theta_max_deg",
+                "",
+            );
+        }
+        self.validate_plunge(c, r_ok && l_ok);
+    }
+}
+
+impl GeometrySpec {
+    /// The legs' azimuths (finite, at least 5° apart) and actuator zeros.
+    fn validate_legs(&self, c: &mut Checker) {
         let az_ok = three(c, "leg_azimuths_deg", &self.leg_azimuths_deg, "deg");
         three(c, "actuator_zero_deg", &self.actuator_zero_deg, "deg");
         for (k, a) in self.leg_azimuths_deg.iter().enumerate() {
@@ -432,24 +451,20 @@ impl Validate for GeometrySpec {
                 c.finite_in(&format!("[{k}]"), *a, -360.0, 360.0, "deg");
             });
         }
-        let lo = kinematics::ANGLE_LO.to_degrees();
-        c.finite_in("theta_min_deg", self.theta_min_deg, lo, lo + 360.0, "deg");
-        c.finite_in("theta_max_deg", self.theta_max_deg, lo, lo + 360.0, "deg");
-        if self.theta_min_deg >= self.theta_max_deg {
-            c.fail(
-                "theta_max_deg",
-                format!("is not above theta_min_deg ({})", self.theta_min_deg),
-                "theta_min_deg < theta_max_deg",
-                "",
-            );
-        }
+    }
+
+    /// The plunge range, the nominal plunge within it, and assembly: the links reach the
+    /// top of the range and the home pose (tilt 0, nominal plunge) within the actuator
+    /// limits. `sizes_ok`: base radius and link length passed (else only the signs are
+    /// checked).
+    fn validate_plunge(&self, c: &mut Checker, sizes_ok: bool) {
         let pmin = c.positive("plunge_min", self.plunge_min, "");
         let pmax = c.positive("plunge_max", self.plunge_max, "");
         let pnom = c.positive("plunge_nominal", self.plunge_nominal, "");
         if let Some(lc) = self.characteristic_length {
             c.positive("characteristic_length", lc, "");
         }
-        if !(r_ok && l_ok && pmin && pmax && pnom) {
+        if !(sizes_ok && pmin && pmax && pnom) {
             return;
         }
         if self.plunge_min > self.plunge_max {
@@ -491,7 +506,7 @@ impl Validate for GeometrySpec {
             if let Err(e) = kinematics::inverse(&g, &pose, None) {
                 c.fail(
                     "plunge_nominal",
-                    format!("the home pose (tilt 0, nominal plunge) cannot assemble: {e:?}"),
+                    format!("the home pose (tilt 0, nominal plunge) cannot assemble: {e}"),
                     "a home pose within reach and the actuator limits",
                     "check the link length and theta limits",
                 );

@@ -122,6 +122,132 @@ pub fn plunge_levels(g: &Geometry, n: usize, nominal: f64) -> (Vec<f64>, usize) 
     (plunges, at)
 }
 
+/// One meridian of the map at one plunge: the tilts from the pole down at azimuth `az`
+/// (rad), with the reachable and singularity-free tilts, their solid-angle weights, the
+/// measures' minimum over the upper hemisphere, and the points `coarse(k)` keeps for the
+/// coarse map.
+fn meridian(
+    g: &Geometry,
+    w: &WorkspaceSpec,
+    tilts: &[f64],
+    az: f64,
+    plunge: f64,
+    margin: f64,
+    coarse: impl Fn(usize) -> bool,
+) -> Column {
+    let mut col = Column {
+        reach_tilt: -1.0,
+        free_tilt: -1.0,
+        limited_by: "none",
+        reach_weight: 0.0,
+        total_weight: 0.0,
+        hemisphere_min: None,
+        coarse: Vec::new(),
+    };
+    let mut reach_open = true;
+    let mut free_open = true;
+    let mut hemi: Option<Measures> = Some(Measures {
+        dexterity: f64::INFINITY,
+        leg: f64::INFINITY,
+        midplane: f64::INFINITY,
+        constraint: f64::INFINITY,
+    });
+    for (k, t) in tilts.iter().enumerate() {
+        let m = point(g, t.to_radians(), az, plunge);
+        // Solid-angle weight of the cell (sin tilt; the pole cell by its cap).
+        let wgt = if k == 0 {
+            (1.0 - (0.5 * w.tilt_step_deg).to_radians().cos()) / w.tilt_step_deg.to_radians()
+        } else {
+            t.to_radians().sin()
+        };
+        col.total_weight += wgt;
+        if m.is_some() {
+            col.reach_weight += wgt;
+        }
+        if reach_open {
+            if m.is_some() {
+                col.reach_tilt = *t;
+            } else {
+                reach_open = false;
+            }
+        }
+        if free_open {
+            let lim = limiting(&m, margin);
+            if lim == "none" {
+                col.free_tilt = *t;
+            } else {
+                free_open = false;
+                col.limited_by = lim;
+            }
+        }
+        if *t <= 90.0 + 1e-9 {
+            hemi = match (hemi, &m) {
+                (Some(h), Some(m)) => Some(Measures {
+                    dexterity: h.dexterity.min(m.dexterity),
+                    leg: h.leg.min(m.leg),
+                    midplane: h.midplane.min(m.midplane),
+                    constraint: h.constraint.min(m.constraint),
+                }),
+                _ => None,
+            };
+        }
+        if coarse(k) {
+            col.coarse.push(m);
+        }
+    }
+    // The rest of the sphere beyond tilt 179°: the cap around −ẑ, never reachable.
+    col.hemisphere_min = hemi;
+    col
+}
+
+/// One plunge level of the map from its meridians `c` (one per azimuth of `azs`): the
+/// reachable and free cones (the worst azimuth limits), the reachable fraction of the sphere
+/// and the hemisphere's minimum measures.
+fn level(c: &[Column], plunge: f64, tilts: &[f64], azs: &[f64], w: &WorkspaceSpec) -> Level {
+    let (worst, _) = c
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.free_tilt.total_cmp(&y.1.free_tilt))
+        .expect("azimuths");
+    let reach_cone = c.iter().map(|x| x.reach_tilt).fold(f64::INFINITY, f64::min);
+    let hemi = c.iter().try_fold(
+        Measures {
+            dexterity: f64::INFINITY,
+            leg: f64::INFINITY,
+            midplane: f64::INFINITY,
+            constraint: f64::INFINITY,
+        },
+        |h, x| {
+            x.hemisphere_min.map(|m| Measures {
+                dexterity: h.dexterity.min(m.dexterity),
+                leg: h.leg.min(m.leg),
+                midplane: h.midplane.min(m.midplane),
+                constraint: h.constraint.min(m.constraint),
+            })
+        },
+    );
+    let reach_w: f64 = c.iter().map(|x| x.reach_weight).sum();
+    let total_w: f64 = c.iter().map(|x| x.total_weight).sum();
+    // The grid stops at 179°: the missing cap (179°, 180°] holds (1 − cos 1°)/2 ...
+    // of the sphere; count it as unreachable by scaling with the covered fraction.
+    let covered = (1.0
+        - (tilts.last().copied().unwrap_or(0.0) + 0.5 * w.tilt_step_deg)
+            .min(180.0)
+            .to_radians()
+            .cos())
+        / 2.0;
+    Level {
+        plunge,
+        reachable_cone_deg: reach_cone.max(-1.0),
+        free_cone_deg: c[worst].free_tilt,
+        limited_by: c[worst].limited_by.to_string(),
+        limiting_azimuth_deg: azs[worst],
+        reachable_sphere_fraction: reach_w / total_w * covered,
+        hemisphere_min: hemi,
+        free_tilt_by_azimuth_deg: c.iter().map(|x| x.free_tilt).collect(),
+    }
+}
+
 /// Map the workspace.
 pub fn map(
     g: &Geometry,
@@ -148,70 +274,9 @@ pub fn map(
                 cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
                 return None;
             }
-            let az = azs[a].to_radians();
-            let mut col = Column {
-                reach_tilt: -1.0,
-                free_tilt: -1.0,
-                limited_by: "none",
-                reach_weight: 0.0,
-                total_weight: 0.0,
-                hemisphere_min: None,
-                coarse: Vec::new(),
-            };
-            let mut reach_open = true;
-            let mut free_open = true;
-            let mut hemi: Option<Measures> = Some(Measures {
-                dexterity: f64::INFINITY,
-                leg: f64::INFINITY,
-                midplane: f64::INFINITY,
-                constraint: f64::INFINITY,
+            let col = meridian(g, w, &tilts, azs[a].to_radians(), plunges[l], margin, |k| {
+                l == nominal && k % map_ts == 0 && a % map_as == 0
             });
-            for (k, t) in tilts.iter().enumerate() {
-                let m = point(g, t.to_radians(), az, plunges[l]);
-                // Solid-angle weight of the cell (sin tilt; the pole cell by its cap).
-                let wgt = if k == 0 {
-                    (1.0 - (0.5 * w.tilt_step_deg).to_radians().cos())
-                        / w.tilt_step_deg.to_radians()
-                } else {
-                    t.to_radians().sin()
-                };
-                col.total_weight += wgt;
-                if m.is_some() {
-                    col.reach_weight += wgt;
-                }
-                if reach_open {
-                    if m.is_some() {
-                        col.reach_tilt = *t;
-                    } else {
-                        reach_open = false;
-                    }
-                }
-                if free_open {
-                    let lim = limiting(&m, margin);
-                    if lim == "none" {
-                        col.free_tilt = *t;
-                    } else {
-                        free_open = false;
-                        col.limited_by = lim;
-                    }
-                }
-                if *t <= 90.0 + 1e-9 {
-                    hemi = match (hemi, &m) {
-                        (Some(h), Some(m)) => Some(Measures {
-                            dexterity: h.dexterity.min(m.dexterity),
-                            leg: h.leg.min(m.leg),
-                            midplane: h.midplane.min(m.midplane),
-                            constraint: h.constraint.min(m.constraint),
-                        }),
-                        _ => None,
-                    };
-                }
-                if l == nominal && k % map_ts == 0 && a % map_as == 0 {
-                    col.coarse.push(m);
-                }
-            }
-            // The rest of the sphere beyond tilt 179°: the cap around −ẑ, never reachable.
-            col.hemisphere_min = hemi;
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             if n.is_multiple_of(64) {
                 monitor.report(0.05 + 0.6 * n as f64 / jobs.len() as f64, "workspace map");
@@ -227,48 +292,7 @@ pub fn map(
         let cols: Vec<Column> = columns.into_iter().flatten().collect();
         for (l, plunge) in plunges.iter().enumerate() {
             let c = &cols[l * azs.len()..(l + 1) * azs.len()];
-            let (worst, _) = c
-                .iter()
-                .enumerate()
-                .min_by(|x, y| x.1.free_tilt.total_cmp(&y.1.free_tilt))
-                .expect("azimuths");
-            let reach_cone = c.iter().map(|x| x.reach_tilt).fold(f64::INFINITY, f64::min);
-            let hemi = c.iter().try_fold(
-                Measures {
-                    dexterity: f64::INFINITY,
-                    leg: f64::INFINITY,
-                    midplane: f64::INFINITY,
-                    constraint: f64::INFINITY,
-                },
-                |h, x| {
-                    x.hemisphere_min.map(|m| Measures {
-                        dexterity: h.dexterity.min(m.dexterity),
-                        leg: h.leg.min(m.leg),
-                        midplane: h.midplane.min(m.midplane),
-                        constraint: h.constraint.min(m.constraint),
-                    })
-                },
-            );
-            let reach_w: f64 = c.iter().map(|x| x.reach_weight).sum();
-            let total_w: f64 = c.iter().map(|x| x.total_weight).sum();
-            // The grid stops at 179°: the missing cap (179°, 180°] holds (1 − cos 1°)/2 ...
-            // of the sphere; count it as unreachable by scaling with the covered fraction.
-            let covered = (1.0
-                - (tilts.last().copied().unwrap_or(0.0) + 0.5 * w.tilt_step_deg)
-                    .min(180.0)
-                    .to_radians()
-                    .cos())
-                / 2.0;
-            levels.push(Level {
-                plunge: *plunge,
-                reachable_cone_deg: reach_cone.max(-1.0),
-                free_cone_deg: c[worst].free_tilt,
-                limited_by: c[worst].limited_by.to_string(),
-                limiting_azimuth_deg: azs[worst],
-                reachable_sphere_fraction: reach_w / total_w * covered,
-                hemisphere_min: hemi,
-                free_tilt_by_azimuth_deg: c.iter().map(|x| x.free_tilt).collect(),
-            });
+            levels.push(level(c, *plunge, &tilts, &azs, w));
             if l == nominal {
                 let nt = c
                     .iter()
