@@ -515,6 +515,93 @@ impl GeometrySpec {
     }
 }
 
+/// The sun-tracking study: orbit, beta angle (or the date it comes from), sampling.
+fn validate_sun_tracking(c: &mut Checker, s: &SunSpec) {
+    c.finite_in("altitude_km", s.altitude_km, 100.0, 100_000.0, "km");
+    c.finite_in("inclination_deg", s.inclination_deg, 0.0, 180.0, "deg");
+    c.finite_in("raan_deg", s.raan_deg, -360.0, 360.0, "deg");
+    match (&s.beta_deg, &s.date) {
+        (Some(b), _) => {
+            c.finite_in("beta_deg", *b, -89.0, 89.0, "deg");
+        }
+        (None, Some(d)) => c.at("date", |c| {
+            if !(1950..=2100).contains(&d.year) {
+                c.fail("year", format!("is {}", d.year), "1950 to 2100", "");
+            }
+            if !(1..=12).contains(&d.month) {
+                c.fail("month", format!("is {}", d.month), "1 to 12", "");
+            }
+            if !(1..=31).contains(&d.day) {
+                c.fail("day", format!("is {}", d.day), "1 to 31", "");
+            }
+        }),
+        (None, None) => c.fail(
+            "beta_deg",
+            "is missing and so is date",
+            "beta_deg, or a date to compute it from",
+            "write beta_deg: 0.0 for the report's case",
+        ),
+    }
+    if !(8..=100_000).contains(&s.samples_per_orbit) {
+        c.fail(
+            "samples_per_orbit",
+            format!("is {}", s.samples_per_orbit),
+            "8 to 100000",
+            "",
+        );
+    }
+    if let Some(p) = s.plunge {
+        c.positive("plunge", p, "");
+    }
+    c.positive(
+        "actuator_rate_limit_deg_s",
+        s.actuator_rate_limit_deg_s,
+        "deg/s",
+    );
+}
+
+/// The load study: the moment and force, the pose, the sampling, its map and actuator.
+fn validate_loads(c: &mut Checker, l: &LoadSpec) {
+    c.finite_in("moment_lbf_ft", l.moment_lbf_ft, 0.0, 1e9, "lbf·ft");
+    if !l.force_lbf.is_empty() {
+        three(c, "force_lbf", &l.force_lbf, "x, y, z in lbf");
+    }
+    for (j, f) in l.force_lbf.iter().enumerate() {
+        c.at("force_lbf", |c| {
+            c.finite_in(&format!("[{j}]"), *f, -1e9, 1e9, "lbf");
+        });
+    }
+    validate_tilt(c, "tilt_deg", l.tilt_deg);
+    if let Some(p) = l.plunge {
+        c.positive("plunge", p, "");
+    }
+    if !(2..=100_000).contains(&l.azimuth_samples) {
+        c.fail(
+            "azimuth_samples",
+            format!("is {}", l.azimuth_samples),
+            "2 to 100000",
+            "",
+        );
+    }
+    if let Some(w) = &l.workspace {
+        c.at("workspace", |c| {
+            c.finite_in("tilt_step_deg", w.tilt_step_deg, 0.5, 45.0, "deg");
+            c.finite_in("azimuth_step_deg", w.azimuth_step_deg, 0.5, 90.0, "deg");
+            if w.plunge_levels == 0 || w.plunge_levels > 50 {
+                c.fail(
+                    "plunge_levels",
+                    format!("is {}", w.plunge_levels),
+                    "1 to 50",
+                    "",
+                );
+            }
+        });
+    }
+    if let Some(a) = &l.actuator {
+        c.at("actuator", |c| a.validate(c));
+    }
+}
+
 fn validate_tilt(c: &mut Checker, field: &str, tilt: f64) {
     if tilt.is_finite() && (tilt - 180.0).abs() < 1e-9 {
         c.fail(
@@ -573,91 +660,10 @@ impl Validate for JointScenario {
             });
         }
         if let Some(s) = &self.sun_tracking {
-            c.at("sun_tracking", |c| {
-                c.finite_in("altitude_km", s.altitude_km, 100.0, 100_000.0, "km");
-                c.finite_in("inclination_deg", s.inclination_deg, 0.0, 180.0, "deg");
-                c.finite_in("raan_deg", s.raan_deg, -360.0, 360.0, "deg");
-                match (&s.beta_deg, &s.date) {
-                    (Some(b), _) => {
-                        c.finite_in("beta_deg", *b, -89.0, 89.0, "deg");
-                    }
-                    (None, Some(d)) => c.at("date", |c| {
-                        if !(1950..=2100).contains(&d.year) {
-                            c.fail("year", format!("is {}", d.year), "1950 to 2100", "");
-                        }
-                        if !(1..=12).contains(&d.month) {
-                            c.fail("month", format!("is {}", d.month), "1 to 12", "");
-                        }
-                        if !(1..=31).contains(&d.day) {
-                            c.fail("day", format!("is {}", d.day), "1 to 31", "");
-                        }
-                    }),
-                    (None, None) => c.fail(
-                        "beta_deg",
-                        "is missing and so is date",
-                        "beta_deg, or a date to compute it from",
-                        "write beta_deg: 0.0 for the report's case",
-                    ),
-                }
-                if !(8..=100_000).contains(&s.samples_per_orbit) {
-                    c.fail(
-                        "samples_per_orbit",
-                        format!("is {}", s.samples_per_orbit),
-                        "8 to 100000",
-                        "",
-                    );
-                }
-                if let Some(p) = s.plunge {
-                    c.positive("plunge", p, "");
-                }
-                c.positive(
-                    "actuator_rate_limit_deg_s",
-                    s.actuator_rate_limit_deg_s,
-                    "deg/s",
-                );
-            });
+            c.at("sun_tracking", |c| validate_sun_tracking(c, s));
         }
         if let Some(l) = &self.loads {
-            c.at("loads", |c| {
-                c.finite_in("moment_lbf_ft", l.moment_lbf_ft, 0.0, 1e9, "lbf·ft");
-                if !l.force_lbf.is_empty() {
-                    three(c, "force_lbf", &l.force_lbf, "x, y, z in lbf");
-                }
-                for (j, f) in l.force_lbf.iter().enumerate() {
-                    c.at("force_lbf", |c| {
-                        c.finite_in(&format!("[{j}]"), *f, -1e9, 1e9, "lbf");
-                    });
-                }
-                validate_tilt(c, "tilt_deg", l.tilt_deg);
-                if let Some(p) = l.plunge {
-                    c.positive("plunge", p, "");
-                }
-                if !(2..=100_000).contains(&l.azimuth_samples) {
-                    c.fail(
-                        "azimuth_samples",
-                        format!("is {}", l.azimuth_samples),
-                        "2 to 100000",
-                        "",
-                    );
-                }
-                if let Some(w) = &l.workspace {
-                    c.at("workspace", |c| {
-                        c.finite_in("tilt_step_deg", w.tilt_step_deg, 0.5, 45.0, "deg");
-                        c.finite_in("azimuth_step_deg", w.azimuth_step_deg, 0.5, 90.0, "deg");
-                        if w.plunge_levels == 0 || w.plunge_levels > 50 {
-                            c.fail(
-                                "plunge_levels",
-                                format!("is {}", w.plunge_levels),
-                                "1 to 50",
-                                "",
-                            );
-                        }
-                    });
-                }
-                if let Some(a) = &l.actuator {
-                    c.at("actuator", |c| a.validate(c));
-                }
-            });
+            c.at("loads", |c| validate_loads(c, l));
         }
         if let Some(t) = &self.thrust {
             c.at("thrust", |c| {
