@@ -140,6 +140,31 @@ impl Checker {
     }
 }
 
+/// ` (hint: ...)` after an error's text, or nothing for an empty hint (the layout of
+/// [`Violation`]'s Display).
+pub fn hint_note(hint: &str) -> String {
+    if hint.is_empty() {
+        String::new()
+    } else {
+        format!(" (hint: {hint})")
+    }
+}
+
+/// How an engine's error maps to the CLI's exit code: 2 when the user can fix it (the
+/// scenario, a file it names, a flag), 1 for an internal failure.
+pub trait ExitCode: std::error::Error {
+    /// The user can fix it by changing the scenario, a file or a flag.
+    fn is_bad_input(&self) -> bool;
+    /// 2 for bad input, 1 otherwise.
+    fn exit_code(&self) -> i32 {
+        if self.is_bad_input() {
+            2
+        } else {
+            1
+        }
+    }
+}
+
 /// A scenario (or part of one) that can check its own values after parsing.
 pub trait Validate {
     /// Push every violation found into `c`; use `c.at(..)` for nested parts.

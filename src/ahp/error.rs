@@ -1,21 +1,14 @@
 //! Typed errors of the AHP engine: what went wrong, where (a field path, a CCM code) and how
-//! to fix it. The CLI maps them to exit codes with [`AhpError::exit_code`].
+//! to fix it. The CLI maps them to exit codes with [`ExitCode`].
 
 use super::genealogy::CodeError;
-
-fn hint_suffix(hint: &str) -> String {
-    if hint.is_empty() {
-        String::new()
-    } else {
-        format!(" (hint: {hint})")
-    }
-}
+use crate::validate::{hint_note, ExitCode};
 
 /// Why an AHP study (or a part of it) failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AhpError {
     /// A value of the scenario is unusable: its field path, what is wrong, how to fix it.
-    #[error("`{path}` {reason}{}", hint_suffix(.hint))]
+    #[error("`{path}` {reason}{}", hint_note(.hint))]
     Invalid {
         path: String,
         reason: String,
@@ -33,19 +26,10 @@ pub enum AhpError {
     Cancelled,
 }
 
-impl AhpError {
+impl ExitCode for AhpError {
     /// The user can fix it by changing the scenario (exit code 2); else an internal
     /// failure (exit code 1).
-    pub fn is_bad_input(&self) -> bool {
+    fn is_bad_input(&self) -> bool {
         matches!(self, AhpError::Invalid { .. } | AhpError::Code { .. })
-    }
-
-    /// The CLI's exit code: 2 for bad input, 1 otherwise.
-    pub fn exit_code(&self) -> i32 {
-        if self.is_bad_input() {
-            2
-        } else {
-            1
-        }
     }
 }

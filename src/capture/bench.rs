@@ -196,7 +196,7 @@ impl Workbench for CaptureBench {
         let scenario = parts.first().map(|(_, f)| f.scenario.clone());
         let r = super::shard::merge_files(parts).map_err(|e| CliError {
             message: e.to_string(),
-            bad_input: e.is_bad_input(),
+            bad_input: crate::validate::ExitCode::is_bad_input(&e),
         })?;
         if let Some(path) = args.get_one::<std::path::PathBuf>("csv") {
             write_csv(path, &r)?;

@@ -1,9 +1,10 @@
 //! Typed errors of the capture engine: what went wrong, where (a field path, a file, a time
 //! in the flight, a sample) and how to fix it. The CLI maps them to exit codes with
-//! [`CaptureError::exit_code`]; a cancel is [`CaptureError::Cancelled`], told apart by
+//! [`ExitCode`]; a cancel is [`CaptureError::Cancelled`], told apart by
 //! [`CaptureError::is_cancelled`] (never by comparing messages).
 
 use crate::tether::TetherError;
+use crate::validate::ExitCode;
 
 /// `\n  hint: ...`, or nothing for an empty hint (the CLI's layout of a hint under its error).
 pub(crate) fn hint_suffix(hint: &str) -> String {
@@ -111,30 +112,6 @@ impl CaptureError {
         }
     }
 
-    /// The user can fix it by changing the scenario, a file or a flag (exit code 2); else
-    /// an internal failure (exit code 1).
-    pub fn is_bad_input(&self) -> bool {
-        match self {
-            CaptureError::Invalid { .. }
-            | CaptureError::Io { .. }
-            | CaptureError::File { .. }
-            | CaptureError::Merge { .. }
-            | CaptureError::NoStartPhase { .. } => true,
-            CaptureError::Tether(e) => matches!(e, TetherError::Invalid(_)),
-            CaptureError::Step { source, .. } => source.is_bad_input(),
-            _ => false,
-        }
-    }
-
-    /// The CLI's exit code: 2 for bad input, 1 otherwise.
-    pub fn exit_code(&self) -> i32 {
-        if self.is_bad_input() {
-            2
-        } else {
-            1
-        }
-    }
-
     /// What is wrong, without the hint (for a loader that shows the hint on its own line).
     pub fn problem(&self) -> String {
         match self {
@@ -159,6 +136,23 @@ impl CaptureError {
             | CaptureError::Merge { hint, .. } => hint,
             CaptureError::Step { source, .. } => source.hint(),
             _ => "",
+        }
+    }
+}
+
+impl ExitCode for CaptureError {
+    /// The user can fix it by changing the scenario, a file or a flag (exit code 2); else
+    /// an internal failure (exit code 1).
+    fn is_bad_input(&self) -> bool {
+        match self {
+            CaptureError::Invalid { .. }
+            | CaptureError::Io { .. }
+            | CaptureError::File { .. }
+            | CaptureError::Merge { .. }
+            | CaptureError::NoStartPhase { .. } => true,
+            CaptureError::Tether(e) => matches!(e, TetherError::Invalid(_)),
+            CaptureError::Step { source, .. } => source.is_bad_input(),
+            _ => false,
         }
     }
 }

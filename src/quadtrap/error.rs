@@ -1,16 +1,8 @@
 //! Typed errors of the quad-trap engine: what went wrong, where (a field path, a varied
 //! case, a time in a shot) and how to fix it. The CLI maps them to exit codes with
-//! [`QuadTrapError::exit_code`].
+//! [`ExitCode`].
 
-use crate::validate::Violation;
-
-fn hint_suffix(hint: &str) -> String {
-    if hint.is_empty() {
-        String::new()
-    } else {
-        format!(" (hint: {hint})")
-    }
-}
+use crate::validate::{hint_note, ExitCode, Violation};
 
 fn join_violations(v: &[Violation]) -> String {
     v.iter()
@@ -24,7 +16,7 @@ fn join_violations(v: &[Violation]) -> String {
 pub enum QuadTrapError {
     /// A value of the scenario (or of a file it names) is unusable: its field path, what is
     /// wrong, how to fix it.
-    #[error("`{path}` {reason}{}", hint_suffix(.hint))]
+    #[error("`{path}` {reason}{}", hint_note(.hint))]
     Invalid {
         path: String,
         reason: String,
@@ -49,16 +41,24 @@ pub enum QuadTrapError {
     },
 }
 
-impl QuadTrapError {
+impl crate::campaign::SampleError for QuadTrapError {
+    fn is_cancelled(&self) -> bool {
+        matches!(self, QuadTrapError::Cancelled)
+    }
+}
+
+impl ExitCode for QuadTrapError {
     /// The user can fix it by changing the scenario or a file it names (exit code 2); else
     /// an internal failure (exit code 1).
-    pub fn is_bad_input(&self) -> bool {
+    fn is_bad_input(&self) -> bool {
         matches!(
             self,
             QuadTrapError::Invalid { .. } | QuadTrapError::InvalidCase { .. }
         )
     }
+}
 
+impl QuadTrapError {
     /// As a scenario [`Violation`] (field path, problem, `expected`, hint) for the loader;
     /// an error that names no field has an empty path.
     pub fn to_violation(&self, expected: &str) -> Violation {
@@ -74,20 +74,5 @@ impl QuadTrapError {
             expected: expected.into(),
             hint,
         }
-    }
-
-    /// The CLI's exit code: 2 for bad input, 1 otherwise.
-    pub fn exit_code(&self) -> i32 {
-        if self.is_bad_input() {
-            2
-        } else {
-            1
-        }
-    }
-}
-
-impl crate::campaign::SampleError for QuadTrapError {
-    fn is_cancelled(&self) -> bool {
-        matches!(self, QuadTrapError::Cancelled)
     }
 }
