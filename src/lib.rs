@@ -40,4 +40,5 @@ pub mod sun;
 pub mod tether;
 #[cfg(feature = "tui")]
 pub mod tui;
+pub mod units;
 pub mod validate;

@@ -244,17 +244,6 @@ impl FlightError {
     }
 }
 
-/// The message of [`FlightError::Cancelled`], for callers that still keep failures as text
-/// (match `FlightError::Cancelled` instead where the error is typed).
-pub const CANCELLED: &str = "cancelled";
-
-/// For callers that keep a flight's failure as text (the campaign's sample outcomes).
-impl From<FlightError> for String {
-    fn from(e: FlightError) -> Self {
-        e.to_string()
-    }
-}
-
 /// Fly one sample; `monitor` is polled for cancel (the flight then fails with
 /// [`FlightError::Cancelled`]).
 pub fn fly(

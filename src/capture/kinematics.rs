@@ -329,10 +329,30 @@ pub struct KinematicsInput<'a> {
 }
 
 /// Both paths' kinematics.
-pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, String> {
+/// Why the capture-event kinematics could not be computed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum KinematicsError {
+    /// The nominal track has fewer than the 3 points a cubic Hermite needs.
+    #[error(
+        "capture-event kinematics: the nominal track has {points} point(s), at least 3 are \
+         needed (the nominal run stopped early)"
+    )]
+    ShortTrack { points: usize },
+    /// A window edge crossing of the `path` (elastic or rigid) could not be located.
+    #[error("time inside a window ({path} path): {source}")]
+    TimeInside {
+        path: &'static str,
+        #[source]
+        source: crate::signal::RootError,
+    },
+}
+
+pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, KinematicsError> {
     let tc = inp.t_capture_s;
     if inp.track.len() < 3 {
-        return Err("capture-event kinematics: the nominal track is empty".into());
+        return Err(KinematicsError::ShortTrack {
+            points: inp.track.len(),
+        });
     }
     let elastic: Vec<Rel> = inp
         .track
@@ -396,7 +416,7 @@ pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, String> {
             .map(|s| local(inp.payload.state(s.t_s).0))
             .collect(),
     };
-    let inside = |e: crate::signal::RootError| format!("time inside a window: {e}");
+    let inside = |path: &'static str| move |source| KinematicsError::TimeInside { path, source };
     Ok(Kinematics {
         scene,
         table_half_s: inp.table_half_s,
@@ -408,7 +428,7 @@ pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, String> {
             inp.table_half_s,
             &inp.windows,
         )
-        .map_err(inside)?,
+        .map_err(inside("elastic"))?,
         rigid: path(
             "rigid tip, ideal rendezvous",
             &rigid,
@@ -416,7 +436,7 @@ pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, String> {
             inp.table_half_s,
             &inp.windows,
         )
-        .map_err(inside)?,
+        .map_err(inside("rigid"))?,
         windows: inp.windows.clone(),
         rigid_arm_m: d,
         rigid_payload_radius_m: r_pay,

@@ -27,21 +27,13 @@ impl Engine for QuadTrapBench {
     }
     /// A capture study's window export(s), read relative to the scenario's folder.
     fn resolve(s: &mut QuadTrapScenario, dir: &std::path::Path) -> Result<(), ResolveError> {
-        super::scenario::resolve_window_export(s, dir).map_err(|(field, msg)| {
-            let (problem, hint) = match msg.split_once("\n  hint: ") {
-                Some((p, h)) => (p.to_string(), h.to_string()),
-                None => (
-                    msg,
-                    "the path is relative to the scenario file; write an export with `mxer run \
-                     scenarios/capture_quick.ron --window-out F.json`"
-                        .into(),
-                ),
-            };
+        super::scenario::resolve_window_export(s, dir).map_err(|e| {
+            let v = e.to_violation("a window export file holding the named window");
             ResolveError {
-                field,
-                problem,
-                hint,
-                expected: "a window export file holding the named window".into(),
+                field: v.path,
+                problem: v.problem,
+                hint: v.hint,
+                expected: v.expected,
             }
         })
     }

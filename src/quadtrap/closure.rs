@@ -269,7 +269,7 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> Result<ClosureRun, C
         y1.copy_from_slice(yy);
         let (pb, dy) = probe_model.probe(&y1);
         if first {
-            out.z_reading_after_release_g = pb.node1.z / 9.80665;
+            out.z_reading_after_release_g = pb.node1.z / crate::units::STANDARD_GRAVITY_M_S2;
             first = false;
         }
         if t <= 0.02 {
@@ -277,7 +277,8 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> Result<ClosureRun, C
                 out.min_tension_after_release_n = out.min_tension_after_release_n.min(tw);
             }
         }
-        out.history.push((t, y1[S], pb.node1.z / 9.80665));
+        out.history
+            .push((t, y1[S], pb.node1.z / crate::units::STANDARD_GRAVITY_M_S2));
         a_last = [y1[S], y1[S + 1]];
         if let Some((t0, y0, dy0)) = &prev {
             for (c, h) in hit.iter_mut().enumerate() {

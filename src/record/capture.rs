@@ -89,7 +89,11 @@ pub fn layout(res: &CaptureResults) -> Node {
 }
 
 /// Log the whole campaign.
-pub fn log(r: &mut Recorder, res: &CaptureResults, scalings: &[f64]) -> Result<(), super::LogError> {
+pub fn log(
+    r: &mut Recorder,
+    res: &CaptureResults,
+    scalings: &[f64],
+) -> Result<(), super::LogError> {
     r.log_static(
         "report",
         &rerun::TextDocument::new(crate::report::capture_table(res)),

@@ -344,7 +344,12 @@ fn shifted(s: &Skeleton, d: &V3) -> Skeleton {
     }
 }
 
-fn log_skeleton(r: &mut Recorder, root: &str, s: &Skeleton, fixed: bool) -> Result<(), super::LogError> {
+fn log_skeleton(
+    r: &mut Recorder,
+    root: &str,
+    s: &Skeleton,
+    fixed: bool,
+) -> Result<(), super::LogError> {
     let log = |r: &mut Recorder, path: String, arch: &dyn rerun::AsComponents| {
         if fixed {
             r.log_static(&path, arch)

@@ -250,11 +250,7 @@ fn log_node(
 
 /// Send `root` as the recording's active and default layout, under ids derived from
 /// `recording_id`.
-pub fn send(
-    rec: &RecordingStream,
-    root: &Node,
-    recording_id: &str,
-) -> Result<(), super::LogError> {
+pub fn send(rec: &RecordingStream, root: &Node, recording_id: &str) -> Result<(), super::LogError> {
     use super::LogError;
     let bp_rid = format!("{recording_id}-blueprint");
     let (bp, storage) = RecordingStreamBuilder::new(APP_ID)

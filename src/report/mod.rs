@@ -35,8 +35,7 @@ pub trait Table: Engine {
 
 /// The results as pretty JSON (full precision), with a trailing newline.
 pub fn json(r: &Results) -> String {
-    let mut s =
-        serde_json::to_string_pretty(r).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    let mut s = serde_json::to_string_pretty(r).unwrap_or_else(|e| error_json(&e.to_string()));
     s.push('\n');
     s
 }
@@ -47,5 +46,22 @@ pub fn render_one<W: Table + Member>(r: W::Results, format: Format) -> String {
     match format {
         Format::Table => W::table(&r),
         Format::Json => json(&W::wrap_results(r)),
+    }
+}
+
+/// `{"error": message}` as JSON, the message escaped (quotes, backslashes, newlines), so a
+/// failed rendering still gives a JSON reader a valid document.
+fn error_json(message: &str) -> String {
+    serde_json::json!({ "error": message }).to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_json_fall_back_escapes_its_message() {
+        let m = "key \"a\" at C:\\x\nsecond line";
+        let text = super::error_json(m);
+        let back: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
+        assert_eq!(back["error"], m);
     }
 }

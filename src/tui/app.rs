@@ -83,11 +83,13 @@ pub struct App {
 
 impl App {
     /// An app over the scenarios of `dir`, plus `extra` (a file named on the command line).
-    /// The app over the scenarios in `dir` (optionally starting on `extra`) with `tabs`, one
-    /// per workbench in catalogue order (`crate::app::tabs`).
+    /// With `tabs`, one per workbench in catalogue order (`crate::app::tabs`).
     pub fn new(dir: &Path, extra: Option<PathBuf>, tabs: Vec<Box<dyn Tab>>) -> App {
-        let mut entries: Vec<Entry> = scenario::list_dir(dir)
-            .unwrap_or_default()
+        let (listed, unreadable) = match scenario::list_dir(dir) {
+            Ok(v) => (v, None),
+            Err(e) => (Vec::new(), Some(e)),
+        };
+        let mut entries: Vec<Entry> = listed
             .into_iter()
             .map(|(path, loaded)| Entry { path, loaded })
             .collect();
@@ -100,7 +102,12 @@ impl App {
                 entries.len() - 1
             }));
         }
-        let status = if entries.is_empty() {
+        let status = if let Some(e) = unreadable {
+            format!(
+                "cannot read the scenario folder {} ({e}); pass one: mxer tui FILE",
+                dir.display()
+            )
+        } else if entries.is_empty() {
             format!("no scenarios in {}; pass one: mxer tui FILE", dir.display())
         } else {
             "press ? for help, o to pick a scenario".to_string()
@@ -700,5 +707,20 @@ fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => a == b,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn an_unreadable_scenario_folder_is_shown_not_dropped() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("no-such-folder");
+        let app = super::App::new(&dir, None, Vec::new());
+        assert!(
+            app.status.starts_with("cannot read the scenario folder")
+                && app.status.contains("no-such-folder"),
+            "{}",
+            app.status
+        );
     }
 }

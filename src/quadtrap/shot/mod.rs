@@ -58,7 +58,7 @@ use crate::integrate::{
 use crate::monitor::Monitor;
 use crate::rng::Rng;
 
-const G0: f64 = 9.80665;
+use crate::units::STANDARD_GRAVITY_M_S2 as G0;
 
 /// Event location in one segment: contact gaps of every pair (onsets falling, releases
 /// rising), and, while the half-sides are above it, the interlock (terminal).
