@@ -11,8 +11,8 @@
 //! the total force and, for a straight tether (the initial layout lies along -x), in the
 //! torque about the CM, so d(sum m v)/dt = F and dH_cm/dt = tau of the external force
 //! alone, where for the continuous tether
-//!   F = int_0^L f(s) ds (t x z) + 2 F_b,   tau = int_0^L (r(s) - c) x f(s) (t x z) ds
-//!   + sum_b (r_b - c) x F_b.
+//! F = int_0^L f(s) ds (t x z) + 2 F_b and
+//! tau = int_0^L (r(s) - c) x f(s) (t x z) ds + sum_b (r_b - c) x F_b.
 //! A discretisation replaces the integrals by its node quadrature: the 3-point SBP norm,
 //! the lumped (staggered, bead-spring) masses and the rigid reference built on either are
 //! the trapezoidal rule, |E| <= L h^2 max|g''| / 12 (h = ds, g the integrand); the 5-point
