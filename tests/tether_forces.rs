@@ -289,17 +289,18 @@ fn run_form(form: Form, n: usize) -> Measured {
 }
 
 const NS: [usize; 4] = [11, 21, 41, 81];
+const ALL: [Form; 6] = [
+    Form::Three,
+    Form::Five,
+    Form::Staggered,
+    Form::Bead,
+    Form::Rigid,
+    Form::Relative,
+];
 
 #[test]
 fn every_formulation_applies_the_total_force_and_torque_within_its_quadrature_bound() {
-    for form in [
-        Form::Three,
-        Form::Five,
-        Form::Staggered,
-        Form::Bead,
-        Form::Rigid,
-        Form::Relative,
-    ] {
+    for form in ALL {
         for n in NS {
             let m = run_form(form, n);
             eprintln!(
@@ -341,17 +342,7 @@ fn the_error_falls_at_each_schemes_quadrature_order() {
 #[test]
 fn the_formulations_agree_with_each_other_within_their_bounds() {
     let n = 41;
-    let all: Vec<(Form, Measured)> = [
-        Form::Three,
-        Form::Five,
-        Form::Staggered,
-        Form::Bead,
-        Form::Rigid,
-        Form::Relative,
-    ]
-    .into_iter()
-    .map(|f| (f, run_form(f, n)))
-    .collect();
+    let all: Vec<(Form, Measured)> = ALL.into_iter().map(|f| (f, run_form(f, n))).collect();
     for (fa, a) in &all {
         for (fb, b) in &all {
             let df = ((a.force[0] - b.force[0]).powi(2) + (a.force[1] - b.force[1]).powi(2)).sqrt();
