@@ -11,8 +11,8 @@
 //! the total force and, for a straight tether (the initial layout lies along -x), in the
 //! torque about the CM, so d(sum m v)/dt = F and dH_cm/dt = tau of the external force
 //! alone, where for the continuous tether
-//!   F = int_0^L f(s) ds (t x z) + 2 F_b,   tau = int_0^L (r(s) - c) x f(s) (t x z) ds
-//!   + sum_b (r_b - c) x F_b.
+//! F = int_0^L f(s) ds (t x z) + 2 F_b and
+//! tau = int_0^L (r(s) - c) x f(s) (t x z) ds + sum_b (r_b - c) x F_b.
 //! A discretisation replaces the integrals by its node quadrature: the 3-point SBP norm,
 //! the lumped (staggered, bead-spring) masses and the rigid reference built on either are
 //! the trapezoidal rule, |E| <= L h^2 max|g''| / 12 (h = ds, g the integrand); the 5-point
@@ -289,17 +289,18 @@ fn run_form(form: Form, n: usize) -> Measured {
 }
 
 const NS: [usize; 4] = [11, 21, 41, 81];
+const ALL: [Form; 6] = [
+    Form::Three,
+    Form::Five,
+    Form::Staggered,
+    Form::Bead,
+    Form::Rigid,
+    Form::Relative,
+];
 
 #[test]
 fn every_formulation_applies_the_total_force_and_torque_within_its_quadrature_bound() {
-    for form in [
-        Form::Three,
-        Form::Five,
-        Form::Staggered,
-        Form::Bead,
-        Form::Rigid,
-        Form::Relative,
-    ] {
+    for form in ALL {
         for n in NS {
             let m = run_form(form, n);
             eprintln!(
@@ -341,17 +342,7 @@ fn the_error_falls_at_each_schemes_quadrature_order() {
 #[test]
 fn the_formulations_agree_with_each_other_within_their_bounds() {
     let n = 41;
-    let all: Vec<(Form, Measured)> = [
-        Form::Three,
-        Form::Five,
-        Form::Staggered,
-        Form::Bead,
-        Form::Rigid,
-        Form::Relative,
-    ]
-    .into_iter()
-    .map(|f| (f, run_form(f, n)))
-    .collect();
+    let all: Vec<(Form, Measured)> = ALL.into_iter().map(|f| (f, run_form(f, n))).collect();
     for (fa, a) in &all {
         for (fb, b) in &all {
             let df = ((a.force[0] - b.force[0]).powi(2) + (a.force[1] - b.force[1]).powi(2)).sqrt();
