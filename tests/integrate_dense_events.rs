@@ -1413,3 +1413,103 @@ fn event_run_stats_match_the_dense_run() {
     assert_eq!(run.hits.len(), 3); // π, 2π, 3π
     assert_eq!(run.t, 10.0);
 }
+
+/// The one event locator over any dense-output source: a fused kernel that rebuilds the
+/// cubic Hermite of each RK4 step from its own stages (`HermiteStep`) finds the same
+/// crossings as `integrate_events` on the generic driver (whose RK4 interpolant is that
+/// Hermite): same events, same directions, times within round-off of the step's h
+/// (`t1 - t0` here against the driver's `dt`), far below `t_tol`.
+#[test]
+fn the_locator_runs_on_any_dense_source() {
+    use mxer::integrate::{HermiteStep, Locator};
+    let specs = vec![
+        Event::new(Direction::Either, 1e-10),
+        Event::new(Direction::Rising, 1e-10),
+    ];
+    let mut g = |_t: f64, y: &[f64], out: &mut [f64]| {
+        out[0] = y[0] - 0.3;
+        out[1] = y[1];
+    };
+    let cfg = fixed_cfg(Method::Rk4, 0.05);
+    let mut y = [1.0, 0.0];
+    let mut set = EventSet::new(specs.clone(), &mut g);
+    let reference = integrate_events(
+        &mut Harmonic { w: 2.0 },
+        &cfg,
+        0.0,
+        &mut y,
+        10.0,
+        &mut set,
+        &mut cont_step(),
+    )
+    .unwrap();
+    // x = cos 2t: two crossings of 0.3 and one rising zero of v per period pi
+    assert_eq!(reference.hits.len(), 9);
+
+    let mut sys = Harmonic { w: 2.0 };
+    let mut loc = Locator::new(specs, 1, 2).with_restart_guard(0.0);
+    let mut g2 = |_t: f64, y: &[f64], out: &mut [f64]| {
+        out[0] = y[0] - 0.3;
+        out[1] = y[1];
+    };
+    let mut hits = Vec::new();
+    let mut y = [1.0, 0.0];
+    loc.start(0.0, &y, &mut g2);
+    integrate_dense(&mut sys, &cfg, 0.0, &mut y, 10.0, &mut |st: &Step| {
+        let (mut f0, mut f1) = ([0.0; 2], [0.0; 2]);
+        let mut h = Harmonic { w: 2.0 };
+        h.rhs(st.t_prev, st.y_prev, &mut f0);
+        h.rhs(st.t, st.y, &mut f1);
+        let step = HermiteStep {
+            t0: st.t_prev,
+            t1: st.t,
+            y0: st.y_prev,
+            y1: st.y,
+            f0: &f0,
+            f1: &f1,
+        };
+        assert!(loc.step(&step, &mut g2, &mut hits).unwrap().is_none());
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert_eq!(hits.len(), reference.hits.len());
+    for (a, b) in hits.iter().zip(&reference.hits) {
+        assert_eq!((a.event, a.direction), (b.event, b.direction));
+        assert!((a.t - b.t).abs() <= 1e-12, "{} vs {}", a.t, b.t);
+    }
+}
+
+/// A NaN of the event function inside a bracketed crossing is an error naming the event
+/// and its bracket, not an event at the bracket's end.
+#[test]
+fn a_nan_event_function_inside_the_bracket_is_an_error() {
+    let mut g = |t: f64, y: &[f64], out: &mut [f64]| {
+        // x = cos 2t falls through 0.3 at t = acos(0.3)/2 = 0.633, inside the step
+        // [0.5, 0.75]; g is NaN inside that step only, not at its ends
+        out[0] = if t > 0.55 && t < 0.7 {
+            f64::NAN
+        } else {
+            y[0] - 0.3
+        };
+    };
+    let mut set = EventSet::new(vec![Event::new(Direction::Falling, 1e-10)], &mut g);
+    let mut y = [1.0, 0.0];
+    let r = integrate_events(
+        &mut Harmonic { w: 2.0 },
+        &fixed_cfg(Method::Rk4, 0.25),
+        0.0,
+        &mut y,
+        2.0,
+        &mut set,
+        &mut cont_step(),
+    );
+    match r {
+        Err(IntegrateError::EventNotLocated {
+            event, t_lo, t_hi, ..
+        }) => {
+            assert_eq!(event, 0);
+            assert!(t_lo == 0.5 && t_hi == 0.75, "[{t_lo}, {t_hi}]");
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -440,29 +440,10 @@ fn fly_model<S: TetherSystem>(
     let w = plan.half_window_s;
     let (lo, hi) = (tc - w, tc + w);
     let t_end = tc + w;
-    let mut t_start = 0.0;
-    let mut fast_steps = 0u64;
-    let dt = plan.integrator.dt_s;
-    let k_switch = ((lo - dt) / dt).floor();
-    if let (Some(mut f), true) = (fast, k_switch >= 1.0) {
-        let t_switch = k_switch * dt;
-        let mut polls = 0u64;
-        let mut cancelled = false;
-        let r = f.integrate::<()>(&plan.integrator, 0.0, &mut y, t_switch, &mut |_, _| {
-            polls += 1;
-            if polls.is_multiple_of(512) && monitor.is_cancelled() {
-                cancelled = true;
-                return ControlFlow::Break(());
-            }
-            ControlFlow::Continue(())
-        });
-        if cancelled {
-            return Err(FlightError::Cancelled);
-        }
-        let (st, t) = r.map_err(FlightError::of)?;
-        fast_steps = st.steps;
-        t_start = t;
-    }
+    let (fast_steps, t_start) = match fast {
+        Some(f) => fly_fast(plan, f, &mut y, lo, monitor)?,
+        None => (0, 0.0),
+    };
     let mut eop: Option<Snapshot> = None;
     let mut searches: Vec<Search> = plan
         .payloads
@@ -591,6 +572,51 @@ fn fly_model<S: TetherSystem>(
     let eop = eop.ok_or(FlightError::NotReached {
         what: "the capture time",
     })?;
+    Ok(Flight {
+        eop,
+        approaches: closest_approaches(searches)?,
+        steps,
+        series,
+        track,
+    })
+}
+
+/// The orbit up to the last grid point a step before the search window (`lo`) on the fused
+/// RK4, from t = 0; returns its steps and the time reached (0 steps at t = 0 when the window
+/// starts within two steps).
+fn fly_fast(
+    plan: &FlightPlan,
+    mut f: FastRk4,
+    y: &mut [f64],
+    lo: f64,
+    monitor: &dyn Monitor,
+) -> Result<(u64, f64), FlightError> {
+    let dt = plan.integrator.dt_s;
+    let k_switch = ((lo - dt) / dt).floor();
+    if k_switch < 1.0 {
+        return Ok((0, 0.0));
+    }
+    let t_switch = k_switch * dt;
+    let mut polls = 0u64;
+    let mut cancelled = false;
+    let r = f.integrate::<()>(&plan.integrator, 0.0, y, t_switch, &mut |_, _| {
+        polls += 1;
+        if polls.is_multiple_of(512) && monitor.is_cancelled() {
+            cancelled = true;
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
+    });
+    if cancelled {
+        return Err(FlightError::Cancelled);
+    }
+    let (st, t) = r.map_err(FlightError::of)?;
+    Ok((st.steps, t))
+}
+
+/// Per payload, the smallest distance among the interior minima and the window's ends (an
+/// end flagged `at_edge`), with the count of minima.
+fn closest_approaches(searches: Vec<Search>) -> Result<Vec<Approach>, FlightError> {
     let mut approaches = Vec::new();
     for sr in searches {
         let a = match (sr.best, sr.edge) {
@@ -618,13 +644,7 @@ fn fly_model<S: TetherSystem>(
         };
         approaches.push(a);
     }
-    Ok(Flight {
-        eop,
-        approaches,
-        steps,
-        series,
-        track,
-    })
+    Ok(approaches)
 }
 
 /// Phase portraits around a capture (Figs. 4-6): the flight to `t_capture_s`, where the

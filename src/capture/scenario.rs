@@ -207,7 +207,7 @@ pub struct SearchConfig {
     /// Time tolerance of the closest-approach root, s. Default 1e-6.
     #[serde(default = "t_tol")]
     pub t_tol_s: f64,
-    /// Most refinement runs of the start spin phase (Illinois on the campaign's model,
+    /// Most refinement runs of the start spin phase (`signal::find_root` on the campaign's model,
     /// after a coarse scan; see `window::start_phase`). Default 12.
     #[serde(default = "phase_iterations")]
     pub phase_iterations: usize,

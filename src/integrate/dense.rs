@@ -199,6 +199,47 @@ impl Interp for Hermite<'_> {
     }
 }
 
+/// A cubic Hermite step `(t0, y0, f0) -> (t1, y1, f1)` as a
+/// [`DenseStep`](super::DenseStep): the interpolant of RK4 and ABM4 (module table), which a
+/// fused kernel or an ensemble lane rebuilds from its own stages (`f1` is the next step's
+/// first stage) to use the shared event locator ([`Locator`](super::Locator)). The ends are
+/// exact: `eval(t0)` is `y0` and `eval(t1)` is `y1`, bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub struct HermiteStep<'a> {
+    pub t0: f64,
+    pub t1: f64,
+    pub y0: &'a [f64],
+    pub y1: &'a [f64],
+    pub f0: &'a [f64],
+    pub f1: &'a [f64],
+}
+
+impl super::DenseStep for HermiteStep<'_> {
+    fn t0(&self) -> f64 {
+        self.t0
+    }
+    fn t1(&self) -> f64 {
+        self.t1
+    }
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        if t == self.t1 {
+            out.copy_from_slice(self.y1);
+        } else if t == self.t0 {
+            out.copy_from_slice(self.y0);
+        } else {
+            let it = Hermite {
+                t0: self.t0,
+                h: self.t1 - self.t0,
+                y0: self.y0,
+                y1: self.y1,
+                f0: self.f0,
+                f1: self.f1,
+            };
+            it.eval(t, out);
+        }
+    }
+}
+
 /// The lazily evaluated extra stages of a Runge-Kutta continuous extension.
 struct Extra<'a> {
     sys: &'a mut dyn OdeSystem,

@@ -50,7 +50,7 @@ pub mod events;
 mod jacobian;
 pub mod rk;
 
-pub use dense::Step;
+pub use dense::{HermiteStep, Step};
 pub use events::{
     integrate_events, DenseStep, Direction, Event, EventFn, EventHit, EventRun, EventSet, Locator,
     Within,
