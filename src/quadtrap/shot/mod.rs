@@ -585,100 +585,6 @@ struct Segment {
     events: Option<EventPlan>,
 }
 
-/// Plan the segment from `t`: its end at the next boundary (release, a ranger instant, the
-/// start of the quiet phase, conservative advancement), its step cap (no tunnelling), its
-/// method and, in contact range, its events.
-#[allow(clippy::too_many_arguments)]
-fn plan_segment(
-    tr: &Tracker,
-    mode: &Mode,
-    choice: &MethodChoice,
-    t: f64,
-    t_end: f64,
-    t_release: Option<f64>,
-    ranger_next: Option<f64>,
-    (clr, vrel): (f64, f64),
-    thin: f64,
-) -> Segment {
-    let mut t_next = t_end;
-    if let Some(tr_rel) = t_release {
-        if tr_rel > t + 1e-12 {
-            t_next = t_next.min(tr_rel);
-        }
-    }
-    if let Some(tm) = ranger_next {
-        t_next = t_next.min(tm);
-    }
-    let mut dt_max = 0.05;
-    // Quiescent: released more than 1 s ago and no new contact for 0.5 s. Then the stiff
-    // modes (wires, resting contacts, friction ramps), not the motion, would bound an
-    // explicit step: BDF takes over, with steps up to 50 ms (the DAQ interpolates 25
-    // samples per step; for the ~1 Hz swing of the hanging trap and payload the error of
-    // that linear interpolation, (ωh)²/8, is ~1 % of a swing amplitude of hundredths of a
-    // g: below the sensor noise).
-    let last_onset = tr
-        .impacts
-        .last()
-        .map_or(f64::NEG_INFINITY, |i| i.t_s)
-        .max(tr.last_stop_onset);
-    let quiet = tr.released
-        && t_release.is_some_and(|tr_rel| t >= tr_rel + 1.0 - 1e-9)
-        && t >= last_onset + 0.5 - 1e-9;
-    let use_bdf = choice.use_bdf(quiet, t);
-    let method = if use_bdf { Method::Bdf } else { Method::Rkf45 };
-    if !quiet {
-        if let Some(tr_rel) = t_release {
-            let t_quiet = (tr_rel + 1.0).max(last_onset + 0.5);
-            if t_quiet > t + 1e-9 {
-                t_next = t_next.min(t_quiet);
-            }
-        }
-    }
-    if quiet {
-        let cap = 0.25 * thin / vrel.max(1e-6);
-        dt_max = cap.clamp(1e-6, 0.05);
-        t_next = t_next.min(t + 1.0);
-    } else if mode.contact {
-        let cap = 0.25 * thin / vrel.max(1e-6);
-        dt_max = cap.clamp(1e-6, 0.01);
-        t_next = t_next.min(t + 0.1);
-    } else if mode.payload_active && clr.is_finite() {
-        // Conservative advancement: the payload cannot close the gap to MARGIN/2 before.
-        let gap = (clr - MARGIN / 2.0).max(0.0);
-        let seg = (gap / vrel.max(1e-6)).max(1e-4);
-        t_next = t_next.min(t + seg);
-        dt_max = 0.05;
-    }
-    if t_next <= t {
-        t_next = (t + 1e-9).min(t_end);
-    }
-    // Quiet phase: tolerances x100. No impact is to be resolved there, and the error this
-    // allows (1e-5 in m, m/s) is far below what the DAQ can see (its noise is 0.01 g).
-    let relax = if quiet { 100.0 } else { 1.0 };
-    // In contact range (and not quiet), the contact onsets and releases and the
-    // interlock are located as events on the integrator's dense output; the interlock is
-    // terminal, so its latch engages exactly there.
-    let events = if mode.contact && !quiet {
-        Some(EventPlan {
-            a_min: tr.probe_model.p.a_min,
-            interlock: [
-                tr.released && tr.a_hit.is_none(),
-                tr.released && tr.b_hit.is_none(),
-            ],
-        })
-    } else {
-        None
-    };
-    Segment {
-        t_next,
-        dt_max,
-        method,
-        quiet,
-        relax,
-        events,
-    }
-}
-
 /// The shot a failed integration ends: the time it failed and why.
 fn integration_failure(e: &IntegrateError, t: f64) -> ShotFailure {
     let t_fail = match e {
@@ -812,17 +718,7 @@ impl<'a> ShotRun<'a> {
             &mut self.landed,
         );
         let ranger_next = self.ranger.next_instant(t, self.t_trigger);
-        let seg = plan_segment(
-            &self.tr,
-            &self.model.mode,
-            &self.choice,
-            t,
-            self.t_end,
-            self.t_release,
-            ranger_next,
-            near,
-            self.thin,
-        );
+        let seg = self.plan_segment(ranger_next, near);
         let dt0 = self.tr.last_h.min(seg.dt_max);
         let rhs_before = self.model.rhs_count;
         let seg_t0 = t;
@@ -891,6 +787,91 @@ impl<'a> ShotRun<'a> {
             });
         }
         true
+    }
+
+    /// Plan the segment from `t`: its end at the next boundary (release, a ranger instant, the
+    /// start of the quiet phase, conservative advancement), its step cap (no tunnelling), its
+    /// method and, in contact range, its events.
+    fn plan_segment(&self, ranger_next: Option<f64>, (clr, vrel): (f64, f64)) -> Segment {
+        let (tr, mode, choice) = (&self.tr, &self.model.mode, &self.choice);
+        let (t, t_end, t_release, thin) = (self.t, self.t_end, self.t_release, self.thin);
+        let mut t_next = t_end;
+        if let Some(tr_rel) = t_release {
+            if tr_rel > t + 1e-12 {
+                t_next = t_next.min(tr_rel);
+            }
+        }
+        if let Some(tm) = ranger_next {
+            t_next = t_next.min(tm);
+        }
+        let mut dt_max = 0.05;
+        // Quiescent: released more than 1 s ago and no new contact for 0.5 s. Then the stiff
+        // modes (wires, resting contacts, friction ramps), not the motion, would bound an
+        // explicit step: BDF takes over, with steps up to 50 ms (the DAQ interpolates 25
+        // samples per step; for the ~1 Hz swing of the hanging trap and payload the error of
+        // that linear interpolation, (ωh)²/8, is ~1 % of a swing amplitude of hundredths of a
+        // g: below the sensor noise).
+        let last_onset = tr
+            .impacts
+            .last()
+            .map_or(f64::NEG_INFINITY, |i| i.t_s)
+            .max(tr.last_stop_onset);
+        let quiet = tr.released
+            && t_release.is_some_and(|tr_rel| t >= tr_rel + 1.0 - 1e-9)
+            && t >= last_onset + 0.5 - 1e-9;
+        let use_bdf = choice.use_bdf(quiet, t);
+        let method = if use_bdf { Method::Bdf } else { Method::Rkf45 };
+        if !quiet {
+            if let Some(tr_rel) = t_release {
+                let t_quiet = (tr_rel + 1.0).max(last_onset + 0.5);
+                if t_quiet > t + 1e-9 {
+                    t_next = t_next.min(t_quiet);
+                }
+            }
+        }
+        if quiet {
+            let cap = 0.25 * thin / vrel.max(1e-6);
+            dt_max = cap.clamp(1e-6, 0.05);
+            t_next = t_next.min(t + 1.0);
+        } else if mode.contact {
+            let cap = 0.25 * thin / vrel.max(1e-6);
+            dt_max = cap.clamp(1e-6, 0.01);
+            t_next = t_next.min(t + 0.1);
+        } else if mode.payload_active && clr.is_finite() {
+            // Conservative advancement: the payload cannot close the gap to MARGIN/2 before.
+            let gap = (clr - MARGIN / 2.0).max(0.0);
+            let seg = (gap / vrel.max(1e-6)).max(1e-4);
+            t_next = t_next.min(t + seg);
+            dt_max = 0.05;
+        }
+        if t_next <= t {
+            t_next = (t + 1e-9).min(t_end);
+        }
+        // Quiet phase: tolerances x100. No impact is to be resolved there, and the error this
+        // allows (1e-5 in m, m/s) is far below what the DAQ can see (its noise is 0.01 g).
+        let relax = if quiet { 100.0 } else { 1.0 };
+        // In contact range (and not quiet), the contact onsets and releases and the
+        // interlock are located as events on the integrator's dense output; the interlock is
+        // terminal, so its latch engages exactly there.
+        let events = if mode.contact && !quiet {
+            Some(EventPlan {
+                a_min: tr.probe_model.p.a_min,
+                interlock: [
+                    tr.released && tr.a_hit.is_none(),
+                    tr.released && tr.b_hit.is_none(),
+                ],
+            })
+        } else {
+            None
+        };
+        Segment {
+            t_next,
+            dt_max,
+            method,
+            quiet,
+            relax,
+            events,
+        }
     }
 
     /// The shot's result: the work, the outcome, the record, the stages and the peaks.
