@@ -732,10 +732,18 @@ impl Loads {
     }
 }
 
-/// The gap and its rate of every payload-trap pair (infinite when culled), for the probe.
+/// What the contact scan gives the probe: the gap and its rate of every payload-trap pair
+/// (infinite when culled), and the active contacts (`None` without a probe).
 struct Gaps {
     gap: [f64; N_PAIRS],
     rate: [f64; N_PAIRS],
+    contacts: Option<Vec<ContactPoint>>,
+}
+
+/// The accelerations of one evaluation: the trap's generalised ẇ and the payload's CM.
+struct Accelerations {
+    wdot: SVector<f64, 12>,
+    pacc: Vector3<f64>,
 }
 
 impl Model {
@@ -770,25 +778,20 @@ impl Model {
             self.shape_forces(&kin, &mut loads);
         }
         // --- Payload-trap contact.
-        let mut contacts_out = probe.as_ref().map(|_| Vec::<ContactPoint>::new());
         let mut gaps = Gaps {
             gap: [f64::INFINITY; N_PAIRS],
             rate: [0.0; N_PAIRS],
+            contacts: probe.as_ref().map(|_| Vec::<ContactPoint>::new()),
         };
         if mode.contact {
-            self.contacts(
-                &kin,
-                probe.is_some(),
-                &mut loads,
-                &mut gaps,
-                &mut contacts_out,
-            );
+            self.contacts(&kin, probe.is_some(), &mut loads, &mut gaps);
         }
-        let wdot = self.trap_accelerations(y, &kin, &m, &loads.qv, dy);
-        let pacc = self.payload_accelerations(y, &kin, &loads, dy);
+        let acc = Accelerations {
+            wdot: self.trap_accelerations(y, &kin, &m, &loads.qv, dy),
+            pacc: self.payload_accelerations(y, &kin, &loads, dy),
+        };
         if let Some(pb) = probe {
-            let contacts = contacts_out.unwrap_or_default();
-            self.fill_probe(pb, &kin, &rho, &wdot, pacc, loads, gaps, contacts);
+            self.fill_probe(pb, &kin, &rho, &acc, loads, gaps);
         }
     }
 
@@ -971,15 +974,8 @@ impl Model {
     /// spheres; the overlapping pairs' normal and friction forces into `loads` (on the
     /// payload, and −f on the trap at the contact point). With `want_gaps` (the probe), the
     /// gaps and their rates of the pairs within 2 cm into `gaps`, and the contacts into
-    /// `contacts_out`.
-    fn contacts(
-        &self,
-        kin: &Kinematics,
-        want_gaps: bool,
-        loads: &mut Loads,
-        gaps: &mut Gaps,
-        contacts_out: &mut Option<Vec<ContactPoint>>,
-    ) {
+    /// `gaps.contacts`.
+    fn contacts(&self, kin: &Kinematics, want_gaps: bool, loads: &mut Loads, gaps: &mut Gaps) {
         let p = &self.p;
         let (o, r, rt, s) = (kin.o, &kin.r, &kin.rt, kin.s);
         let (pr, pq, pqt, pv, pw) = (kin.pr, &kin.pq, &kin.pqt, kin.pv, kin.pw);
@@ -1074,7 +1070,7 @@ impl Model {
                 // On the trap: −f at the point.
                 loads.add_point(bi, &rho_c, &(rt * (-f)));
                 loads.energy += elastic_energy(&p.law, delta);
-                if let Some(cs) = contacts_out.as_mut() {
+                if let Some(cs) = gaps.contacts.as_mut() {
                     cs.push(ContactPoint {
                         pair,
                         point,
@@ -1160,18 +1156,16 @@ impl Model {
 
     /// The probe: specific force at the accelerometers, gaps, contacts, stop forces, energy,
     /// and the knob and boom relative to the plates.
-    #[allow(clippy::too_many_arguments)]
     fn fill_probe(
         &self,
         pb: &mut Probe,
         kin: &Kinematics,
         rho: &[Vector3<f64>; 8],
-        wdot: &SVector<f64, 12>,
-        pacc: Vector3<f64>,
+        acc: &Accelerations,
         loads: Loads,
         gaps: Gaps,
-        contacts: Vec<ContactPoint>,
     ) {
+        let (wdot, pacc) = (&acc.wdot, acc.pacc);
         let p = &self.p;
         let mode = self.mode;
         let (o, rt, s, v, w, sd) = (kin.o, &kin.rt, kin.s, kin.v, kin.w, &kin.sd);
@@ -1201,7 +1195,7 @@ impl Model {
         }
         pb.gap = gaps.gap;
         pb.gap_rate = gaps.rate;
-        pb.contacts = contacts;
+        pb.contacts = gaps.contacts.unwrap_or_default();
         pb.wire_tension = loads.wire_t;
         pb.interlock_force = loads.interlock_f;
         pb.fitting_force = loads.fitting_f;
