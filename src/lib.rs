@@ -10,11 +10,13 @@
 //!   tether, the quad trap on capture's window export), never on an adapter.
 //! - **shared core**: the seam [`engine`] (what every engine provides) and [`catalogue`] (the
 //!   engine-level list: scenario and results enums, ids), and the pieces below.
+//!
 //! Shared: [`scenario`] (RON files, load, located errors), [`validate`] (value checks with
 //! field paths), [`check`] (check lines), [`closed_form`] (closed forms), [`signal`]
-//! (periods, envelopes, orders, roots), [`sun`] (the Sun's direction), [`integrate`] (ODE methods), [`campaign`] (Monte
-//! Carlo runner), [`monitor`] (progress and cancel), [`rng`] (seeded generator), [`jobs`]
-//! (worker threads).
+//! (periods, envelopes, orders, the one root finder), [`sun`] (the Sun's direction),
+//! [`units`] (standard gravity), [`integrate`] (ODE methods, event location), [`campaign`]
+//! (Monte Carlo runner), [`monitor`] (progress and cancel), [`rng`] (seeded generator),
+//! [`jobs`] (worker threads).
 #![forbid(unsafe_code)]
 
 pub mod ahp;

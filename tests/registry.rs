@@ -120,3 +120,15 @@ fn the_tui_core_names_no_workbench() {
         }
     }
 }
+
+#[test]
+fn an_unreadable_scenario_folder_is_shown_not_dropped() {
+    let dir = root().join("no-such-folder");
+    let app = mxer::app::tui_app(&dir, None);
+    assert!(
+        app.status.starts_with("cannot read the scenario folder")
+            && app.status.contains("no-such-folder"),
+        "{}",
+        app.status
+    );
+}

@@ -416,6 +416,21 @@ fn layout_of<S: TetherSystem>(model: &S) -> Layout {
 /// path then continues from that grid point, so step times agree with a single generic run
 /// to round-off, t_k + j dt against (k + j) dt); its divergence check is the fused path's
 /// non-finite check, the mean-strain check starts with the generic part.
+impl Search {
+    /// One empty search per payload of the plan.
+    fn per_payload(plan: &FlightPlan) -> Vec<Search> {
+        plan.payloads
+            .iter()
+            .map(|p| Search {
+                payload: *p,
+                best: None,
+                minima: 0,
+                edge: None,
+            })
+            .collect()
+    }
+}
+
 fn fly_model<S: TetherSystem>(
     plan: &FlightPlan,
     ts: &TetherScenario,
@@ -434,16 +449,7 @@ fn fly_model<S: TetherSystem>(
         None => (0, 0.0),
     };
     let mut eop: Option<Snapshot> = None;
-    let mut searches: Vec<Search> = plan
-        .payloads
-        .iter()
-        .map(|p| Search {
-            payload: *p,
-            best: None,
-            minima: 0,
-            edge: None,
-        })
-        .collect();
+    let mut searches = Search::per_payload(plan);
     let mut buf = vec![0.0; y.len()];
     let mut steps = fast_steps;
     let mut series = Vec::new();

@@ -709,18 +709,3 @@ fn same_file(a: &Path, b: &Path) -> bool {
         _ => a == b,
     }
 }
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn an_unreadable_scenario_folder_is_shown_not_dropped() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("no-such-folder");
-        let app = super::App::new(&dir, None, Vec::new());
-        assert!(
-            app.status.starts_with("cannot read the scenario folder")
-                && app.status.contains("no-such-folder"),
-            "{}",
-            app.status
-        );
-    }
-}

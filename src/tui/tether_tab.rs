@@ -75,7 +75,7 @@ impl Overrides {
 pub enum LiveMsg {
     Row(SeriesRow),
     Shape(Box<Sample>),
-    Case(usize, Result<Box<CaseReport>, String>),
+    Case(usize, Result<Box<CaseReport>, tether::TetherError>),
 }
 
 /// Live view of a running (or finished) tether run.
@@ -194,7 +194,7 @@ pub struct TetherTab {
     pub live: Live,
     live_rx: Option<Receiver<LiveMsg>>,
     /// Validation table: per entry index, the last case report (or error).
-    pub cases: HashMap<usize, Result<Box<CaseReport>, String>>,
+    pub cases: HashMap<usize, Result<Box<CaseReport>, tether::TetherError>>,
     pub results: Option<TetherResults>,
     pub zoom: f64,
     /// Follow-live speed (simulated s per wall s); 0 = as fast as possible.
@@ -268,9 +268,7 @@ impl TetherTab {
                         lo: k as f64 / n as f64,
                         span: 1.0 / n as f64,
                     };
-                    let r = tether::validate_case(s, &sub)
-                        .map(Box::new)
-                        .map_err(|e| e.to_string());
+                    let r = tether::validate_case(s, &sub).map(Box::new);
                     let _ = tx.send(LiveMsg::Case(*i, r));
                     wake();
                 }
@@ -1208,7 +1206,9 @@ fn case_row<'a>(app: &Screen, i: usize, wide: bool) -> Row<'a> {
 }
 
 /// The measured figure, bound, verdict and verdict style of a case's cells.
-fn case_cells(k: Option<&Result<Box<CaseReport>, String>>) -> (String, String, String, Style) {
+fn case_cells(
+    k: Option<&Result<Box<CaseReport>, tether::TetherError>>,
+) -> (String, String, String, Style) {
     match k {
         None => (
             "-".to_string(),
@@ -1219,7 +1219,10 @@ fn case_cells(k: Option<&Result<Box<CaseReport>, String>>) -> (String, String, S
         Some(Err(err)) => (
             "-".into(),
             "-".into(),
-            format!("ERROR {}", err.chars().take(30).collect::<String>()),
+            format!(
+                "ERROR {}",
+                err.to_string().chars().take(30).collect::<String>()
+            ),
             Style::new().fg(Color::Red),
         ),
         Some(Ok(k)) => {
