@@ -39,6 +39,11 @@ lint:
     cargo fmt --all -- --check
     cargo clippy --release --all-targets -- -D warnings
 
+# The engines, the loader and the fuzz target's library without the TUI and the recorder
+# (what .ci/run checks first)
+core:
+    cargo build --release --no-default-features --lib
+
 # Validate every shipped scenario
 check:
     cargo run --release -- list
