@@ -39,6 +39,19 @@ fn quick_campaign_points_match_the_illinois_build() {
     let (tip, cm) = (n.at_capture.tip_r_m, n.at_capture.cm_r_m);
     let radius = ((tip[0] - cm[0]).powi(2) + (tip[1] - cm[1]).powi(2)).sqrt();
     let phase_term = 2.0 * s.search.phase_tol_rad * radius;
+    // The nominal run's own errors: its payloads pass through its own tip, so each closest
+    // approach is zero up to the location tolerance: the locator's root lies within t_tol of
+    // the true minimum, where the distance grows as |v_tip - v_payload| |dt|, and |v_tip| plus
+    // the payload's speed bounds that relative speed.
+    let v_tip = n.at_capture.tip_v_m_s;
+    let v_tip = (v_tip[0].powi(2) + v_tip[1].powi(2) + v_tip[2].powi(2)).sqrt();
+    let nominal_bound = (v_tip + n.payload_speed_m_s) * t_tol;
+    for (k, e) in n.errors_m.iter().enumerate() {
+        assert!(
+            e.abs() <= nominal_bound,
+            "nominal error {k}: {e} m against (|v_tip| + |v_payload|) t_tol = {nominal_bound} m"
+        );
+    }
     for w in &before.windows {
         let k = match w.definition.as_str() {
             "EOP" => 0,

@@ -94,7 +94,9 @@ pub struct Nominal {
     /// Tip velocity relative to the ORB payload at capture in the tip frame (x along the
     /// tether, y normal), m/s: the direction the payload crosses the window in.
     pub relative_velocity_tip_frame_m_s: [f64; 2],
-    /// Nominal errors (must be zero by construction), m: EOP, CAP, ORB.
+    /// Nominal errors, m: EOP, CAP, ORB. Zero by construction up to the closest approach's
+    /// location: within `search.t_tol_s` of the minimum, so at most the relative speed times
+    /// `t_tol_s` (7.6 mm for Table 2 at 1e-6 s; `tests/capture_locator.rs`).
     pub errors_m: [f64; 3],
 }
 

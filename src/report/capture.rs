@@ -266,7 +266,7 @@ fn nominal(o: &mut String, n: &Nominal) {
         );
     let _ = writeln!(
         o,
-        "nominal errors (zero by construction): EOP {:.1e} m, CAP {:.1e} m, ORB {:.1e} m",
+        "nominal errors (zero by construction, up to the closest-approach time tolerance × speed): EOP {:.1e} m, CAP {:.1e} m, ORB {:.1e} m",
         n.errors_m[0], n.errors_m[1], n.errors_m[2]
     );
 }
