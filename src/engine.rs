@@ -64,8 +64,8 @@ pub trait Engine: Sized + 'static {
     fn description(s: &Self::Scenario) -> &str;
 
     /// Read the side files the scenario names, relative to `dir` (the scenario file's
-    /// folder), into the scenario, so that `run` stays pure. Called by the loader after
-    /// parsing and before validation's result is returned; most engines name none.
+    /// folder), into the scenario, so that `run` stays pure. Called by the loader after the
+    /// file has parsed and validated; most engines name no side file.
     fn resolve(_s: &mut Self::Scenario, _dir: &Path) -> Result<(), ResolveError> {
         Ok(())
     }

@@ -111,7 +111,12 @@ fn main() -> ExitCode {
 
 fn exit_with(e: &CliError) -> ExitCode {
     eprintln!("error: {e}");
-    ExitCode::from(e.exit_code())
+    let code = if mxer::validate::ExitCode::is_bad_input(e) {
+        EXIT_BAD_INPUT
+    } else {
+        EXIT_INTERNAL
+    };
+    ExitCode::from(code)
 }
 
 fn load_or_exit(file: &std::path::Path) -> Result<scenario::Scenario, ExitCode> {

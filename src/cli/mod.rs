@@ -35,13 +35,13 @@ impl CliError {
             bad_input: false,
         }
     }
-    /// The process exit code: 2 for input the user can fix, 1 for an internal failure.
-    pub fn exit_code(&self) -> u8 {
-        if self.bad_input {
-            2
-        } else {
-            1
-        }
+}
+
+/// The one exit-code mapping the engines' errors use too (2 for input the user can fix, 1
+/// for an internal failure).
+impl crate::validate::ExitCode for CliError {
+    fn is_bad_input(&self) -> bool {
+        self.bad_input
     }
 }
 

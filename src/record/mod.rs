@@ -28,8 +28,6 @@ mod tether;
 
 #[cfg(feature = "rerun")]
 pub use rrd::*;
-#[cfg(feature = "rerun")]
-pub use tether::TetherRecording;
 
 /// A workbench's recorder: opens a recording of a run of `s` at `out` (written to a
 /// temporary file, renamed when complete). It is fed the live messages while the run goes
