@@ -18,29 +18,46 @@
 //! (Monte Carlo runner), [`monitor`] (progress and cancel), [`rng`] (seeded generator),
 //! [`jobs`] (worker threads).
 #![forbid(unsafe_code)]
+// Issue 17: the std transcendental methods (clippy.toml `disallowed-methods`) are banned on
+// every path that feeds a sample or a state (tether, capture, integrate, campaign, rng,
+// signal): those call the pure-Rust `libm` crate, the same bits on every CPU. The modules
+// below marked `allow` are off those paths (adapters, and engines that keep the system
+// libm for now).
+#![deny(clippy::disallowed_methods)]
 
+#[allow(clippy::disallowed_methods)]
 pub mod ahp;
+#[allow(clippy::disallowed_methods)]
 pub mod app;
 pub mod campaign;
 pub mod capture;
 pub mod catalogue;
+#[allow(clippy::disallowed_methods)]
 pub mod check;
+#[allow(clippy::disallowed_methods)]
 pub mod cli;
+#[allow(clippy::disallowed_methods)]
 pub mod closed_form;
 pub mod engine;
 pub mod integrate;
 pub mod jobs;
+#[allow(clippy::disallowed_methods)]
 pub mod joint;
 pub mod monitor;
+#[allow(clippy::disallowed_methods)]
 pub mod quadtrap;
+#[allow(clippy::disallowed_methods)]
 pub mod record;
+#[allow(clippy::disallowed_methods)]
 pub mod report;
 pub mod rng;
 pub mod scenario;
 pub mod signal;
+#[allow(clippy::disallowed_methods)]
 pub mod sun;
 pub mod tether;
 #[cfg(feature = "tui")]
+#[allow(clippy::disallowed_methods)]
 pub mod tui;
 pub mod units;
 pub mod validate;

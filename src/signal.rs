@@ -183,13 +183,15 @@ pub fn dips(t: &[f64], x: &[f64], threshold: f64) -> Vec<Dip> {
 /// NaN when no order in that range fits.
 pub fn observed_order(h: [f64; 3], f: [f64; 3]) -> f64 {
     let r = (f[0] - f[1]) / (f[1] - f[2]);
-    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - r;
+    let g = |p: f64| {
+        (libm::pow(h[0], p) - libm::pow(h[1], p)) / (libm::pow(h[1], p) - libm::pow(h[2], p)) - r
+    };
     bisect(g, 0.2, 8.0, 1e-13).unwrap_or(f64::NAN)
 }
 
 /// Observed order from two errors at spacings h1 > h2: ln(e1/e2)/ln(h1/h2).
 pub fn order_from_errors(h1: f64, e1: f64, h2: f64, e2: f64) -> f64 {
-    (e1 / e2).ln() / (h1 / h2).ln()
+    libm::log(e1 / e2) / libm::log(h1 / h2)
 }
 
 /// A root of `f` in `[a, b]` (either order) to a bracket width of `tol`, by [`find_root`].
@@ -574,7 +576,7 @@ mod tests {
         let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
         let x = t
             .iter()
-            .map(|&t| off + amp * (2.0 * PI * t / period_s).sin())
+            .map(|&t| off + amp * libm::sin(2.0 * PI * t / period_s))
             .collect();
         (t, x)
     }
@@ -592,7 +594,7 @@ mod tests {
     fn detrended_period_ignores_a_slow_drift() {
         let (t, mut x) = sine(15.0, 40_000, 0.1, 1.0, 0.0);
         for (xi, ti) in x.iter_mut().zip(&t) {
-            *xi += 50.0 * (2.0 * PI * ti / 3000.0).sin(); // a drift 50× larger
+            *xi += 50.0 * libm::sin(2.0 * PI * ti / 3000.0); // a drift 50× larger
         }
         assert!(period(&t, &x).is_none_or(|p| (p - 15.0).abs() > 1.0));
         let p = period_detrended(&t, &x, 15.0).unwrap();
@@ -605,7 +607,9 @@ mod tests {
         let t: Vec<f64> = (0..=60_000).map(|i| i as f64 * 0.01).collect();
         let x: Vec<f64> = t
             .iter()
-            .map(|&t| (2.0 * PI * t / 15.0).sin() * (1.0 + 0.5 * (2.0 * PI * t / 600.0).cos()))
+            .map(|&t| {
+                libm::sin(2.0 * PI * t / 15.0) * (1.0 + 0.5 * libm::cos(2.0 * PI * t / 600.0))
+            })
             .collect();
         let w = per_window(&t, &x, 15.0);
         assert_eq!(w.len(), 40);
@@ -639,9 +643,9 @@ mod tests {
     fn observed_order_recovers_a_power_law() {
         for p in [1.0, 2.0, 3.0, 4.5] {
             let h = [0.4, 0.2, 0.1];
-            let f = h.map(|h: f64| 7.0 + 3.0 * h.powf(p));
+            let f = h.map(|h: f64| 7.0 + 3.0 * libm::pow(h, p));
             assert!((observed_order(h, f) - p).abs() < 1e-9, "{p}");
-            let e = h.map(|h: f64| 3.0 * h.powf(p));
+            let e = h.map(|h: f64| 3.0 * libm::pow(h, p));
             assert!((order_from_errors(h[0], e[0], h[1], e[1]) - p).abs() < 1e-12);
         }
     }
@@ -661,7 +665,7 @@ mod tests {
     /// The evaluation bound of `find_root`'s docs: the bracket halves at least every three
     /// evaluations, so `3 ceil(log2(w / x_tol)) + 3` evaluations at most.
     fn bound(w: f64, x_tol: f64) -> usize {
-        3 * (w / x_tol).log2().ceil() as usize + 3
+        3 * libm::log2(w / x_tol).ceil() as usize + 3
     }
 
     /// Bracket invariant, width and evaluation bound on roots of known position: simple
@@ -671,7 +675,7 @@ mod tests {
     fn find_root_brackets_within_tolerance() {
         let cases: [(&dyn Fn(f64) -> f64, f64); 5] = [
             (&|t: f64| t - 0.3, 0.3),
-            (&|t: f64| t.exp() - 2.0, 2f64.ln()),
+            (&|t: f64| libm::exp(t) - 2.0, libm::log(2f64)),
             (&|t: f64| (t - 0.999).powi(3), 0.999),
             (&|t: f64| -(t.powi(10)) + 1e-10, 0.1),
             (&|t: f64| 0.7 - t, 0.7),
@@ -711,8 +715,8 @@ mod tests {
     /// Superlinear on a simple root: far fewer evaluations than bisection (44 here).
     #[test]
     fn find_root_is_fast_on_simple_roots() {
-        let r = find_root_of(|x: f64| x.exp() - 2.0, 0.0, 1.0, RootTol::width(1e-13)).unwrap();
-        assert!(r.x >= 2f64.ln() && r.x <= 2f64.ln() + 1e-13);
+        let r = find_root_of(|x: f64| libm::exp(x) - 2.0, 0.0, 1.0, RootTol::width(1e-13)).unwrap();
+        assert!(r.x >= libm::log(2f64) && r.x <= libm::log(2f64) + 1e-13);
         assert!(r.evals <= 12, "{r:?}");
     }
 
@@ -820,10 +824,10 @@ mod tests {
             f_tol: 1e-6,
             max_evals: 50,
         };
-        let r = find_root_of(|x: f64| x.exp() - 2.0, 0.0, 1.0, tol).unwrap();
+        let r = find_root_of(|x: f64| libm::exp(x) - 2.0, 0.0, 1.0, tol).unwrap();
         assert_eq!(r.stop, RootStop::Residual);
         assert!(
-            r.fx.abs() <= 1e-6 && (r.x - 2f64.ln()).abs() < 1e-5,
+            r.fx.abs() <= 1e-6 && (r.x - libm::log(2f64)).abs() < 1e-5,
             "{r:?}"
         );
         assert!(r.evals <= 6, "{r:?}");

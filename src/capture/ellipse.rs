@@ -54,7 +54,7 @@ pub struct ReportEllipse {
 
 /// (4/pi)^(1/4).
 fn shape_factor() -> f64 {
-    (4.0 / std::f64::consts::PI).powf(0.25)
+    libm::pow(4.0 / std::f64::consts::PI, 0.25)
 }
 
 /// Eq. 17: semi-axes (a, b) of a unit-density uniform ellipse with principal inertias
@@ -62,8 +62,8 @@ fn shape_factor() -> f64 {
 pub fn axes_unit_density(i_max: f64, i_min: f64) -> (f64, f64) {
     let k = shape_factor();
     (
-        k * (i_max.powi(3) / i_min).powf(0.125),
-        k * (i_min.powi(3) / i_max).powf(0.125),
+        k * libm::pow(i_max.powi(3) / i_min, 0.125),
+        k * libm::pow(i_min.powi(3) / i_max, 0.125),
     )
 }
 
@@ -90,7 +90,7 @@ fn moments(p: &[[f64; 2]]) -> ([f64; 2], f64, f64, f64) {
 fn principal(sxx: f64, syy: f64, sxy: f64) -> (f64, f64, f64) {
     let m = 0.5 * (sxx + syy);
     let r = (0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy).sqrt();
-    let mut th = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let mut th = 0.5 * libm::atan2(2.0 * sxy, sxx - syy);
     if th <= -std::f64::consts::FRAC_PI_2 {
         th += std::f64::consts::PI;
     }
@@ -158,7 +158,7 @@ pub struct CovarianceEllipse {
 
 /// k for containment probability `p` of a 2-D normal: sqrt(-2 ln(1 - p)).
 pub fn k_for_probability(p: f64) -> f64 {
-    (-2.0 * (1.0 - p).ln()).sqrt()
+    (-2.0 * libm::log(1.0 - p)).sqrt()
 }
 
 /// Chi-square quantile with `nu` degrees of freedom (statrs 0.19's inverse CDF).
@@ -235,7 +235,7 @@ impl EllipseFit {
         if n < 8 || e.sd_minor_m.is_nan() || e.sd_minor_m <= 0.0 {
             return None;
         }
-        let (s, c) = e.theta_deg.to_radians().sin_cos();
+        let (s, c) = libm::sincos(e.theta_deg.to_radians());
         let uv: Vec<(f64, f64)> = points
             .iter()
             .map(|p| {
@@ -255,7 +255,7 @@ impl EllipseFit {
             .iter()
             .enumerate()
             .map(|(i, &x)| {
-                let f = 1.0 - (-0.5 * x).exp();
+                let f = 1.0 - libm::exp(-0.5 * x);
                 f64::max(f - i as f64 / nf, (i + 1) as f64 / nf - f)
             })
             .fold(0.0, f64::max);
@@ -306,11 +306,11 @@ impl EllipseFit {
 
 /// Points of an ellipse outline (centre, semi-axes, angle deg), `n` segments, closed.
 pub fn outline(centre: [f64; 2], a: f64, b: f64, theta_deg: f64, n: usize) -> Vec<[f64; 2]> {
-    let (s, c) = theta_deg.to_radians().sin_cos();
+    let (s, c) = libm::sincos(theta_deg.to_radians());
     (0..=n)
         .map(|k| {
             let u = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-            let (x, y) = (a * u.cos(), b * u.sin());
+            let (x, y) = (a * libm::cos(u), b * libm::sin(u));
             [centre[0] + c * x - s * y, centre[1] + s * x + c * y]
         })
         .collect()
@@ -330,7 +330,7 @@ mod tests {
     #[test]
     fn ellipse_fit_tells_cloud_curve_and_ring_apart() {
         let mut rng = Rng::seed(5);
-        let (s, c) = 20f64.to_radians().sin_cos();
+        let (s, c) = libm::sincos(20f64.to_radians());
         let cloud: Vec<[f64; 2]> = (0..400)
             .map(|_| {
                 let (u, v) = (3.0 * rng.normal(), rng.normal());
@@ -349,7 +349,7 @@ mod tests {
         let sine: Vec<[f64; 2]> = (0..400)
             .map(|i| {
                 let u = -3.0 + 6.0 * i as f64 / 399.0;
-                [u, 0.3 * u.sin() + 0.003 * rng.normal()]
+                [u, 0.3 * libm::sin(u) + 0.003 * rng.normal()]
             })
             .collect();
         let e = CovarianceEllipse::of(&sine, 0.9973).unwrap();
@@ -361,7 +361,7 @@ mod tests {
             .map(|i| {
                 let a = 2.0 * std::f64::consts::PI * (i as f64 + 0.5 * rng.normal()) / 400.0;
                 let r = 1.0 + 0.02 * rng.normal();
-                [4.0 * r * a.cos(), r * a.sin()]
+                [4.0 * r * libm::cos(a), r * libm::sin(a)]
             })
             .collect();
         let e = CovarianceEllipse::of(&ring, 0.9973).unwrap();
@@ -425,8 +425,8 @@ mod tests {
                 let u = i as f64 - 50.0;
                 let v = if i % 2 == 0 { 0.5 } else { -0.5 };
                 [
-                    5.0 + u * th.cos() - v * th.sin(),
-                    -2.0 + u * th.sin() + v * th.cos(),
+                    5.0 + u * libm::cos(th) - v * libm::sin(th),
+                    -2.0 + u * libm::sin(th) + v * libm::cos(th),
                 ]
             })
             .collect();
@@ -444,7 +444,7 @@ mod tests {
     #[test]
     fn containment_k_and_quantiles() {
         // 3 sigma holds 1 - exp(-4.5) = 98.89 % in 2-D; 99.73 % needs k = 3.4393.
-        assert!((k_for_probability(1.0 - (-4.5f64).exp()) - 3.0).abs() < 1e-12);
+        assert!((k_for_probability(1.0 - libm::exp(-4.5f64)) - 3.0).abs() < 1e-12);
         assert!((k_for_probability(0.9973) - 3.4393).abs() < 1e-4);
         // Tables: chi2(0.025; 9) = 2.700, chi2(0.975; 9) = 19.023.
         assert!((chi2_quantile(0.025, 9.0) - 2.700).abs() < 5e-4);
@@ -460,7 +460,10 @@ mod tests {
         let pts: Vec<[f64; 2]> = (0..20_000)
             .map(|_| {
                 let (u, v) = (40.0 * r.normal(), 4.0 * r.normal());
-                [u * th.cos() - v * th.sin(), u * th.sin() + v * th.cos()]
+                [
+                    u * libm::cos(th) - v * libm::sin(th),
+                    u * libm::sin(th) + v * libm::cos(th),
+                ]
             })
             .collect();
         let e = CovarianceEllipse::of(&pts, 0.9973).unwrap();
@@ -472,7 +475,7 @@ mod tests {
         let inside = pts
             .iter()
             .filter(|q| {
-                let (s, c) = e.theta_deg.to_radians().sin_cos();
+                let (s, c) = libm::sincos(e.theta_deg.to_radians());
                 let (dx, dy) = (q[0] - e.mean_m[0], q[1] - e.mean_m[1]);
                 let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
                 (u / e.a_m).powi(2) + (v / e.b_m).powi(2) <= 1.0

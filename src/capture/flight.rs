@@ -67,7 +67,7 @@ impl Payload {
                 mean_motion_rad_s,
             } => {
                 let a = angle_at_ref_rad + mean_motion_rad_s * (t - t_ref_s);
-                let (s, c) = a.sin_cos();
+                let (s, c) = libm::sincos(a);
                 let v = radius_m * mean_motion_rad_s;
                 ([radius_m * c, radius_m * s, 0.0], [-v * s, v * c, 0.0])
             }
@@ -345,7 +345,7 @@ impl Layout {
             t_s: t,
             mean_strain: len / self.length - 1.0,
             mean_strain_rate_per_s: dlen / self.length,
-            chord_angle_rad: c[1].atan2(c[0]),
+            chord_angle_rad: libm::atan2(c[1], c[0]),
             chord_rate_rad_s: (c[0] * cv[1] - c[1] * cv[0]) / c2,
         }
     }
@@ -388,7 +388,7 @@ fn start_state<S: TetherSystem>(
     model: &S,
 ) -> Result<Vec<f64>, FlightError> {
     let mut lay0 = initial_state(ts, model.node_masses())?;
-    let (s, c) = plan.phase_rad.sin_cos();
+    let (s, c) = libm::sincos(plan.phase_rad);
     let (cm, vcm) = (lay0.cm, lay0.v_cm);
     for i in 0..lay0.r.len() {
         let dr = rot(sub(lay0.r[i], cm), c, s);
@@ -807,7 +807,7 @@ mod tests {
             mean_motion_rad_s: n,
         };
         let (x, v) = p.state(100.0);
-        assert!((x[0] - r * 0.3f64.cos()).abs() < 1e-6);
+        assert!((x[0] - r * libm::cos(0.3f64)).abs() < 1e-6);
         // Table 2's Vp = 7716.44186 m/s needs mu = 3.9860044e14; with 3.986e14 it is
         // 7716.4393 (the relative difference sqrt(1.1e-6) = 5.5e-7 of the tether's kepler docs).
         let speed = dot(v, v).sqrt();

@@ -53,7 +53,7 @@ pub struct WindowShape {
 impl WindowShape {
     /// (q − c) in ellipse coordinates, squared radius (≤ 1 inside).
     pub fn level(&self, q: [f64; 2]) -> f64 {
-        let (s, c) = self.theta_deg.to_radians().sin_cos();
+        let (s, c) = libm::sincos(self.theta_deg.to_radians());
         let d = [q[0] - self.centre_m[0], q[1] - self.centre_m[1]];
         let u = c * d[0] + s * d[1];
         let v = -s * d[0] + c * d[1];
@@ -251,11 +251,11 @@ fn path(
         .iter()
         .position(|p| (p.t - t0).abs() < 1e-9)
         .unwrap_or(track.len() / 2);
-    let speed = track[k].v[0].hypot(track[k].v[1]);
+    let speed = libm::hypot(track[k].v[0], track[k].v[1]);
     let acc = if k > 0 && k + 1 < track.len() {
         let h = track[k + 1].t - track[k - 1].t;
         let a = [0, 1].map(|i| (track[k + 1].v[i] - track[k - 1].v[i]) / h);
-        a[0].hypot(a[1])
+        libm::hypot(a[0], a[1])
     } else {
         f64::NAN
     };
@@ -288,9 +288,9 @@ pub fn shape_in_payload_frame(
         at.tip_r_m[0] - at.ballast_r_m[0],
         at.tip_r_m[1] - at.ballast_r_m[1],
     ];
-    let l = c[0].hypot(c[1]);
+    let l = libm::hypot(c[0], c[1]);
     let (xt, yt) = ([c[0] / l, c[1] / l], [-c[1] / l, c[0] / l]);
-    let rp = payload_r_m[0].hypot(payload_r_m[1]);
+    let rp = libm::hypot(payload_r_m[0], payload_r_m[1]);
     let (ey, ex) = (
         [payload_r_m[0] / rp, payload_r_m[1] / rp],
         [-payload_r_m[1] / rp, payload_r_m[0] / rp],
@@ -300,14 +300,14 @@ pub fn shape_in_payload_frame(
         [ex[0] * w[0] + ex[1] * w[1], ey[0] * w[0] + ey[1] * w[1]]
     };
     let centre = to_p(centre_tip_m[0], centre_tip_m[1]);
-    let (s, co) = theta_tip_deg.to_radians().sin_cos();
+    let (s, co) = libm::sincos(theta_tip_deg.to_radians());
     let axis = to_p(co, s);
     WindowShape {
         label: label.into(),
         centre_m: centre,
         a_m,
         b_m,
-        theta_deg: axis[1].atan2(axis[0]).to_degrees(),
+        theta_deg: libm::atan2(axis[1], axis[0]).to_degrees(),
     }
 }
 
@@ -368,8 +368,8 @@ pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, KinematicsError> 
     let period = inp.orbit.period_s;
     let mu = inp.orbit.mu_m3_s2;
     let (rc0, _) = inp.orbit.state_at(tc - period);
-    let r_cm0 = rc0[0].hypot(rc0[1]);
-    let ang0 = rc0[1].atan2(rc0[0]);
+    let r_cm0 = libm::hypot(rc0[0], rc0[1]);
+    let ang0 = libm::atan2(rc0[1], rc0[0]);
     let r_pay = r_cm0 - d;
     let n_pay = (mu / r_pay.powi(3)).sqrt();
     let rigid: Vec<Rel> = inp
@@ -379,11 +379,11 @@ pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, KinematicsError> 
             let t = s.t_s;
             let (rc, vc) = inp.orbit.state_at(t - period);
             let phi = ang0 + std::f64::consts::PI + w * (t - tc);
-            let (sp, cp) = phi.sin_cos();
+            let (sp, cp) = libm::sincos(phi);
             let tr = [rc[0] + d * cp, rc[1] + d * sp, 0.0];
             let tv = [vc[0] - w * d * sp, vc[1] + w * d * cp, 0.0];
             let a = ang0 + n_pay * (t - tc);
-            let (sa, ca) = a.sin_cos();
+            let (sa, ca) = libm::sincos(a);
             let pr = [r_pay * ca, r_pay * sa, 0.0];
             let pv = [-r_pay * n_pay * sa, r_pay * n_pay * ca, 0.0];
             relative(t, tr, tv, pr, pv)
@@ -391,7 +391,7 @@ pub fn kinematics(inp: &KinematicsInput) -> Result<Kinematics, KinematicsError> 
         .collect();
     let half = elastic.last().map_or(0.0, |p| p.t - tc);
     let (p0, _) = inp.payload.state(tc);
-    let rp = p0[0].hypot(p0[1]);
+    let rp = libm::hypot(p0[0], p0[1]);
     let (ey, ex) = ([p0[0] / rp, p0[1] / rp], [-p0[1] / rp, p0[0] / rp]);
     let local = |r: [f64; 3]| {
         let d = [r[0] - p0[0], r[1] - p0[1]];

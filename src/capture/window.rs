@@ -321,7 +321,7 @@ fn wrap(a: f64) -> f64 {
 fn tip_from_down(s: &Snapshot) -> f64 {
     let d = [s.tip_r_m[0] - s.cm_r_m[0], s.tip_r_m[1] - s.cm_r_m[1]];
     let down = [-s.cm_r_m[0], -s.cm_r_m[1]];
-    wrap(d[1].atan2(d[0]) - down[1].atan2(down[0]))
+    wrap(libm::atan2(d[1], d[0]) - libm::atan2(down[1], down[0]))
 }
 
 /// The payloads (CAP fixed point, ORB circular orbit) through the nominal tip at capture.
@@ -333,7 +333,7 @@ pub fn payloads(sc: &CaptureScenario, at: &Snapshot) -> [Payload; 2] {
         Payload::Fixed { r },
         Payload::Circular {
             radius_m: radius,
-            angle_at_ref_rad: r[1].atan2(r[0]),
+            angle_at_ref_rad: libm::atan2(r[1], r[0]),
             t_ref_s: at.t_s,
             mean_motion_rad_s: n,
         },
@@ -571,8 +571,8 @@ pub fn run_campaign(
 /// Time a straight pass at relative velocity `v` (tip frame) through the centre of `e`
 /// spends inside it: the chord 2 r(u) over |v|, with 1/r^2 = (u.e1)^2/a^2 + (u.e2)^2/b^2.
 pub fn crossing_time(e: &CovarianceEllipse, v: [f64; 2]) -> f64 {
-    let speed = v[0].hypot(v[1]);
-    let (s, c) = e.theta_deg.to_radians().sin_cos();
+    let speed = libm::hypot(v[0], v[1]);
+    let (s, c) = libm::sincos(e.theta_deg.to_radians());
     let (u1, u2) = (
         (c * v[0] + s * v[1]) / speed,
         (-s * v[0] + c * v[1]) / speed,
@@ -796,7 +796,7 @@ pub fn tip_path_survey(
         zero.tip_r_m[0] - zero.ballast_r_m[0],
         zero.tip_r_m[1] - zero.ballast_r_m[1],
     ];
-    let l = c[0].hypot(c[1]);
+    let l = libm::hypot(c[0], c[1]);
     let (ux, uy) = (c[0] / l, c[1] / l);
     let frame = |v: [f64; 3]| [ux * v[0] + uy * v[1], -uy * v[0] + ux * v[1]];
     let paths: Vec<Result<TipPath, CaptureError>> = {
@@ -869,7 +869,7 @@ pub fn tip_path_survey(
 }
 
 fn norm(v: [f64; 2]) -> f64 {
-    v[0].hypot(v[1])
+    libm::hypot(v[0], v[1])
 }
 
 /// Half-span of the capture-event track, s, its spacing, and the half-span of its tables.
@@ -954,7 +954,7 @@ pub fn event_kinematics(
 }
 
 fn dist(a: &TipError, b: &TipError) -> f64 {
-    (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
+    libm::hypot(a.x_m - b.x_m, a.y_m - b.y_m)
 }
 
 /// The convergence study of the first `k` samples of the first scaling.

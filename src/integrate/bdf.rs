@@ -494,7 +494,7 @@ impl Bdf {
         }
         stats.rejected += 1;
         let factor = if error_norm.is_finite() {
-            MIN_FACTOR.max(safety * error_norm.powf(-1.0 / (order as f64 + 1.0)))
+            MIN_FACTOR.max(safety * libm::pow(error_norm, -1.0 / (order as f64 + 1.0)))
         } else {
             MIN_FACTOR
         };
@@ -558,7 +558,7 @@ impl Bdf {
             } else if e == 0.0 {
                 f64::INFINITY
             } else {
-                e.powf(-1.0 / k as f64)
+                libm::pow(e, -1.0 / k as f64)
             }
         };
         let factors = [

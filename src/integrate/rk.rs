@@ -507,7 +507,8 @@ pub(crate) fn adaptive<S: Sink>(
             }
             let fac_max = if last_rejected { 1.0 } else { FAC_MAX };
             let e = errn.max(1e-10);
-            let fac = (SAFETY * e.powf(-alpha) * err_old.powf(beta)).clamp(FAC_MIN, fac_max);
+            let fac =
+                (SAFETY * libm::pow(e, -alpha) * libm::pow(err_old, beta)).clamp(FAC_MIN, fac_max);
             err_old = errn.max(1e-4);
             h = (h * fac).clamp(dt_min, dt_max);
             last_rejected = false;
@@ -515,7 +516,7 @@ pub(crate) fn adaptive<S: Sink>(
             stats.rejected += 1;
             let finite = errn.is_finite();
             let fac = if finite {
-                (SAFETY * errn.powf(-expo)).clamp(FAC_MIN, 1.0)
+                (SAFETY * libm::pow(errn, -expo)).clamp(FAC_MIN, 1.0)
             } else {
                 0.25
             };

@@ -177,7 +177,7 @@ impl<'a> StateView<'a> {
             y,
             carriers,
             layout: {
-                let (s, c) = y[6].sin_cos();
+                let (s, c) = libm::sincos(y[6]);
                 Layout::Rigid { xi, s, c }
             },
         }

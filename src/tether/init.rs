@@ -46,12 +46,12 @@ impl SteadyProfile {
     /// Axial position relative to the CM, m.
     pub fn x(&self, s: f64) -> f64 {
         let b = self.beta_per_m;
-        self.c1_m * (b * s).cos() + self.c2_m * (b * s).sin()
+        self.c1_m * libm::cos(b * s) + self.c2_m * libm::sin(b * s)
     }
     /// Stretch ratio eta = dx/ds.
     pub fn stretch(&self, s: f64) -> f64 {
         let b = self.beta_per_m;
-        b * (-self.c1_m * (b * s).sin() + self.c2_m * (b * s).cos())
+        b * (-self.c1_m * libm::sin(b * s) + self.c2_m * libm::cos(b * s))
     }
 }
 
@@ -72,7 +72,7 @@ pub fn steady_rotation_profile(
             hint: "use UniformStrain(strain: 0.0) for a non-rotating tether".into(),
         });
     }
-    let (sl, cl) = (beta * length).sin_cos();
+    let (sl, cl) = libm::sincos(beta * length);
     // [m0 w2, EA b] [C1 C2]^T = EA;  [-EA b sL - m1 w2 cL, EA b cL - m1 w2 sL] = EA
     let a11 = m0 * w2;
     let a12 = ea * beta;
@@ -181,11 +181,11 @@ fn string_mode(s: Vec<f64>, l: f64, strain: f64, amplitude_m: f64) -> InitialLay
     let eta = 1.0 + strain;
     let r = s
         .iter()
-        .map(|&si| [eta * si, amplitude_m * (k * si).sin(), 0.0])
+        .map(|&si| [eta * si, amplitude_m * libm::sin(k * si), 0.0])
         .collect();
     let chi = s
         .iter()
-        .map(|&si| [eta, amplitude_m * k * (k * si).cos(), 0.0])
+        .map(|&si| [eta, amplitude_m * k * libm::cos(k * si), 0.0])
         .collect();
     InitialLayout {
         s,

@@ -74,14 +74,14 @@ impl KeplerOrbit {
         let m = (n * t).rem_euclid(2.0 * std::f64::consts::PI);
         let mut ea = if e < 0.8 { m } else { std::f64::consts::PI };
         for _ in 0..50 {
-            let f = ea - e * ea.sin() - m;
-            let d = f / (1.0 - e * ea.cos());
+            let f = ea - e * libm::sin(ea) - m;
+            let d = f / (1.0 - e * libm::cos(ea));
             ea -= d;
             if d.abs() < 1e-15 {
                 break;
             }
         }
-        let (s, c) = ea.sin_cos();
+        let (s, c) = libm::sincos(ea);
         let b = a * (1.0 - e * e).sqrt();
         let r = [a * (c - e), b * s, 0.0];
         let rdot = n * a / (1.0 - e * c);

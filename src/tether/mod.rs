@@ -63,6 +63,8 @@
 mod bead;
 mod beating;
 mod bench;
+#[allow(clippy::disallowed_methods)]
+// validation references (closed forms, orders), off the state paths
 mod cases;
 mod continuum;
 mod error;

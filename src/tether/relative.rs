@@ -117,7 +117,7 @@ impl<S: TetherSystem> OdeSystem for RigidRelative<S> {
         self.rigid.rhs(t, &y[..R], &mut dr);
         dy[..R].copy_from_slice(&dr);
         // p_i'' = a_c + xi (theta'' u_perp - theta'^2 u)
-        let (s, c) = y[6].sin_cos();
+        let (s, c) = libm::sincos(y[6]);
         let (w, al) = (y[7], dr[7]);
         for i in 0..n {
             let k = i * self.dof;
@@ -175,7 +175,7 @@ impl<S: TetherSystem> TetherSystem for RigidRelative<S> {
         // the reference starts on the initial axis with the layout's CM motion and the
         // rotation rate that makes p_i' match the rigid part of the layout's velocities
         let axis = unit(sub(l.r[n - 1], l.r[0]));
-        let theta = axis[1].atan2(axis[0]);
+        let theta = libm::atan2(axis[1], axis[0]);
         let perp = [-axis[1], axis[0], 0.0];
         let masses = self.inner.node_masses();
         let (mut hz, mut iz) = (0.0, 0.0);

@@ -58,7 +58,7 @@ impl<F: ForceModel> RigidTether<F> {
 
     /// Position and velocity of point k at state `y`.
     pub fn point(&self, y: &[f64], k: usize) -> ([f64; 3], [f64; 3]) {
-        let (s, c) = y[6].sin_cos();
+        let (s, c) = libm::sincos(y[6]);
         let x = self.xi[k];
         let w = y[7];
         (
@@ -77,7 +77,7 @@ impl<F: ForceModel> OdeSystem for RigidTether<F> {
         dy[1] = y[4];
         dy[2] = y[5];
         dy[6] = y[7];
-        let (s, c) = y[6].sin_cos();
+        let (s, c) = libm::sincos(y[6]);
         let mut f = [0.0; 3];
         let mut tau = 0.0;
         let view = StateView::rigid(t, y, &self.carriers, &self.xi);

@@ -315,7 +315,7 @@ pub(crate) fn orbit_elements(r: [f64; 3], v: [f64; 3], mu: f64) -> OrbitElements
         periapsis_radius_m: a * (1.0 - ecc),
         apoapsis_radius_m: a * (1.0 + ecc),
         inclination_rad: if hn > 0.0 {
-            (h[2] / hn).clamp(-1.0, 1.0).acos()
+            libm::acos((h[2] / hn).clamp(-1.0, 1.0))
         } else {
             0.0
         },
@@ -392,7 +392,7 @@ pub fn diagnostics<S: TetherSystem>(m: &S, y: &[f64]) -> Diagnostics {
         tip_velocity_m_s: m.vel(y, n - 1),
         transverse_mid_m: transverse((n - 1) / 2),
         transverse_quarter_m: transverse((n - 1) / 4),
-        chord_angle_rad: chord[1].atan2(chord[0]),
+        chord_angle_rad: libm::atan2(chord[1], chord[0]),
         compatibility_residual: m.compatibility_residual(y),
         orbit: m.force().central_mu().map(|mu| orbit_elements(cm, vcm, mu)),
     }
