@@ -16,8 +16,10 @@
 //! (periods, envelopes, orders, the one root finder), [`sun`] (the Sun's direction),
 //! [`units`] (standard gravity), [`integrate`] (ODE methods, event location), [`campaign`]
 //! (Monte Carlo runner), [`monitor`] (progress and cancel), [`rng`] (seeded generator),
-//! [`jobs`] (worker threads).
-#![forbid(unsafe_code)]
+//! [`jobs`] (worker threads), [`simd`] (runtime SIMD dispatch).
+// No unsafe code but in `simd` (runtime SIMD dispatch: `#[target_feature]` trampolines,
+// each call with its safety argument; the decision is written there and in the README).
+#![deny(unsafe_code)]
 // Issue 17: the std transcendental methods (clippy.toml `disallowed-methods`) are banned on
 // every path that feeds a sample or a state (tether, capture, integrate, campaign, rng,
 // signal): those call the pure-Rust `libm` crate, the same bits on every CPU. The modules
@@ -53,6 +55,7 @@ pub mod report;
 pub mod rng;
 pub mod scenario;
 pub mod signal;
+pub mod simd;
 #[allow(clippy::disallowed_methods)]
 pub mod sun;
 pub mod tether;

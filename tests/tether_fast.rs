@@ -16,7 +16,7 @@
 
 mod tether_common;
 
-use mxer::integrate::{integrate, IntegratorConfig, Method};
+use mxer::integrate::{integrate, IntegratorConfig, KernelPath, Method};
 use mxer::monitor::NoMonitor;
 use mxer::tether::*;
 
@@ -240,6 +240,16 @@ fn run_selects_fast_path_with_identical_samples_and_summary() {
         .expect("generic run");
         assert_eq!(a.len(), b.len(), "{name}: sample count");
         assert!(a == b, "{name}: samples differ");
+        // the summaries say which path ran (issue 17 item 5), and agree in everything else
+        assert_eq!(ra.stats.path, KernelPath::Fused, "{name}");
+        assert_eq!(ra.stats.isa, mxer::simd::detected(), "{name}");
+        assert_eq!(ra.not_fast, None, "{name}");
+        assert_eq!(rb.stats.path, KernelPath::Generic, "{name}");
+        assert_eq!(rb.not_fast, Some(NotFast::Requested), "{name}");
+        let mut rb = rb;
+        rb.stats.path = ra.stats.path;
+        rb.stats.isa = ra.stats.isa;
+        rb.not_fast = None;
         assert!(ra == rb, "{name}: summaries differ");
     }
 }
@@ -251,19 +261,30 @@ fn selection_rule() {
     assert!(uses_fast_path(&s));
     let mut d = s.clone();
     d.tether.strain_rate_damping_s = 0.01;
-    assert!(!uses_fast_path(&d));
+    assert_eq!(fast_path(&d), Err(NotFast::Damping));
     let mut d = s.clone();
     d.tether.slack = true;
-    assert!(!uses_fast_path(&d));
+    assert_eq!(fast_path(&d), Err(NotFast::Slack));
+    let mut d = s.clone();
+    d.tether.area_moment_m4 = 1e-12;
+    assert_eq!(fast_path(&d), Err(NotFast::Bending));
     let mut d = s.clone();
     d.integrator.method = Method::Rk6;
-    assert!(!uses_fast_path(&d));
+    assert_eq!(fast_path(&d), Err(NotFast::Method));
     let mut five = tether_common::load("rma.ron");
     five.model.stencil = Stencil::Five;
-    assert!(!uses_fast_path(&five));
+    assert_eq!(fast_path(&five), Err(NotFast::FivePointStencil));
     let mut bead = tether_common::load("rma.ron");
     bead.model.formulation = TetherModel::BeadSpring;
-    assert!(!uses_fast_path(&bead));
+    assert_eq!(fast_path(&bead), Err(NotFast::Formulation));
+    // the run's summary names the reason and the generic path
+    let mut d = s.clone();
+    d.tether.strain_rate_damping_s = 0.01;
+    d.duration_s = 10.0;
+    let r = run(&d, &NoMonitor, &mut |_| {}).expect("damped run");
+    assert_eq!(r.stats.path, KernelPath::Generic);
+    assert_eq!(r.stats.isa, mxer::simd::Isa::baseline());
+    assert_eq!(r.not_fast, Some(NotFast::Damping));
     // the model-level gate agrees: damping is refused by FastRk4::new too
     let mut p = TetherParams::from_scenario(&s);
     p.damping_c = 0.01;
@@ -285,4 +306,133 @@ fn blow_up_is_reported_like_the_generic_path() {
     let eb =
         run_with_model(&s, Staggered::new(&p, g), &NoMonitor, &mut |_| {}).expect_err("unstable");
     assert_eq!(format!("{ea}"), format!("{eb}"));
+}
+
+/// Issue 17 item 5: the RMA scenario and the capture campaigns take the fused path, on the
+/// widest instruction set, and say so.
+#[test]
+fn rma_and_capture_campaigns_take_the_fused_path() {
+    let mut s = tether_common::load("rma.ron");
+    assert_eq!(fast_path(&s), Ok(()));
+    s.duration_s = 50.0;
+    let r = run(&s, &NoMonitor, &mut |_| {}).expect("rma");
+    assert_eq!(r.stats.path, KernelPath::Fused);
+    assert_eq!(r.stats.isa, mxer::simd::detected());
+    assert_eq!(r.not_fast, None);
+    for name in [
+        "capture_quick.ron",
+        "capture_table2.ron",
+        "capture_convergence.ron",
+    ] {
+        let sc = capture_scenario(name);
+        let plan = mxer::capture::window::base_plan(&sc).expect("plan");
+        let k =
+            mxer::capture::flight::kernel_of(&plan, &mxer::capture::window::nominal_params(&sc));
+        assert_eq!(k.orbit, KernelPath::Fused, "{name}: {:?}", k.not_fast);
+        assert_eq!(k.isa, mxer::simd::detected(), "{name}");
+    }
+}
+
+fn capture_scenario(name: &str) -> mxer::capture::CaptureScenario {
+    let path = format!("{}/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+    match mxer::scenario::load(std::path::Path::new(&path)) {
+        Ok(mxer::scenario::Scenario::Capture(s)) => *s,
+        Ok(_) => panic!("{path}: not a capture scenario"),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// Issue 17 item 1: every instruction set this machine has gives the baseline's bits on the
+/// RMA orbit (both schemes, one whole orbit) and on a capture sample's tether (the Table 2
+/// campaign's nominal sample, 2000 s). Bound 0: see `mxer::simd` (IEEE operations are
+/// correctly rounded at every width; no contraction, no approximate reciprocals, no
+/// reordered reductions).
+#[test]
+fn every_isa_gives_the_baseline_bits() {
+    use mxer::simd::{available, Isa};
+    let sc = capture_scenario("capture_table2.ron");
+    let plan = mxer::capture::window::base_plan(&sc).expect("plan");
+    let mut cap =
+        mxer::capture::flight::tether_scenario(&plan, &mxer::capture::window::nominal_params(&sc));
+    cap.duration_s = 2000.0;
+    let mut rma3 = tether_common::load("rma.ron");
+    rma3.duration_s = 3000.0;
+    let mut rmas = rma_staggered();
+    rmas.duration_s = 3000.0;
+    for (name, s) in [
+        ("RMA staggered", rmas),
+        ("RMA 3-point", rma3),
+        ("capture sample", cap),
+    ] {
+        let p = TetherParams::from_scenario(&s);
+        let g = PointGravity {
+            mu: mu_of(&s).expect("orbit"),
+        };
+        let (fast, y0) = if s.model.formulation == TetherModel::Continuum {
+            let m = Continuum::new(&p, s.model.stencil, g);
+            let lay = initial_state(&s, m.node_masses()).expect("layout");
+            (FastRk4::new_three(&m).expect("fused"), m.state_from(&lay))
+        } else {
+            let m = Staggered::new(&p, g);
+            let lay = initial_state(&s, m.node_masses()).expect("layout");
+            (FastRk4::new(&m).expect("fused"), m.state_from(&lay))
+        };
+        let mut base = y0.clone();
+        let mut f = fast.clone().with_isa(Isa::baseline()).expect("baseline");
+        let (st, _) = f
+            .propagate(&mut base, s.integrator.dt_s, s.duration_s)
+            .expect("run");
+        assert_eq!(st.isa, Isa::baseline());
+        for isa in available() {
+            let mut y = y0.clone();
+            let mut f = fast.clone().with_isa(isa).expect("available");
+            let (st, _) = f
+                .propagate(&mut y, s.integrator.dt_s, s.duration_s)
+                .expect("run");
+            assert_eq!(st.isa, isa);
+            assert_same_bits(&base, &y, &format!("{name} on {isa}"));
+        }
+    }
+}
+
+/// Issue 17 item 1: the widest instruction set the CPU reports (`/proc/cpuinfo` flags, read
+/// independently of `is_x86_feature_detected!`) is the one that runs.
+#[test]
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+fn the_widest_isa_of_the_cpu_runs() {
+    use mxer::simd::Isa;
+    let info = std::fs::read_to_string("/proc/cpuinfo").expect("/proc/cpuinfo");
+    let flags: Vec<&str> = info
+        .lines()
+        .find(|l| l.starts_with("flags"))
+        .expect("a flags line")
+        .split_whitespace()
+        .collect();
+    let want = if flags.contains(&"avx512f") {
+        Isa::Avx512
+    } else if flags.contains(&"avx2") {
+        Isa::Avx2
+    } else {
+        Isa::Sse2
+    };
+    assert_eq!(mxer::simd::detected(), want);
+    let mut s = rma_staggered();
+    s.duration_s = 10.0;
+    let r = run(&s, &NoMonitor, &mut |_| {}).expect("rma");
+    assert_eq!(r.stats.isa, want);
+    // a variant the CPU lacks is refused, not silently replaced
+    for isa in [Isa::Avx2, Isa::Avx512] {
+        if isa > want {
+            assert!(!mxer::simd::available().contains(&isa));
+            assert!(mxer::simd::run_on(isa, Nop).is_err());
+        }
+    }
+}
+
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+struct Nop;
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+impl mxer::simd::Kernel for Nop {
+    type Output = ();
+    fn run(self) {}
 }

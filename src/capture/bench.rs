@@ -70,6 +70,7 @@ pub fn run_streaming(
             kinematics: None,
             tip_paths: Vec::new(),
             warnings: Vec::new(),
+            kernel: None,
             error: Some("the campaign thread panicked".into()),
         })
     })

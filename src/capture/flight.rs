@@ -19,13 +19,14 @@ use std::ops::ControlFlow;
 use serde::{Deserialize, Serialize};
 
 use crate::integrate::{
-    integrate_dense, Direction, Event, EventHit, IntegrateError, IntegratorConfig, Locator, Method,
-    Step, Within,
+    integrate_dense, Direction, Event, EventHit, IntegrateError, IntegratorConfig, KernelPath,
+    Locator, Method, Step, Within,
 };
 use crate::monitor::Monitor;
+use crate::simd::Isa;
 use crate::tether::{
-    initial_state, BeadSpring, Continuum, EndBody, Environment, FastRk4, InitialShape,
-    InitialState, ModelConfig, OrbitSpec, Staggered, Stencil, TetherModel, TetherParams,
+    initial_state, BeadSpring, Continuum, EndBody, Environment, FastRk4, ForceModel, InitialShape,
+    InitialState, ModelConfig, NotFast, OrbitSpec, Staggered, Stencil, TetherModel, TetherParams,
     TetherProperties, TetherScenario, TetherSystem, DEFAULT_MAX_STEPS,
 };
 
@@ -258,14 +259,8 @@ pub fn fly(
         TetherModel::ContinuumStaggered => {
             let m = Staggered::new(&tp, g);
             // The fused RK4 of the tether engine (`tether::FastRk4`) flies the orbit up to
-            // the search window; it has no dense output, which only the window needs.
-            let fast =
-                if plan.fast && plan.integrator.method == Method::Rk4 && plan.series_every_s == 0.0
-                {
-                    FastRk4::new(&m)
-                } else {
-                    None
-                };
+            // the search window; the window itself is on the generic dense output.
+            let fast = fused(plan, &m).ok();
             fly_model(plan, &ts, m, fast, monitor)
         }
         TetherModel::BeadSpring => fly_model(plan, &ts, BeadSpring::new(&tp, g), None, monitor),
@@ -276,6 +271,62 @@ pub fn fly(
             None,
             monitor,
         ),
+    }
+}
+
+/// The fused RK4 for the orbit of a plan on `m`, or why not (the one rule [`fly`] and
+/// [`kernel_of`] share).
+fn fused<F: ForceModel>(plan: &FlightPlan, m: &Staggered<F>) -> Result<FastRk4, NotFast> {
+    if !plan.fast {
+        return Err(NotFast::Requested);
+    }
+    if plan.integrator.method != Method::Rk4 {
+        return Err(NotFast::Method);
+    }
+    if plan.series_every_s != 0.0 {
+        return Err(NotFast::DenseOutput);
+    }
+    FastRk4::try_new(m)
+}
+
+/// Which code paths the flights of a plan take (issue 17 item 5: shown in the run's
+/// summary): the orbit up to the search window, on which instruction set, why not fused,
+/// and the window's closest-approach search.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FlightKernel {
+    /// The orbit from t = 0 to the last grid point before the window.
+    pub orbit: KernelPath,
+    /// The instruction set of the orbit's kernel.
+    pub isa: Isa,
+    /// Why the orbit is not on the fused path (`None` when it is).
+    pub not_fast: Option<NotFast>,
+    /// The search window (dense output and the event locator).
+    pub window: KernelPath,
+}
+
+/// [`FlightKernel`] of `plan` flying sample `p` (the rule [`fly`] applies).
+pub fn kernel_of(plan: &FlightPlan, p: &SampleParams) -> FlightKernel {
+    let ts = tether_scenario(plan, p);
+    let tp = TetherParams::from_scenario(&ts);
+    let fast = match plan.formulation {
+        TetherModel::ContinuumStaggered => {
+            fused(plan, &Staggered::new(&tp, ts.environment.force()))
+        }
+        _ => Err(NotFast::Formulation),
+    };
+    match fast {
+        Ok(f) => FlightKernel {
+            orbit: KernelPath::Fused,
+            isa: f.isa(),
+            not_fast: None,
+            window: KernelPath::Generic,
+        },
+        Err(w) => FlightKernel {
+            orbit: KernelPath::Generic,
+            isa: Isa::baseline(),
+            not_fast: Some(w),
+            window: KernelPath::Generic,
+        },
     }
 }
 

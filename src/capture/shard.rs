@@ -140,6 +140,9 @@ pub fn merge_files(parts: Vec<(String, ShardFile)>) -> Result<CaptureResults, Ca
         kinematics: None,
         tip_paths: Vec::new(),
         warnings: Vec::new(),
+        kernel: super::window::base_plan(&sc)
+            .ok()
+            .map(|p| super::flight::kernel_of(&p, &super::window::nominal_params(&sc))),
         error: None,
     };
     finish(

@@ -223,6 +223,8 @@ pub struct CaptureResults {
     /// The tip-path survey (section C Fig. 4; whole campaigns only).
     pub tip_paths: Vec<TipPath>,
     pub warnings: Vec<String>,
+    /// Which code paths and instruction set the flights take (issue 17 item 5).
+    pub kernel: Option<crate::capture::flight::FlightKernel>,
     /// An error that stopped the campaign (invalid set-up, failed nominal run).
     pub error: Option<String>,
 }
@@ -659,6 +661,7 @@ pub fn study(
         kinematics: None,
         tip_paths: Vec::new(),
         warnings: Vec::new(),
+        kernel: None,
         error: None,
     };
     let mut c = crate::validate::Checker::new();
@@ -673,6 +676,9 @@ pub fn study(
         );
         return r;
     }
+    r.kernel = base_plan(sc)
+        .ok()
+        .map(|p| crate::capture::flight::kernel_of(&p, &nominal_params(sc)));
     match table2(sc) {
         Ok(t) => r.table2 = Some(t),
         Err(e) => r.warnings.push(format!("Table 2: {e}")),

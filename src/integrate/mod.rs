@@ -226,6 +226,35 @@ pub struct Stats {
     pub lu_factorizations: u64,
     /// Newton iterations, each costing one rhs evaluation (BDF only).
     pub newton_iterations: u64,
+    /// Which code path integrated (issue 17: visible, never a silent fall-back).
+    #[serde(default)]
+    pub path: KernelPath,
+    /// The instruction set the integration's kernel ran on (the build's baseline for the
+    /// generic path, which is not dispatched).
+    #[serde(default)]
+    pub isa: crate::simd::Isa,
+}
+
+/// The code path of an integration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum KernelPath {
+    /// [`integrate`] and friends on an [`OdeSystem`] (any model, any method): the reference.
+    #[default]
+    Generic,
+    /// A fused fixed-step kernel of one model (`tether::FastRk4`).
+    Fused,
+    /// The fused kernel on several samples in lockstep, one per SIMD lane.
+    Ensemble,
+}
+
+impl std::fmt::Display for KernelPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            KernelPath::Generic => "generic",
+            KernelPath::Fused => "fused",
+            KernelPath::Ensemble => "ensemble",
+        })
+    }
 }
 
 /// Why an integration stopped without reaching `t_end`. When it is returned, the `y` passed

@@ -35,6 +35,19 @@ pub fn capture_table(r: &CaptureResults) -> String {
             c.seed
         );
     }
+    if let Some(k) = &r.kernel {
+        let _ = writeln!(
+            o,
+            "flights: orbit on the {} path on {}{}, search window on the {} path",
+            k.orbit,
+            k.isa,
+            match &k.not_fast {
+                Some(w) => format!(" (fused RK4 not taken: {w})"),
+                None => String::new(),
+            },
+            k.window
+        );
+    }
     if !r.windows.is_empty() {
         windows(&mut o, &r.windows);
     }

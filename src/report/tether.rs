@@ -254,6 +254,16 @@ pub fn tether_table(r: &TetherResults) -> String {
             "steps {} (rejected {}), rhs evaluations {}, Jacobians {}, LU {}",
             st.steps, st.rejected, st.rhs_evals, st.jacobian_evals, st.lu_factorizations
         );
+        let _ = writeln!(
+            o,
+            "path {} on {}{}",
+            st.path,
+            st.isa,
+            match &s.not_fast {
+                Some(w) => format!(" (fused RK4 not taken: {w})"),
+                None => String::new(),
+            }
+        );
         let _ = writeln!(o, "energy drift (relative) {}", sig(s.energy_drift_rel));
         let _ = writeln!(
             o,

@@ -46,9 +46,10 @@ use std::ops::ControlFlow;
 
 use super::force::{point_gravity, ForceModel};
 use crate::integrate::{
-    check_inputs, fixed_step_count, fixed_step_time, IntegrateError, IntegratorConfig, Method,
-    Stats,
+    check_inputs, fixed_step_count, fixed_step_time, IntegrateError, IntegratorConfig, KernelPath,
+    Method, Stats,
 };
+use crate::simd::{self, Isa, Unsupported};
 
 /// Why a run does not take the fused path: the first thing the kernels cannot carry
 /// ([`super::fast_path`], [`FastRk4::try_new`]).
@@ -73,6 +74,10 @@ pub enum NotFast {
     /// A part of the force other than point gravity (its name, from
     /// [`ForceModel::parts`]).
     Force(&'static str),
+    /// The caller asked for the generic path ([`super::run_with_model`]).
+    Requested,
+    /// The run needs dense output outside the fused part (a series or a track).
+    DenseOutput,
 }
 
 impl std::fmt::Display for NotFast {
@@ -86,6 +91,8 @@ impl std::fmt::Display for NotFast {
             NotFast::Bending => write!(f, "bending"),
             NotFast::Reeling => write!(f, "reeling"),
             NotFast::FewNodes => write!(f, "fewer than 3 nodes"),
+            NotFast::DenseOutput => write!(f, "dense output is asked for (series)"),
+            NotFast::Requested => write!(f, "the generic path was asked for (run_with_model)"),
             NotFast::Force(part) => {
                 write!(f, "the force has a part the kernels cannot carry: {part}")
             }
@@ -276,6 +283,8 @@ pub struct FastRk4 {
     /// Segment forces P_j: blocks px, py, pz of n - 1.
     pf: Vec<f64>,
     buf: Vec<f64>,
+    /// The instruction set the steps run on ([`simd::detected`] unless [`FastRk4::with_isa`]).
+    isa: Isa,
 }
 
 /// RK4 coefficients, as [`crate::integrate::rk::RK4`] holds them.
@@ -298,7 +307,23 @@ impl FastRk4 {
             kd: vec![0.0; 6 * n],
             pf: vec![0.0; 3 * n],
             buf: vec![0.0; 9 * n],
+            isa: simd::detected(),
         }
+    }
+
+    /// The same integrator on instruction set `isa` (the bits do not change; see
+    /// [`crate::simd`]), or why not.
+    pub fn with_isa(mut self, isa: Isa) -> Result<Self, Unsupported> {
+        if !isa.is_supported() {
+            return Err(Unsupported(isa));
+        }
+        self.isa = isa;
+        Ok(self)
+    }
+
+    /// The instruction set the steps run on.
+    pub fn isa(&self) -> Isa {
+        self.isa
     }
 
     /// Integrate `y` (node-major, as [`Staggered`](super::Staggered)) from 0 to `t_end` with RK4 steps of
@@ -327,7 +352,11 @@ impl FastRk4 {
     ) -> Result<(Stats, f64), IntegrateError> {
         let n = self.p.n;
         check_inputs(&Dim(9 * n), cfg, t0, y, t_end)?;
-        let mut stats = Stats::default();
+        let mut stats = Stats {
+            path: KernelPath::Fused,
+            isa: self.isa,
+            ..Stats::default()
+        };
         if observer(t0, &mut AosStateAny(y, self.p.strains())).is_break() || t_end == t0 {
             return Ok((stats, t0));
         }
@@ -338,11 +367,12 @@ impl FastRk4 {
         for k in 0..nsteps {
             let t1 = fixed_step_time(t0, t_end, dt, k + 1, nsteps);
             let h = t1 - t;
+            let isa = self.isa;
             let finite = match (self.p.mu, self.p.three.is_some()) {
-                (Some(mu), false) => self.step::<true, false>(h, mu),
-                (None, false) => self.step::<false, false>(h, 0.0),
-                (Some(mu), true) => self.step::<true, true>(h, mu),
-                (None, true) => self.step::<false, true>(h, 0.0),
+                (Some(mu), false) => StepOp::<true, false>(self, h, mu).on(isa),
+                (None, false) => StepOp::<false, false>(self, h, 0.0).on(isa),
+                (Some(mu), true) => StepOp::<true, true>(self, h, mu).on(isa),
+                (None, true) => StepOp::<false, true>(self, h, 0.0).on(isa),
             };
             stats.rhs_evals += 4;
             if !finite {
@@ -369,6 +399,7 @@ impl FastRk4 {
 
     /// One RK4 step of size h from `self.y` into `self.acc`; false when the result is not
     /// finite.
+    #[inline(always)]
     fn step<const GRAV: bool, const THREE: bool>(&mut self, h: f64, mu: f64) -> bool {
         let ha = RK4_A.map(|a| h * a);
         let hb = RK4_B.map(|b| h * b);
@@ -387,6 +418,27 @@ impl FastRk4 {
         stage::<GRAV, THREE, false, true>(p, mu, a, y, b, acc, kd, pf, ha[1], hb[1]);
         stage::<GRAV, THREE, false, true>(p, mu, b, y, a, acc, kd, pf, ha[2], hb[2]);
         stage::<GRAV, THREE, false, false>(p, mu, a, y, b, acc, kd, pf, 0.0, hb[3]) == 0
+    }
+}
+
+/// One step as a [`simd::Kernel`], so it is compiled for the chosen instruction set.
+struct StepOp<'a, const GRAV: bool, const THREE: bool>(&'a mut FastRk4, f64, f64);
+
+impl<const GRAV: bool, const THREE: bool> simd::Kernel for StepOp<'_, GRAV, THREE> {
+    type Output = bool;
+    #[inline(always)]
+    fn run(self) -> bool {
+        self.0.step::<GRAV, THREE>(self.1, self.2)
+    }
+}
+
+impl<const GRAV: bool, const THREE: bool> StepOp<'_, GRAV, THREE> {
+    #[inline(always)]
+    fn on(self, isa: Isa) -> bool {
+        match simd::run_on(isa, self) {
+            Ok(ok) => ok,
+            Err(_) => unreachable!("FastRk4's instruction set is checked when it is set"),
+        }
     }
 }
 

@@ -117,7 +117,12 @@ pub struct RunSummary {
     pub cfl: CflEstimate,
     /// Warnings raised before or during the run (e.g. dt above the CFL bound).
     pub warnings: Vec<String>,
+    /// Work counters, and which path and instruction set ran (`stats.path`, `stats.isa`).
     pub stats: Stats,
+    /// Why the fused RK4 path was not taken (`None` when it was): issue 17, no silent
+    /// fall-back. Written, not read back (a force part is named by a `&'static str`).
+    #[serde(default, skip_deserializing)]
+    pub not_fast: Option<NotFast>,
     /// Time reached, s.
     pub t_end_s: f64,
     /// True when the monitor cancelled the run (the summary covers what was done).
@@ -269,12 +274,22 @@ pub fn run(
             let fast = FastRk4::try_new(&m);
             run_fast(s, m, fast, monitor, sink)
         }
-        TetherModel::BeadSpring => run_with_model(s, BeadSpring::new(&p, force), monitor, sink),
+        TetherModel::BeadSpring => {
+            run_with_model(s, BeadSpring::new(&p, force), monitor, sink).map(|r| r.why(s))
+        }
         TetherModel::ContinuumRigidRelative => {
             let inner = Continuum::new(&p, s.model.stencil, force);
             let lay = initial_state(s, inner.node_masses())?;
-            run_with_model(s, RigidRelative::new(inner, &lay), monitor, sink)
+            run_with_model(s, RigidRelative::new(inner, &lay), monitor, sink).map(|r| r.why(s))
         }
+    }
+}
+
+impl RunSummary {
+    /// The summary of [`run`]'s generic path with the reason it was taken.
+    fn why(mut self, s: &TetherScenario) -> Self {
+        self.not_fast = fast_path(s).err();
+        self
     }
 }
 
@@ -489,17 +504,22 @@ fn run_fast<S: TetherSystem>(
     monitor: &dyn Monitor,
     sink: &mut dyn FnMut(&Sample),
 ) -> Result<RunSummary, TetherError> {
-    let fast = fast.ok().filter(|_| uses_fast_path(s));
-    let Some(mut fast) = fast else {
-        return run_with_model(s, model, monitor, sink);
+    let why = fast_path(s).and(fast.as_ref().map(|_| ()).map_err(|w| *w));
+    let (Ok(()), Ok(mut fast)) = (why, fast) else {
+        return run_with_model(s, model, monitor, sink).map(|mut r| {
+            r.not_fast = why.err();
+            r
+        });
     };
     check(s)?;
     let layout = initial_state(s, model.node_masses())?;
     let mut y = model.state_from(&layout);
     let cfg = &s.integrator;
-    run_driven(s, &mut model, &mut y, monitor, sink, &mut |_m, y, obs| {
+    let mut r = run_driven(s, &mut model, &mut y, monitor, sink, &mut |_m, y, obs| {
         fast.integrate(cfg, 0.0, y, s.duration_s, obs)
-    })
+    })?;
+    r.not_fast = None;
+    Ok(r)
 }
 
 /// The generic path: `integrate` with the scenario's integrator.
@@ -721,6 +741,7 @@ fn run_driven<S: TetherSystem>(
         cfl,
         warnings,
         stats,
+        not_fast: Some(NotFast::Requested),
         t_end_s: t_end,
         cancelled,
         samples_emitted: samples,
