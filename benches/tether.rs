@@ -393,12 +393,21 @@ fn fast_table(rma: &TetherScenario) {
             std::hint::black_box(&y);
             r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
         });
-        let fused = min_times(15, || {
-            let mut y = y0.clone();
-            let r = fast.propagate(&mut y, cfg.dt_s, part);
-            std::hint::black_box(&y);
-            r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
-        });
+        let mut fused = (0.0, 0.0, 0);
+        for isa in mxer::simd::available() {
+            let mut f = fast.clone().with_isa(isa).expect("available");
+            let t = min_times(15, || {
+                let mut y = y0.clone();
+                let r = f.propagate(&mut y, cfg.dt_s, part);
+                std::hint::black_box(&y);
+                r.map(|(st, _)| st.rhs_evals).unwrap_or(0)
+            });
+            if isa == mxer::simd::detected() {
+                fused = t;
+            } else {
+                rows.push((format!("{scheme}: fused fast path (FastRk4) on {isa}"), t));
+            }
+        }
         let (_, ro, yg) = time_rk4(sys.as_mut(), &y0, &cfg, s.duration_s, 1);
         r_orbit = ro;
         let mut yf = y0.clone();
@@ -410,7 +419,13 @@ fn fast_table(rma: &TetherScenario) {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         rows.push((format!("{scheme}: generic RK4 (integrate + rhs)"), generic));
-        rows.push((format!("{scheme}: fused fast path (FastRk4)"), fused));
+        rows.push((
+            format!(
+                "{scheme}: fused fast path (FastRk4) on {} (dispatched)",
+                fast.isa()
+            ),
+            fused,
+        ));
         bits.push((scheme, generic, fused, yg == yf, dmax));
     }
     let load1 = loadavg();

@@ -10,14 +10,17 @@
 //!   checks, no strided interleave, no per-node branch; the two end nodes are handled
 //!   outside the loops);
 //! - RK4 stages fused with the right-hand side: each stage runs the kernel's two passes
-//!   (segments or nodes: P = N chi / eta; then dv and chi_dot into a 6 n scratch), then two
-//!   update loops of four streams each write the next stage state `y + (h a) k` and add
-//!   `(h b) k` to the running combination; k for r is the stage state's v block itself, the
-//!   stage derivatives are not kept (the generic core makes 4 copies and 7 axpy passes over
-//!   9n per step besides the 4 rhs calls). A first version fused the updates into the
-//!   kernel loops themselves: 31 streams per loop spilled the address registers and it was
-//!   1.2x the generic path where this one is 1.4-1.6x (portable build) and 2.4-2.6x
-//!   (`target-cpu=native`, AVX-512);
+//!   (segments or nodes: P = N chi / eta; then dv and chi_dot into that stage's 6 n block
+//!   of stage derivatives), then one update loop writes the next stage state `y + (h a)
+//!   k`; k for r is the stage state's v block itself. The step's combination `y + (h b_1)
+//!   k_1 + ... + (h b_4) k_4` is formed once at the end from the four stored derivatives, in
+//!   the generic core's left-to-right order (issue 17: a running sum updated at every stage
+//!   cost 9 more stores per node and stage, and the profile had the stage updates at about
+//!   45 % of the kernel's time; the change is 12 % faster, the same bits). A first version
+//!   fused the updates into the kernel loops themselves: 31 streams per loop spilled the
+//!   address registers;
+//! - runtime SIMD dispatch ([`crate::simd`]): each step is compiled for the baseline, AVX2
+//!   and AVX-512F, and runs on the widest the CPU has (the same bits on each);
 //! - the finite check of the generic driver is folded into the last stage (an integer OR of
 //!   `x * 0`, which is NaN exactly when x is not finite).
 //!
@@ -235,51 +238,18 @@ impl<S> StepState<S> for SoaState<'_> {
 
 const MAG: u64 = !(1u64 << 63);
 
-/// The RK4 update over one block of entries: the next stage state `out = y + ha k` (when
-/// `OUT`) and the running combination `acc = y + hb k` (first stage) or `acc + hb k`.
-/// At the last stage (`!OUT`) returns the OR of `(acc * 0).to_bits()` without its sign bit:
-/// 0 iff every entry is finite.
-#[inline(always)]
-fn update<const FIRST: bool, const OUT: bool>(
-    k: &[f64],
-    y: &[f64],
-    out: &mut [f64],
-    acc: &mut [f64],
-    ha: f64,
-    hb: f64,
-) -> u64 {
-    let len = k.len();
-    let (y, out, acc) = (&y[..len], &mut out[..len], &mut acc[..len]);
-    let mut bad = 0u64;
-    for i in 0..len {
-        if OUT {
-            out[i] = y[i] + ha * k[i];
-        }
-        let v = if FIRST {
-            y[i] + hb * k[i]
-        } else {
-            acc[i] + hb * k[i]
-        };
-        acc[i] = v;
-        if !OUT {
-            bad |= (v * 0.0).to_bits() & MAG;
-        }
-    }
-    bad
-}
-
 /// Fused fixed-step RK4 integrator of a [`Staggered`](super::Staggered) tether (see the module docs).
 #[derive(Clone, Debug)]
 pub struct FastRk4 {
     p: FastParams,
-    /// State, stage states and the running RK4 combination, each 9 n (block layout).
+    /// State and the three later stage states, each 9 n (block layout); the step's result
+    /// goes to `acc` (9 n), then swaps with `y`.
     y: Vec<f64>,
-    a: Vec<f64>,
-    b: Vec<f64>,
+    st: [Vec<f64>; 3],
     acc: Vec<f64>,
-    /// Stage derivatives of v and chi, 6 n (blocks dvx, dvy, dvz, dcx, dcy, dcz); the
-    /// derivative of r is the stage state's v block itself.
-    kd: Vec<f64>,
+    /// Stage derivatives of v and chi, 6 n each (blocks dvx, dvy, dvz, dcx, dcy, dcz), one
+    /// per stage; the derivative of r is the stage state's v block itself.
+    kd: [Vec<f64>; 4],
     /// Segment forces P_j: blocks px, py, pz of n - 1.
     pf: Vec<f64>,
     buf: Vec<f64>,
@@ -301,10 +271,9 @@ impl FastRk4 {
         Self {
             p,
             y: vec![0.0; 9 * n],
-            a: vec![0.0; 9 * n],
-            b: vec![0.0; 9 * n],
+            st: std::array::from_fn(|_| vec![0.0; 9 * n]),
             acc: vec![0.0; 9 * n],
-            kd: vec![0.0; 6 * n],
+            kd: std::array::from_fn(|_| vec![0.0; 6 * n]),
             pf: vec![0.0; 3 * n],
             buf: vec![0.0; 9 * n],
             isa: simd::detected(),
@@ -406,18 +375,26 @@ impl FastRk4 {
         let Self {
             p,
             y,
-            a,
-            b,
+            st,
             acc,
             kd,
             pf,
             ..
         } = self;
-        // k1 at y -> a; k2 at a -> b; k3 at b -> a; k4 at a (no next state: `b` untouched)
-        stage::<GRAV, THREE, true, true>(p, mu, y, y, a, acc, kd, pf, ha[0], hb[0]);
-        stage::<GRAV, THREE, false, true>(p, mu, a, y, b, acc, kd, pf, ha[1], hb[1]);
-        stage::<GRAV, THREE, false, true>(p, mu, b, y, a, acc, kd, pf, ha[2], hb[2]);
-        stage::<GRAV, THREE, false, false>(p, mu, a, y, b, acc, kd, pf, 0.0, hb[3]) == 0
+        let [s2, s3, s4] = st;
+        let [k1, k2, k3, k4] = kd;
+        // k_i at stage state x_i into kd[i]; the next stage state y + (h a_i) k_i. The
+        // combination y + (h b_1) k_1 + ... + (h b_4) k_4 is formed once at the end, left
+        // to right (the generic core's order), from the stored stage derivatives: 18 stores
+        // per node and stage fewer than a running sum updated at every stage.
+        rhs::<GRAV, THREE>(p, mu, y, k1, pf);
+        next_stage(p, y, y, k1, s2, ha[0]);
+        rhs::<GRAV, THREE>(p, mu, s2, k2, pf);
+        next_stage(p, s2, y, k2, s3, ha[1]);
+        rhs::<GRAV, THREE>(p, mu, s3, k3, pf);
+        next_stage(p, s3, y, k3, s4, ha[2]);
+        rhs::<GRAV, THREE>(p, mu, s4, k4, pf);
+        combine(p, [y, s2, s3, s4], y, [k1, k2, k3, k4], acc, hb) == 0
     }
 }
 
@@ -467,73 +444,111 @@ impl<S> StepState<S> for AosStateAny<'_> {
     }
 }
 
-/// One fused stage: f at the stage state `x` (kernel passes into `kd` and `pf`), then the
-/// RK4 updates of the next stage state `out` (when `OUT`) and of `acc`. Returns 0 unless
-/// `!OUT` and an entry of `acc` is not finite.
-#[allow(clippy::too_many_arguments)]
+/// f at the stage state `x` into `kd` (segment forces into `pf`).
+///
+/// **Where a whole-tether pre-pass goes** (issue 17 item 4, the electrodynamic force): its
+/// current follows the EMF integrated along the whole tether, `(v x B) . chi ds` summed over
+/// the nodes, and switches sign with the spin phase, so it cannot be a per-node closed form.
+/// The plan: [`FastParams`] gains the force's pre-pass (as [`ForceModel::prepare`] for the
+/// generic path) and this function runs it first, as a reduction over the stage state `x`
+/// in a fixed node order (the same order on every instruction set and lane count, so the
+/// bits stay those of the baseline), into a few scalars per stage (the current I); pass 2
+/// then adds the per-node force `I chi x B / M_i` beside point gravity, one more stream of
+/// node data (B at r_i) and no extra pass over the state. J2 and a dipole field are closed
+/// forms of r and belong in pass 2 itself (issue 19).
 #[inline(always)]
-fn stage<const GRAV: bool, const THREE: bool, const FIRST: bool, const OUT: bool>(
+fn rhs<const GRAV: bool, const THREE: bool>(
     p: &FastParams,
     mu: f64,
     x: &[f64],
-    y: &[f64],
-    out: &mut [f64],
-    acc: &mut [f64],
     kd: &mut [f64],
     pf: &mut [f64],
-    ha: f64,
-    hb: f64,
-) -> u64 {
+) {
     match (THREE, p.three) {
         (true, Some(q)) => kernel_three::<GRAV>(p, &q, mu, x, kd, pf),
         _ => kernel::<GRAV>(p, mu, x, kd, pf),
     }
-    let n = p.n;
-    // A fixed end has r' = 0 (not its v): its r entries are redone after the loop, from
-    // the combination as it was before.
-    let ends = [0, n - 1];
-    let mut saved = [[0.0; 3]; 2];
-    for e in 0..2 {
-        if p.fixed[e] {
-            for q in 0..3 {
-                saved[e][q] = acc[(R + q) * n + ends[e]];
-            }
-        }
+}
+
+/// `out = y + ha k` over one block of entries.
+#[inline(always)]
+fn axpy(k: &[f64], y: &[f64], out: &mut [f64], ha: f64) {
+    let len = k.len();
+    let (y, out) = (&y[..len], &mut out[..len]);
+    for i in 0..len {
+        out[i] = y[i] + ha * k[i];
     }
-    // r' = v: the k of the r blocks is the stage state's v blocks
-    let mut bad = update::<FIRST, OUT>(
+}
+
+/// The next stage state `out = y + ha k` of the stage at `x` with derivatives `kd` (the r
+/// blocks' k is `x`'s v blocks; a fixed end has r' = 0).
+#[inline(always)]
+fn next_stage(p: &FastParams, x: &[f64], y: &[f64], kd: &[f64], out: &mut [f64], ha: f64) {
+    let n = p.n;
+    axpy(
         &x[V * n..(V + 3) * n],
         &y[R * n..(R + 3) * n],
         &mut out[R * n..(R + 3) * n],
-        &mut acc[R * n..(R + 3) * n],
         ha,
-        hb,
     );
-    bad |= update::<FIRST, OUT>(
-        &kd[..6 * n],
-        &y[V * n..9 * n],
-        &mut out[V * n..9 * n],
-        &mut acc[V * n..9 * n],
-        ha,
-        hb,
-    );
-    for e in 0..2 {
+    axpy(&kd[..6 * n], &y[V * n..9 * n], &mut out[V * n..9 * n], ha);
+    for (e, i) in [(0usize, 0usize), (1, n - 1)] {
         if p.fixed[e] {
             for q in 0..3 {
-                let j = (R + q) * n + ends[e];
-                let k = 0.0;
-                if OUT {
-                    out[j] = y[j] + ha * k;
-                }
-                let v = if FIRST {
-                    y[j] + hb * k
-                } else {
-                    saved[e][q] + hb * k
-                };
+                let j = (R + q) * n + i;
+                out[j] = y[j] + ha * 0.0;
+            }
+        }
+    }
+}
+
+/// `acc = (((y + hb1 k1) + hb2 k2) + hb3 k3) + hb4 k4` over one block; returns the OR of
+/// `(acc * 0).to_bits()` without its sign bit: 0 iff every entry is finite.
+#[inline(always)]
+fn combine4(k: [&[f64]; 4], y: &[f64], acc: &mut [f64], hb: [f64; 4]) -> u64 {
+    let len = acc.len();
+    let (k1, k2, k3, k4) = (&k[0][..len], &k[1][..len], &k[2][..len], &k[3][..len]);
+    let y = &y[..len];
+    let mut bad = 0u64;
+    for i in 0..len {
+        let v = (((y[i] + hb[0] * k1[i]) + hb[1] * k2[i]) + hb[2] * k3[i]) + hb[3] * k4[i];
+        acc[i] = v;
+        bad |= (v * 0.0).to_bits() & MAG;
+    }
+    bad
+}
+
+/// The step's result from the stage states `x` (for the r blocks' k) and derivatives `kd`
+/// into `acc`; 0 unless an entry is not finite.
+#[inline(always)]
+fn combine(
+    p: &FastParams,
+    x: [&[f64]; 4],
+    y: &[f64],
+    kd: [&[f64]; 4],
+    acc: &mut [f64],
+    hb: [f64; 4],
+) -> u64 {
+    let n = p.n;
+    let mut bad = combine4(
+        x.map(|s| &s[V * n..(V + 3) * n]),
+        &y[R * n..(R + 3) * n],
+        &mut acc[R * n..(R + 3) * n],
+        hb,
+    );
+    bad |= combine4(
+        kd.map(|s| &s[..6 * n]),
+        &y[V * n..9 * n],
+        &mut acc[V * n..9 * n],
+        hb,
+    );
+    for (e, i) in [(0usize, 0usize), (1, n - 1)] {
+        if p.fixed[e] {
+            for q in 0..3 {
+                let j = (R + q) * n + i;
+                let v = (((y[j] + hb[0] * 0.0) + hb[1] * 0.0) + hb[2] * 0.0) + hb[3] * 0.0;
                 acc[j] = v;
-                if !OUT {
-                    bad |= (v * 0.0).to_bits() & MAG;
-                }
+                bad |= (v * 0.0).to_bits() & MAG;
             }
         }
     }
