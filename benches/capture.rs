@@ -7,7 +7,8 @@
 //! checked), with the cost per sample, per node right-hand side (4 RHS per RK4 step), and
 //! the wall time this gives for 250 samples (target <= 15 s on 2 cores), for the whole
 //! campaign (750) and for 10,000 samples at the quick scenario's resolution (target <= 10
-//! minutes).
+//! minutes). Issue 17: each row beside its goal, with the instruction set the flights ran
+//! on and the code path of their two parts (orbit, search window).
 
 use std::time::Instant;
 
@@ -30,22 +31,39 @@ fn load_average() -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
-/// Seconds per sample on `threads` threads, the steps per sample and the bits.
-fn campaign(s: &CaptureScenario, threads: usize, k: usize) -> (f64, u64, Vec<u64>) {
+/// CPU time of the whole process (all threads), s (user + system, /proc/self/stat, 10 ms
+/// ticks): on a shared machine the wall clock also counts other jobs' time on the cores.
+fn process_cpu_s() -> f64 {
+    let st = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let rest = st.rfind(')').map_or("", |i| &st[i + 2..]);
+    let f: Vec<f64> = rest
+        .split(' ')
+        .skip(11)
+        .take(2)
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    f.iter().sum::<f64>() / 100.0
+}
+
+/// Seconds per sample on `threads` threads (wall), CPU seconds per sample, the steps per
+/// sample and the bits.
+fn campaign(s: &CaptureScenario, threads: usize, k: usize) -> (f64, f64, u64, Vec<u64>) {
     let nom = nominal(s, &NoMonitor).expect("nominal");
     let pool = mxer::campaign::thread_pool(threads);
     let t0 = Instant::now();
+    let c0 = process_cpu_s();
     let c = pool
         .install(|| run_campaign(s, &nom, 0..k, &NoMonitor, &|_| {}))
         .expect("campaign");
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = process_cpu_s() - c0;
     let steps = c.ok().map(|(_, o)| o.steps).sum::<u64>() / k as u64;
     let bits = c
         .ok()
         .flat_map(|(_, o)| o.errors.iter().flat_map(|e| [e.x_m, e.y_m]))
         .map(f64::to_bits)
         .collect();
-    (wall / k as f64, steps, bits)
+    (wall / k as f64, cpu / k as f64, steps, bits)
 }
 
 fn main() {
@@ -62,23 +80,47 @@ fn main() {
         let t0 = Instant::now();
         nominal(&s, &NoMonitor).expect("nominal");
         let nominal_s = t0.elapsed().as_secs_f64();
-        let (one, steps, b1) = campaign(&s, 1, k);
-        let (two, _, b2) = campaign(&s, 2, k);
+        let (one, cpu1, steps, b1) = campaign(&s, 1, k);
+        let (two, cpu2, _, b2) = campaign(&s, 2, k);
         assert_eq!(b1, b2, "1 and 2 threads must give the same bits");
         let n = s.model.nodes as f64;
         let ns_node_rhs = one * 1e9 / (steps as f64 * 4.0 * n);
+        let ns_cpu = cpu1 * 1e9 / (steps as f64 * 4.0 * n);
         println!(
             "{name}: n = {}, dt = {} s, {steps} steps per sample; nominal run {nominal_s:.2} s",
             s.model.nodes, s.model.integrator.dt_s
         );
         println!(
-            "  per sample: {one:.3} s on 1 thread, {two:.3} s on 2 threads (speed-up {:.2}x); {ns_node_rhs:.1} ns per node-RHS",
+            "  per sample: {one:.3} s on 1 thread, {two:.3} s on 2 threads (speed-up {:.2}x); {ns_node_rhs:.1} ns per node-RHS (wall)",
             one / two
         );
-        for total in [250usize, 750, 10_000] {
+        println!(
+            "  CPU per sample: {cpu1:.3} s (1 thread), {cpu2:.3} s (2 threads); {ns_cpu:.1} ns per node-RHS (CPU); \
+             2 idle cores would give 250 samples in about {:.0} s (+ nominal)",
+            250.0 * cpu2 / 2.0
+        );
+        let plan = mxer::capture::window::base_plan(&s).expect("plan");
+        let k = mxer::capture::flight::kernel_of(&plan, &mxer::capture::window::nominal_params(&s));
+        println!(
+            "  flights: orbit on the {} path on {}, search window on the {} path",
+            k.orbit, k.isa, k.window
+        );
+        println!("  | work | ISA | 1 thread s | 2 threads s | ns/node-RHS (1 thread) | goal (2 cores) | met |");
+        println!("  |---|---|---|---|---|---|---|");
+        let goals: &[(usize, f64)] = if name == "capture_table2.ron" {
+            &[(250, 15.0), (750, 45.0)]
+        } else {
+            &[(10_000, 600.0)]
+        };
+        for &(total, goal) in goals {
+            let (t1, t2) = (
+                nominal_s + total as f64 * one,
+                nominal_s + total as f64 * two,
+            );
             println!(
-                "  {total} samples on 2 threads: {:.0} s (+ nominal {nominal_s:.0} s)",
-                total as f64 * two
+                "  | {total} samples + nominal | {} | {t1:.0} | {t2:.0} | {ns_node_rhs:.1} | <= {goal:.0} s | {} |",
+                k.isa,
+                if t2 <= goal { "met" } else { "not met" }
             );
         }
     }

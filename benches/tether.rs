@@ -460,6 +460,128 @@ fn fast_table(rma: &TetherScenario) {
     }
 }
 
+/// The throughput of this core for the fused kernel's costly operations, on the
+/// dispatched instruction set (`mxer::simd::run_on`, as the kernel): ns per element of a
+/// square root, a division, and a multiply-add pair, each the minimum over 1 ms trials of
+/// a loop over 100-element arrays (the kernel's n).
+struct Throughput<'a> {
+    op: u8,
+    a: &'a [f64],
+    o: &'a mut [f64],
+    reps: usize,
+}
+
+impl mxer::simd::Kernel for Throughput<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let n = self.a.len().min(self.o.len());
+        let (a, o) = (&self.a[..n], &mut self.o[..n]);
+        for _ in 0..self.reps {
+            let a = std::hint::black_box(a);
+            match self.op {
+                0 => (0..n).for_each(|i| o[i] = a[i].sqrt()),
+                1 => (0..n).for_each(|i| o[i] = 1.0 / a[i]),
+                2 => (0..n).for_each(|i| o[i] = a[i] * 0.999_999 + a[i]),
+                _ => (0..n).for_each(|i| {
+                    let x = a[i];
+                    o[i] = (((x * 0.9 + 0.1) * 0.8 + 0.2) * 0.7 + 0.3) * 0.6 + 0.4
+                }),
+            }
+            std::hint::black_box(&mut *o);
+        }
+    }
+}
+
+fn op_ns(op: u8) -> f64 {
+    let a: Vec<f64> = (0..100).map(|i| 1.0 + i as f64 * 1e-3).collect();
+    let mut o = vec![1.0; 100];
+    let reps = 20_000;
+    // wall time: the minimum of 1 ms trials is one no other job interrupted (schedstat's
+    // CPU time only advances at scheduler ticks, too coarse here)
+    let (c, _, _) = min_times(31, || {
+        let k = Throughput {
+            op,
+            a: &a,
+            o: &mut o,
+            reps,
+        };
+        mxer::simd::run_on(mxer::simd::detected(), k).expect("detected");
+        0
+    });
+    c / (reps as f64 * 100.0) * 1e9
+}
+
+/// The issue-17 row for the RMA orbit: the fused path on the dispatched ISA, one orbit on
+/// 1 thread and two orbits at once on 2 threads (wall per orbit), ns per node-RHS, against
+/// the goal and the hardware bound of this formulation.
+fn issue_row(rma: &TetherScenario) {
+    let mut s = rma.clone();
+    s.case = None;
+    let n = s.model.nodes as f64;
+    let one_orbit = |s: &TetherScenario| -> (f64, f64, u64) {
+        let c0 = thread_run_s();
+        let t0 = Instant::now();
+        let r = mxer::tether::run(s, &mxer::monitor::NoMonitor, &mut |_| {}).expect("rma");
+        let wall = t0.elapsed().as_secs_f64();
+        let cpu = thread_run_s().zip(c0).map_or(f64::NAN, |(b, a)| b - a);
+        assert_eq!(r.stats.path, mxer::integrate::KernelPath::Fused);
+        (wall, cpu, r.stats.rhs_evals)
+    };
+    let (w1, c1, rhs) = one_orbit(&s);
+    let t0 = Instant::now();
+    std::thread::scope(|sc| {
+        let a = sc.spawn(|| one_orbit(&s));
+        let b = sc.spawn(|| one_orbit(&s));
+        let _ = (a.join(), b.join());
+    });
+    let w2 = t0.elapsed().as_secs_f64() / 2.0;
+    let per = |t: f64| t / (rhs as f64 * n) * 1e9;
+    let (sq, dv, st, fl) = (op_ns(0), op_ns(1), op_ns(2), op_ns(3) / 8.0);
+    // Per node-RHS of the staggered kernel with point gravity (bit-identical formulation):
+    // 2 square roots and 2 divisions (tension N/eta, gravity 1/(r^2 |r|)); about 35 adds
+    // and multiplies in the kernel and 36 in the RK4 stage updates and combination; 18
+    // stores (kernel: 6 derivatives, 3 segment forces; 9 stage-state or result entries).
+    let (flops, stores) = (71.0, 18.0);
+    let terms = [2.0 * sq + 2.0 * dv, flops * fl, stores * st];
+    let serial: f64 = terms.iter().sum();
+    let overlap = terms.iter().cloned().fold(0.0, f64::max);
+    println!(
+        "\n## Issue 17 row: RMA orbit, n = {}, RK4 dt = {} s, whole `run` (fused path on {})",
+        s.model.nodes,
+        s.integrator.dt_s,
+        mxer::simd::detected()
+    );
+    println!("load average (1, 5, 15 min) {}; 2 cores shared", loadavg());
+    println!("| work | ISA | 1 thread: s (CPU / wall) | 2 threads: s per orbit (wall) | ns/node-RHS (CPU) | goal | met |");
+    println!("|---|---|---|---|---|---|---|");
+    println!(
+        "| RMA orbit | {} | {c1:.3} / {w1:.3} | {w2:.3} | {:.2} | <= 0.09 s, <= 2 ns | {} |",
+        mxer::simd::detected(),
+        per(c1),
+        if c1 <= 0.09 && per(c1) <= 2.0 {
+            "met"
+        } else {
+            "not met"
+        }
+    );
+    let orbit = |ns: f64| ns * 1e-9 * rhs as f64 * n;
+    println!(
+        "hardware bound (this core, {}, min wall of 1 ms trials): sqrt {sq:.3} ns, div {dv:.3} ns, \
+         add/mul {fl:.3} ns, store {st:.3} ns per element; per node-RHS 2 sqrt + 2 div = {:.2} ns, \
+         {flops:.0} FLOP = {:.2} ns, {stores:.0} stores = {:.2} ns: bound {overlap:.2} ns if they overlap \
+         ({:.3} s per orbit), {serial:.2} ns if not ({:.3} s); measured {:.1}x / {:.1}x of that",
+        mxer::simd::detected(),
+        terms[0],
+        terms[1],
+        terms[2],
+        orbit(overlap),
+        orbit(serial),
+        per(c1) / overlap,
+        per(c1) / serial
+    );
+}
+
 fn kernel_table(rma: &TetherScenario) {
     let n = rma.model.nodes;
     let cfg = &rma.integrator;
@@ -569,6 +691,7 @@ fn main() {
             "portable x86-64 (SSE2)"
         }
     );
+    issue_row(&rma);
     fast_table(&rma);
     if std::env::var_os("MXER_BENCH_FAST_ONLY").is_some() {
         return;

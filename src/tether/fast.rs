@@ -243,10 +243,9 @@ const MAG: u64 = !(1u64 << 63);
 pub struct FastRk4 {
     p: FastParams,
     /// State and the three later stage states, each 9 n (block layout); the step's result
-    /// goes to `acc` (9 n), then swaps with `y`.
+    /// goes to the first stage buffer, which then swaps with `y`.
     y: Vec<f64>,
     st: [Vec<f64>; 3],
-    acc: Vec<f64>,
     /// Stage derivatives of v and chi, 6 n each (blocks dvx, dvy, dvz, dcx, dcy, dcz), one
     /// per stage; the derivative of r is the stage state's v block itself.
     kd: [Vec<f64>; 4],
@@ -272,7 +271,6 @@ impl FastRk4 {
             p,
             y: vec![0.0; 9 * n],
             st: std::array::from_fn(|_| vec![0.0; 9 * n]),
-            acc: vec![0.0; 9 * n],
             kd: std::array::from_fn(|_| vec![0.0; 6 * n]),
             pf: vec![0.0; 3 * n],
             buf: vec![0.0; 9 * n],
@@ -348,7 +346,7 @@ impl FastRk4 {
                 store(n, &self.y, y);
                 return Err(IntegrateError::NonFinite { t });
             }
-            std::mem::swap(&mut self.y, &mut self.acc);
+            std::mem::swap(&mut self.y, &mut self.st[0]);
             t = t1;
             stats.steps += 1;
             let mut view = SoaState {
@@ -366,20 +364,14 @@ impl FastRk4 {
         Ok((stats, t))
     }
 
-    /// One RK4 step of size h from `self.y` into `self.acc`; false when the result is not
+    /// One RK4 step of size h from `self.y` into `self.st[0]`; false when the result is not
     /// finite.
     #[inline(always)]
     fn step<const GRAV: bool, const THREE: bool>(&mut self, h: f64, mu: f64) -> bool {
         let ha = RK4_A.map(|a| h * a);
         let hb = RK4_B.map(|b| h * b);
         let Self {
-            p,
-            y,
-            st,
-            acc,
-            kd,
-            pf,
-            ..
+            p, y, st, kd, pf, ..
         } = self;
         let [s2, s3, s4] = st;
         let [k1, k2, k3, k4] = kd;
@@ -394,7 +386,7 @@ impl FastRk4 {
         rhs::<GRAV, THREE>(p, mu, s3, k3, pf);
         next_stage(p, s3, y, k3, s4, ha[2]);
         rhs::<GRAV, THREE>(p, mu, s4, k4, pf);
-        combine(p, [y, s2, s3, s4], y, [k1, k2, k3, k4], acc, hb) == 0
+        combine(p, y, s2, s3, s4, [k1, k2, k3, k4], hb) == 0
     }
 }
 
@@ -518,28 +510,27 @@ fn combine4(k: [&[f64]; 4], y: &[f64], acc: &mut [f64], hb: [f64; 4]) -> u64 {
     bad
 }
 
-/// The step's result from the stage states `x` (for the r blocks' k) and derivatives `kd`
-/// into `acc`; 0 unless an entry is not finite.
+/// The step's result into the stage-2 buffer `s2` (its r block from the v blocks of the
+/// stage states `y`, `s2`, `s3`, `s4` first, then its v and chi blocks from `kd`), so no
+/// separate result vector is kept (7 kB less working set at n = 100); `y` stays the last
+/// good state. 0 unless an entry is not finite.
 #[inline(always)]
 fn combine(
     p: &FastParams,
-    x: [&[f64]; 4],
     y: &[f64],
+    s2: &mut [f64],
+    s3: &[f64],
+    s4: &[f64],
     kd: [&[f64]; 4],
-    acc: &mut [f64],
     hb: [f64; 4],
 ) -> u64 {
     let n = p.n;
+    let vb = V * n..(V + 3) * n;
+    let (s2r, s2vc) = s2[..9 * n].split_at_mut(V * n);
     let mut bad = combine4(
-        x.map(|s| &s[V * n..(V + 3) * n]),
+        [&y[vb.clone()], &s2vc[..3 * n], &s3[vb.clone()], &s4[vb]],
         &y[R * n..(R + 3) * n],
-        &mut acc[R * n..(R + 3) * n],
-        hb,
-    );
-    bad |= combine4(
-        kd.map(|s| &s[..6 * n]),
-        &y[V * n..9 * n],
-        &mut acc[V * n..9 * n],
+        s2r,
         hb,
     );
     for (e, i) in [(0usize, 0usize), (1, n - 1)] {
@@ -547,12 +538,12 @@ fn combine(
             for q in 0..3 {
                 let j = (R + q) * n + i;
                 let v = (((y[j] + hb[0] * 0.0) + hb[1] * 0.0) + hb[2] * 0.0) + hb[3] * 0.0;
-                acc[j] = v;
+                s2r[j] = v;
                 bad |= (v * 0.0).to_bits() & MAG;
             }
         }
     }
-    bad
+    bad | combine4(kd.map(|s| &s[..6 * n]), &y[V * n..9 * n], s2vc, hb)
 }
 
 /// The right-hand side of [`Staggered`](super::Staggered) at `x` (block layout): dv into `kd[..3n]`,
