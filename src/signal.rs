@@ -656,7 +656,7 @@ mod tests {
         assert!((r - 2f64.sqrt()).abs() < 1e-14);
         assert!(bisect(|x| x * x + 1.0, -1.0, 1.0, 1e-12).is_none());
         // First root of sin above 0.1: π, not 2π.
-        let f = first_root(f64::sin, 0.1, 7.0, 100, 1e-13).unwrap();
+        let f = first_root(libm::sin, 0.1, 7.0, 100, 1e-13).unwrap();
         assert!((f - PI).abs() < 1e-12, "{f}");
         // No sign change on the scan: no root, not the scan's end.
         assert!(first_root(|x| x * x + 1.0, 0.0, 3.0, 30, 1e-12).is_none());
