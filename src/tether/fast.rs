@@ -21,8 +21,8 @@
 //!   address registers;
 //! - runtime SIMD dispatch ([`crate::simd`]): each step is compiled for the baseline, AVX2
 //!   and AVX-512F, and runs on the widest the CPU has (the same bits on each);
-//! - the finite check of the generic driver is folded into the last stage (an integer OR of
-//!   `x * 0`, which is NaN exactly when x is not finite).
+//! - the finite check of the generic driver is folded into the step's combination (an
+//!   integer OR of `x * 0`, which is NaN exactly when x is not finite).
 //!
 //! Bit identity with the generic path: per element the generic core computes the stage
 //! state as `y + (h a_i) k` and the step as `(((y + (h b_1) k_1) + (h b_2) k_2) + (h b_3)
@@ -31,8 +31,10 @@
 //! This path performs exactly those operations in that order on the same operands (Rust
 //! does not reassociate or contract floating point; packed `sqrtpd`/`divpd` are correctly
 //! rounded like the scalar ones), so the results are the same bits on one build;
-//! `tests/tether_fast.rs` checks it on the RMA orbit and case 5b on both schemes. Bit
-//! identity is promised per build, not across instruction sets.
+//! `tests/tether_fast.rs` checks it on the RMA orbit and case 5b on both schemes. The same
+//! holds across the instruction sets of the runtime dispatch (and, with the pure-Rust libm
+//! on the set-up paths, across machines): `tests/tether_fast.rs` checks every variant this
+//! machine has against the baseline.
 //!
 //! Selection rule ([`super::fast_path`], applied by [`super::run`]): a scenario runs
 //! here when its formulation is `ContinuumStaggered`, or `Continuum` with the 3-point
