@@ -164,11 +164,16 @@ pub fn build(
                 .collect();
             let (sc, e, timing) = shot_for(s, &axes, &x);
             let t_rel = launch(&sc).t_apex_s - closure + timing;
+            let tu = super::scaling::TrapScale::of(&sc).time;
             let opts = ShotOptions {
                 keep_record: false,
                 noiseless: true,
                 release_at_s: Some(t_rel),
-                t_end_s: Some((t_rel + (3.0 * closure + 3.0).max(6.0)).min(sc.sensors.record_s())),
+                // 3 closures + 3 T, at least 6 T (T the trap's time unit, 1 s for the
+                // prototype in the lab): the outcome is read from the state at the end.
+                t_end_s: Some(
+                    (t_rel + (3.0 * closure + 3.0 * tu).max(6.0 * tu)).min(sc.sensors.record_s()),
+                ),
                 ..Default::default()
             };
             let draw = ShotDraw::from_errors(&sc, &e);

@@ -76,6 +76,18 @@ pub fn pendulum_time_to(l: f64, g: f64, theta0: f64, theta1: f64) -> f64 {
     (l / g).sqrt() * (ellip_k(k) - ellip_f(s.asin(), k))
 }
 
+/// The trap's pendulum closure time, s: a simple pendulum of the wire length released from
+/// the open corners' angle (asin(√2 a_open / l)) to the interlock's (asin(√2 a_min / l)), in
+/// the trap's g (elliptic integrals, no springs, bars' inertia or slack). A time scale of the
+/// closure that needs no simulation (the quiet-phase rule of the shot); the simulated
+/// closure ([`simulate`]) is the trap's actual one.
+pub fn pendulum_closure(p: &Params) -> f64 {
+    let s2 = std::f64::consts::SQRT_2;
+    let th0 = (s2 * p.a_open / p.wire_len).min(1.0).asin();
+    let th1 = (s2 * p.a_min / p.wire_len).min(1.0).asin().min(th0);
+    pendulum_time_to(p.wire_len, p.g, th0, th1)
+}
+
 /// The symmetric closing mode of the mechanism (taut wires): θ(t) from release at θ0 (from
 /// rest) to the interlock angle θ1, by RK4 at 1e-4 sqrt(l/g). Returns (closure time, wire
 /// tension at release: negative = the spring pulls the wires slack and the taut-wire model no
@@ -218,7 +230,7 @@ impl ClosureError {
     }
 }
 
-/// The simulated closure's time limit after release, s.
+/// The simulated closure's time limit after release, s, times the trap's time unit.
 pub const CLOSURE_T_END_S: f64 = 20.0;
 
 /// Release the empty trap from rest at t = 0 and integrate until it is closed (at most
@@ -234,7 +246,7 @@ pub fn simulate(s: &QuadTrapScenario) -> Result<ClosureRun, ClosureError> {
 
 /// [`simulate`] on explicit parameters and tolerances.
 pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> Result<ClosureRun, ClosureError> {
-    let mut y = super::model::initial_state(
+    let y = super::model::initial_state(
         p,
         nalgebra::Vector3::new(0.0, 0.0, -1e4),
         nalgebra::UnitQuaternion::identity(),
@@ -264,15 +276,20 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> Result<ClosureRun, C
     let mut root_failure: Option<RootError> = None;
     let mut a_last = [p.a_open; 2];
     let mut first = true;
-    let mut observe = |t: f64, yy: &[f64]| -> ControlFlow<()> {
+    // In the trap's own units (per-component tolerances; times below are 20 ms, 0.1 ms and
+    // 2 ms T, the time limit CLOSURE_T_END_S T), as the shot integrates.
+    let u = p.scale;
+    let units = u.state_units();
+    let t_end = CLOSURE_T_END_S * u.time;
+    let mut observe = |t: f64, zz: &[f64]| -> ControlFlow<()> {
         let mut y1 = [0.0; N_STATE];
-        y1.copy_from_slice(yy);
+        super::scaling::from_units(zz, &units, &mut y1);
         let (pb, dy) = probe_model.probe(&y1);
         if first {
             out.z_reading_after_release_g = pb.node1.z / crate::units::STANDARD_GRAVITY_M_S2;
             first = false;
         }
-        if t <= 0.02 {
+        if t <= 0.02 * u.time {
             for tw in pb.wire_tension {
                 out.min_tension_after_release_n = out.min_tension_after_release_n.min(tw);
             }
@@ -302,17 +319,20 @@ pub fn simulate_params(p: &Params, rtol: f64, atol: f64) -> Result<ClosureRun, C
         }
         ControlFlow::Continue(())
     };
-    let mut cfg = crate::integrate::IntegratorConfig::new(crate::integrate::Method::Rkf45, 1e-4)
-        .with_tolerances(rtol, atol);
-    cfg.dt_max_s = 0.002;
-    let run =
-        crate::integrate::integrate(&mut model, &cfg, 0.0, &mut y, CLOSURE_T_END_S, &mut observe);
+    let mut cfg =
+        crate::integrate::IntegratorConfig::new(crate::integrate::Method::Rkf45, 1e-4 * u.time)
+            .with_tolerances(rtol, atol);
+    cfg.dt_max_s = 0.002 * u.time;
+    let mut z = [0.0; N_STATE];
+    super::scaling::to_units(&y, &units, &mut z);
+    let mut sys = super::scaling::Scaled::new(&mut model, units);
+    let run = crate::integrate::integrate(&mut sys, &cfg, 0.0, &mut z, t_end, &mut observe);
     if let Some(e) = root_failure {
         return Err(ClosureError::Root(e));
     }
     run.map_err(ClosureError::Integrate)?;
     out.t_closed_s = t_closed.ok_or(ClosureError::NotClosed {
-        t_end_s: CLOSURE_T_END_S,
+        t_end_s: t_end,
         a_m: a_last,
         a_min_m: p.a_min,
     })?;

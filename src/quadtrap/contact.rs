@@ -245,8 +245,21 @@ impl Friction {
 
 impl Validate for Friction {
     fn validate(&self, c: &mut Checker) {
-        nonneg(c, "static_coefficient", self.static_coefficient, "");
-        nonneg(c, "dynamic_coefficient", self.dynamic_coefficient, "");
+        let s_ok = nonneg(c, "static_coefficient", self.static_coefficient, "");
+        let d_ok = nonneg(c, "dynamic_coefficient", self.dynamic_coefficient, "");
+        if s_ok && d_ok && self.static_coefficient < self.dynamic_coefficient {
+            c.fail(
+                "static_coefficient",
+                format!(
+                    "is {}, below dynamic_coefficient = {}: static friction is at least the \
+                     dynamic (the ADAMS friction curve rises to μ_s, then falls to μ_d)",
+                    self.static_coefficient, self.dynamic_coefficient
+                ),
+                "static_coefficient >= dynamic_coefficient",
+                "swap them, or set both equal for a flat Coulomb curve (dry aluminium: 0.35 \
+                 and 0.3)",
+            );
+        }
         let a = c.positive("stiction_velocity_m_s", self.stiction_velocity_m_s, "m/s");
         let b = c.positive(
             "transition_velocity_m_s",

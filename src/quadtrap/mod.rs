@@ -60,6 +60,7 @@ pub mod error;
 pub mod geometry;
 pub mod model;
 pub mod ranger;
+pub mod scaling;
 pub mod scenario;
 pub mod sensitivity;
 pub mod sensors;

@@ -45,6 +45,7 @@ use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use super::contact::{ContactLaw, Friction};
 use super::geometry::{bounding_sphere, proximity, Capsule};
+use super::scaling::TrapScale;
 use super::scenario::QuadTrapScenario;
 use crate::integrate::OdeSystem;
 
@@ -162,6 +163,10 @@ pub const N_PAIRS: usize = 3 * N_TRAP_PARTS;
 #[derive(Clone, Debug)]
 pub struct Params {
     pub g: f64,
+    /// The trap's own length and time units (bar length / 1 m, sqrt(L g0 / g)): every
+    /// hard-coded length, speed and time of the model and the shot is in these units
+    /// ([`super::scaling`]), so a Froude copy reads them scaled.
+    pub scale: TrapScale,
     // Trap.
     pub m_block: f64,
     pub m_bar: f64,
@@ -231,7 +236,9 @@ impl Params {
         let r_tube = t.tube_diameter_m / 2.0;
         let z_x = -t.tube_offset_m / 2.0;
         let z_y = t.tube_offset_m / 2.0;
-        let z_p0 = z_x - r_tube - t.plate.thickness_m / 2.0 - 0.002;
+        let u = TrapScale::of(s);
+        // The plates sit 2 mm (trap units) below the tubes.
+        let z_p0 = z_x - r_tube - t.plate.thickness_m / 2.0 - 0.002 * u.len;
         let z_plate = [
             z_p0,
             z_p0 - t.plate.level_step_m,
@@ -262,6 +269,7 @@ impl Params {
         let body_r = rb.min(hb / 2.0);
         Params {
             g: s.gravity_m_s2,
+            scale: u,
             m_block: t.block_mass_kg,
             m_bar: t.bar_mass_kg,
             i_block: Vector3::new(ib, ib, ib),
@@ -289,7 +297,7 @@ impl Params {
             spring_slack: t.spring_slack_side_m,
             c_slide: t.slide_damping_n_s_m,
             f_slide: t.slide_friction_n,
-            v_slide: 0.01,
+            v_slide: 0.01 * u.speed(),
             m_pay: m,
             cm_pay: cm,
             i_pay: Vector3::new(i_trans, i_trans, i_axial),
@@ -977,61 +985,23 @@ impl Model {
     /// `gaps.contacts`.
     fn contacts(&self, kin: &Kinematics, want_gaps: bool, loads: &mut Loads, gaps: &mut Gaps) {
         let p = &self.p;
-        let (o, r, rt, s) = (kin.o, &kin.r, &kin.rt, kin.s);
+        let (o, r, rt) = (kin.o, &kin.r, &kin.rt);
         let (pr, pq, pqt, pv, pw) = (kin.pr, &kin.pq, &kin.pqt, kin.pv, kin.pw);
-        let cap = |c: &Capsule| Capsule {
-            p0: pr + pq * c.p0,
-            p1: pr + pq * c.p1,
-            radius: c.radius,
-        };
-        let pay_caps = [cap(&p.pay_body), cap(&p.pay_boom), cap(&p.pay_knob)];
-        let pay_sph = pay_caps.map(|c| bounding_sphere(&c));
+        let (pay_caps, pay_sph) = payload_capsules(p, kin);
+        // Cull: the right-hand side needs only overlapping pairs; the probe (once per step)
+        // wants the gaps of pairs within 2 cm, for contact onsets (a step moves a pair by at
+        // most a quarter of the thinnest contact, 2-3 mm).
+        let margin = if want_gaps { 0.02 * p.scale.len } else { 0.0 };
         for (ti, part) in TRAP_PARTS.iter().enumerate() {
-            let local = trap_capsule_frame(p, *part, s);
-            let tc = Capsule {
-                p0: o + r * local.p0,
-                p1: o + r * local.p1,
-                radius: local.radius,
-            };
-            let (tcen, trad) = bounding_sphere(&tc);
+            let tc = trap_capsule_lab(p, kin, *part);
+            let tsph = bounding_sphere(&tc);
             for (pi, pc) in pay_caps.iter().enumerate() {
-                let (pcen, prad) = pay_sph[pi];
-                // Cull: the right-hand side needs only overlapping pairs; the probe (once per
-                // step) wants the gaps of pairs within 2 cm, for contact onsets (a step moves
-                // a pair by at most a quarter of the thinnest contact, 2-3 mm).
-                let margin = if want_gaps { 0.02 } else { 0.0 };
-                if (pcen - tcen).norm_squared() > (prad + trad + margin).powi(2) {
+                let Some(px) =
+                    pair_proximity(p, kin, *part, &tc, tsph, pi, pc, pay_sph[pi], margin)
+                else {
                     continue;
-                }
-                // A short trap part against a long payload part: the trap part's bounding
-                // sphere against the payload core segment.
-                if trad < prad
-                    && super::geometry::point_segment_distance(&tcen, &pc.p0, &pc.p1)
-                        > pc.radius + trad + margin
-                {
-                    continue;
-                }
-                let pair = pi * N_TRAP_PARTS + ti;
-                let px = if let TrapPart::Face(k) = part {
-                    // Faces only against the knob (the boom meets a plate at its edges).
-                    if PAYLOAD_PARTS[pi] != PayloadPart::Knob {
-                        continue;
-                    }
-                    let qf = rt * (pc.p0 - o);
-                    match face_proximity(p, *k, s, &qf, pc.radius) {
-                        Some((on, n, gap)) => super::geometry::Proximity {
-                            on_a: o + r * (qf - n * pc.radius),
-                            on_b: o + r * on,
-                            s: 0.0,
-                            t: 0.0,
-                            gap,
-                            normal: r * n,
-                        },
-                        None => continue,
-                    }
-                } else {
-                    proximity(pc, &tc)
                 };
+                let pair = pi * N_TRAP_PARTS + ti;
                 if px.gap >= 0.0 && !want_gaps {
                     continue;
                 }
@@ -1060,7 +1030,7 @@ impl Model {
                 let vt = vrel - px.normal * gap_rate;
                 let vts = vt.norm();
                 let mut f = px.normal * fn_;
-                if vts > 1e-12 && fn_ > 0.0 {
+                if vts > 1e-12 * p.scale.speed() && fn_ > 0.0 {
                     f -= vt * (p.friction.coefficient(vts) * fn_ / vts);
                 }
                 // On the payload: force and torque (body axes) about its CM.
@@ -1218,7 +1188,7 @@ impl Model {
         let b0 = rt * (boom.p0 - o);
         let b1 = rt * (boom.p1 - o);
         let dz = b1.z - b0.z;
-        pb.boom_at_plates = if dz.abs() > 1e-9 {
+        pb.boom_at_plates = if dz.abs() > 1e-9 * p.scale.len {
             let t = (p.z_plate[0] - b0.z) / dz;
             let x = b0 + (b1 - b0) * t;
             Some((x.x, x.y))
@@ -1229,12 +1199,105 @@ impl Model {
         pb.b = s[1];
     }
 
+    /// The gaps of every payload-trap pair at `y`, exactly as the probe computes them
+    /// ([`Probe::gap`]: the same culling within 2 cm L, INFINITY when culled or out of
+    /// contact range), with no mass matrix, loads or solve: the event search's function.
+    pub fn gaps(&self, y: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|g| *g = f64::INFINITY);
+        if !self.mode.contact {
+            return;
+        }
+        let p = &self.p;
+        let kin = Kinematics::of(p, self.mode, y);
+        let (pay_caps, pay_sph) = payload_capsules(p, &kin);
+        let margin = 0.02 * p.scale.len;
+        for (ti, part) in TRAP_PARTS.iter().enumerate() {
+            let tc = trap_capsule_lab(p, &kin, *part);
+            let tsph = bounding_sphere(&tc);
+            for (pi, pc) in pay_caps.iter().enumerate() {
+                if let Some(px) =
+                    pair_proximity(p, &kin, *part, &tc, tsph, pi, pc, pay_sph[pi], margin)
+                {
+                    out[pi * N_TRAP_PARTS + ti] = px.gap;
+                }
+            }
+        }
+    }
+
     /// The probe at one state (one right-hand-side evaluation).
     pub fn probe(&self, y: &[f64]) -> (Probe, [f64; N_STATE]) {
         let mut pb = Probe::default();
         let mut dy = [0.0; N_STATE];
         self.eval(y, &mut dy, Some(&mut pb));
         (pb, dy)
+    }
+}
+
+/// The payload's capsules in the lab (body, boom, knob) and their bounding spheres.
+fn payload_capsules(p: &Params, kin: &Kinematics) -> ([Capsule; 3], [(Vector3<f64>, f64); 3]) {
+    let (pr, pq) = (kin.pr, &kin.pq);
+    let cap = |c: &Capsule| Capsule {
+        p0: pr + pq * c.p0,
+        p1: pr + pq * c.p1,
+        radius: c.radius,
+    };
+    let caps = [cap(&p.pay_body), cap(&p.pay_boom), cap(&p.pay_knob)];
+    let sph = caps.map(|c| bounding_sphere(&c));
+    (caps, sph)
+}
+
+/// A trap part's capsule in the lab.
+fn trap_capsule_lab(p: &Params, kin: &Kinematics, part: TrapPart) -> Capsule {
+    let local = trap_capsule_frame(p, part, kin.s);
+    Capsule {
+        p0: kin.o + kin.r * local.p0,
+        p1: kin.o + kin.r * local.p1,
+        radius: local.radius,
+    }
+}
+
+/// One payload-trap pair's proximity: None when culled (bounding spheres more than `margin`
+/// apart) or when a plate face meets a part other than the knob.
+#[allow(clippy::too_many_arguments)]
+fn pair_proximity(
+    p: &Params,
+    kin: &Kinematics,
+    part: TrapPart,
+    tc: &Capsule,
+    (tcen, trad): (Vector3<f64>, f64),
+    pi: usize,
+    pc: &Capsule,
+    (pcen, prad): (Vector3<f64>, f64),
+    margin: f64,
+) -> Option<super::geometry::Proximity> {
+    if (pcen - tcen).norm_squared() > (prad + trad + margin).powi(2) {
+        return None;
+    }
+    // A short trap part against a long payload part: the trap part's bounding sphere
+    // against the payload core segment.
+    if trad < prad
+        && super::geometry::point_segment_distance(&tcen, &pc.p0, &pc.p1)
+            > pc.radius + trad + margin
+    {
+        return None;
+    }
+    if let TrapPart::Face(k) = part {
+        // Faces only against the knob (the boom meets a plate at its edges).
+        if PAYLOAD_PARTS[pi] != PayloadPart::Knob {
+            return None;
+        }
+        let (o, r, rt) = (kin.o, &kin.r, &kin.rt);
+        let qf = rt * (pc.p0 - o);
+        face_proximity(p, k, kin.s, &qf, pc.radius).map(|(on, n, gap)| super::geometry::Proximity {
+            on_a: o + r * (qf - n * pc.radius),
+            on_b: o + r * on,
+            s: 0.0,
+            t: 0.0,
+            gap,
+            normal: r * n,
+        })
+    } else {
+        Some(proximity(pc, tc))
     }
 }
 
@@ -1272,7 +1335,9 @@ pub fn hanging_equilibrium_at(p: &Params, a: f64) -> (f64, f64) {
     let r = a * std::f64::consts::SQRT_2;
     let mg = p.trap_mass() * p.g;
     // Start from the unstretched geometry.
-    let mut h = (p.wire_len * p.wire_len - r * r).max(1e-6).sqrt();
+    let mut h = (p.wire_len * p.wire_len - r * r)
+        .max(1e-6 * p.scale.len * p.scale.len)
+        .sqrt();
     let mut last_step = f64::INFINITY;
     for _ in 0..60 {
         let d = (r * r + h * h).sqrt();

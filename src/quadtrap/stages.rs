@@ -30,6 +30,22 @@ pub struct StageThresholds {
     pub jump_g: f64,
     pub quiet_s: f64,
     pub settle_g: f64,
+    /// The baseline's span at the record's start, s.
+    pub baseline_s: f64,
+    /// The span at the record's end whose mean is the settled level, s.
+    pub final_s: f64,
+}
+
+impl StageThresholds {
+    /// The same thresholds with every time times `time_unit` (the trap's own time unit,
+    /// [`super::scaling::TrapScale`]; the levels in g are Froude-invariant).
+    pub fn scaled(mut self, time_unit: f64) -> Self {
+        self.hold_s *= time_unit;
+        self.quiet_s *= time_unit;
+        self.baseline_s *= time_unit;
+        self.final_s *= time_unit;
+        self
+    }
 }
 
 impl Default for StageThresholds {
@@ -40,6 +56,8 @@ impl Default for StageThresholds {
             jump_g: 0.3,
             quiet_s: 0.03,
             settle_g: 0.1,
+            baseline_s: 0.05,
+            final_s: 1.0,
         }
     }
 }
@@ -69,7 +87,7 @@ pub fn detect(rec: &Record, th: &StageThresholds) -> StageMarks {
     }
     let dt = 1.0 / rec.rate_hz;
     // Baseline: mean of the first 50 ms.
-    let nb = ((0.05 / dt) as usize).clamp(1, n);
+    let nb = ((th.baseline_s / dt) as usize).clamp(1, n);
     let base: Vec<f64> = node
         .iter()
         .map(|&c| rec.values[c][..nb].iter().sum::<f64>() / nb as f64)
@@ -140,7 +158,7 @@ pub fn detect(rec: &Record, th: &StageThresholds) -> StageMarks {
     m.first_impact = m.impact_events.first().copied();
     m.second_impact = m.impact_events.get(1).copied();
     // Settled: after the last jump, every node channel within settle_g of its final mean.
-    let nf = ((1.0 / dt) as usize).clamp(1, n);
+    let nf = ((th.final_s / dt) as usize).clamp(1, n);
     let fin: Vec<f64> = node
         .iter()
         .map(|&c| rec.values[c][n - nf..].iter().sum::<f64>() / nf as f64)

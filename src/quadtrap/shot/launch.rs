@@ -89,6 +89,10 @@ pub struct ShotOptions {
     /// The scenario's ideal release time ([`ideal_release`]), when the caller has it (a
     /// campaign computes it once, not per shot).
     pub ideal_release_s: Option<f64>,
+    /// The quiet phase (BDF or RKF45 with long steps, looser tolerances, onsets located
+    /// between steps) once the trap has had time to close. False: RKF45 with every event
+    /// located to the end of the run (the reference the quiet phase is tested against).
+    pub quiet_phase: bool,
 }
 
 impl Default for ShotOptions {
@@ -101,6 +105,7 @@ impl Default for ShotOptions {
             release_at_s: None,
             noiseless: false,
             ideal_release_s: None,
+            quiet_phase: true,
         }
     }
 }

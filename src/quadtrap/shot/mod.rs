@@ -48,6 +48,7 @@ use super::model::{
     N_PAIRS, N_STATE, PAYLOAD_PARTS, PQ, PR, PV, PW, S, SD, TRAP_PARTS, W,
 };
 use super::ranger::{range_of, voltage, FiringRule, Ranger};
+use super::scaling::{from_units, to_units, Scaled};
 use super::scenario::{QuadTrapScenario, SensorLayout, Trigger};
 use super::sensors::{Daq, Record};
 use super::stages::{detect, StageThresholds};
@@ -68,11 +69,12 @@ struct EventPlan {
     interlock: [bool; 2],
 }
 
-/// Gaps are clamped here: a culled pair (bounding spheres farther apart than the probe's 2 cm
-/// margin) has a true gap above it, so `min(gap, GAP_CLAMP_M)` is continuous.
+/// Gaps are clamped here (times the trap's length unit): a culled pair (bounding spheres
+/// farther apart than the probe's 2 cm margin) has a true gap above it, so
+/// `min(gap, GAP_CLAMP_M L)` is continuous.
 const GAP_CLAMP_M: f64 = 0.02;
 
-/// Time tolerance of located events, s (a DAQ sample is 2 ms).
+/// Time tolerance of located events, s, times the trap's time unit (a DAQ sample is 2 ms).
 pub const EVENT_T_TOL_S: f64 = 1e-9;
 
 /// The one function that calls the integrator: advance `model` from `t0` to `t1` with
@@ -102,42 +104,66 @@ fn advance(
         .with_tolerances(rtol, atol);
     cfg.dt_min_s = dt_min;
     cfg.dt_max_s = dt_max.max(dt_min);
+    // The integrator works in the trap's own units (per-component tolerances, [`Scaled`]).
+    let scale = model.p.scale;
+    let units = scale.state_units();
+    let probe = events.map(|_| model.clone());
+    let mut z = [0.0; N_STATE];
+    to_units(&y[..], &units, &mut z);
+    let mut yy = [0.0; N_STATE];
+    let mut sys = Scaled::new(model, units);
     let r = match events {
         None => {
             let mut first = true;
-            integrate(model, &cfg, t0, y, t1, &mut |t, yy| {
+            integrate(&mut sys, &cfg, t0, &mut z, t1, &mut |t, zz| {
                 if first {
                     // The segment's start was the previous segment's end: already observed.
                     first = false;
                     return ControlFlow::Continue(());
                 }
-                on_step(t, yy)
+                from_units(zz, &units, &mut yy);
+                on_step(t, &yy)
             })
         }
         Some(plan) => {
-            let probe = model.clone();
+            let probe = probe.expect("a probe model for the events");
             let a_min = plan.a_min;
-            let mut g = move |_t: f64, yy: &[f64], out: &mut [f64]| {
-                let (pb, _) = probe.probe(yy);
-                for (o, g) in out.iter_mut().zip(pb.gap.iter()) {
-                    *o = g.min(GAP_CLAMP_M);
+            let clamp = GAP_CLAMP_M * scale.len;
+            let mut g = move |_t: f64, zz: &[f64], out: &mut [f64]| {
+                let mut yy = [0.0; N_STATE];
+                from_units(zz, &units, &mut yy);
+                // The gaps alone (no mass matrix, loads or solve): the same values as the
+                // probe's, so the same roots.
+                probe.gaps(&yy, &mut out[..N_PAIRS]);
+                for o in &mut out[..N_PAIRS] {
+                    *o = o.min(clamp);
                 }
                 out[N_PAIRS] = yy[S] - a_min;
                 out[N_PAIRS + 1] = yy[S + 1] - a_min;
             };
-            let mut specs = vec![Event::new(Direction::Either, EVENT_T_TOL_S); N_PAIRS];
+            let tol = EVENT_T_TOL_S * scale.time;
+            let mut specs = vec![Event::new(Direction::Either, tol); N_PAIRS];
             for c in 0..2 {
                 specs.push(if plan.interlock[c] {
-                    Event::terminal(Direction::Falling, EVENT_T_TOL_S)
+                    Event::terminal(Direction::Falling, tol)
                 } else {
                     // Not wanted: only rising crossings, which a latched half-side never has.
-                    Event::new(Direction::Rising, EVENT_T_TOL_S)
+                    Event::new(Direction::Rising, tol)
                 });
             }
             let mut set = EventSet::new(specs, &mut g);
-            integrate_events(model, &cfg, t0, y, t1, &mut set, &mut |st: &Step| {
-                on_step(st.t, st.y)
-            })
+            integrate_events(
+                &mut sys,
+                &cfg,
+                t0,
+                &mut z,
+                t1,
+                &mut set,
+                &mut |st: &Step| {
+                    from_units(st.y, &units, &mut yy);
+                    on_step(st.t, &yy)
+                },
+            )
             .map(|run| {
                 for h in &run.hits {
                     if h.event < N_PAIRS || plan.interlock[h.event - N_PAIRS] {
@@ -148,6 +174,7 @@ fn advance(
             })
         }
     };
+    from_units(&z, &units, &mut y[..]);
     work.segments += 1;
     match r {
         Ok((st, t)) => {
@@ -185,7 +212,7 @@ fn clearance(p: &Params, y: &[f64]) -> (f64, f64) {
     let ext_p = p.pay_boom.p1.norm().max(p.pay_body.p0.norm()) + p.pay_body.radius;
     let tv = Vector3::new(y[13], y[14], y[15]).norm();
     let tw = Vector3::new(y[W], y[W + 1], y[W + 2]).norm();
-    let ext_t = (p.bar_len * 0.75).hypot(0.1);
+    let ext_t = (p.bar_len * 0.75).hypot(0.1 * p.scale.len);
     let sd: f64 = y[SD..SD + 6].iter().map(|x| x.abs()).fold(0.0, f64::max);
     (best, pv + pw * ext_p + tv + tw * ext_t + sd)
 }
@@ -341,9 +368,10 @@ fn platform_daq(
         if t_move > 0.0 {
             daq.feed(t_move, &rest);
         }
-        if t_sep > t_move + 2e-6 {
-            daq.feed(t_move + 1e-6, &stroke);
-            daq.feed(t_sep - 1e-6, &stroke);
+        let eps = 1e-6 * Params::from_scenario(sc).scale.time;
+        if t_sep > t_move + 2.0 * eps {
+            daq.feed(t_move + eps, &stroke);
+            daq.feed(t_sep - eps, &stroke);
         }
     }
     (daq, present)
@@ -474,9 +502,9 @@ impl MethodChoice {
     }
 
     /// Record the cost of a quiet segment from `t` to `tt` that took `rhs` evaluations.
-    fn record(&mut self, method: Method, t: f64, tt: f64, rhs: u64) {
+    fn record(&mut self, method: Method, t: f64, tt: f64, rhs: u64, time_unit: f64) {
         let span = tt - t;
-        if span > 0.05 {
+        if span > 0.05 * time_unit {
             let cost = rhs as f64 / span;
             if method == Method::Bdf {
                 self.cost_bdf = cost;
@@ -484,7 +512,7 @@ impl MethodChoice {
             } else {
                 self.cost_rk = cost;
                 if t >= self.probe_at && self.cost_bdf_fresh {
-                    self.probe_at = tt + 5.0;
+                    self.probe_at = tt + 5.0 * time_unit;
                     self.cost_bdf_fresh = false;
                 }
             }
@@ -492,7 +520,8 @@ impl MethodChoice {
     }
 }
 
-/// Payload and trap closer than this (m): the trap moves and contact is evaluated.
+/// Payload and trap closer than this (m, times the trap's length unit): the trap moves and
+/// contact is evaluated.
 const MARGIN: f64 = 0.10;
 
 /// Mode changes at `t`: release, the trap waking as the payload comes within [`MARGIN`],
@@ -508,8 +537,9 @@ fn mode_changes(
     landed: &mut bool,
 ) -> (f64, f64) {
     let p = &tr.probe_model.p;
+    let margin = MARGIN * p.scale.len;
     if let Some(tr_rel) = t_release {
-        if !tr.released && t >= tr_rel - 1e-12 {
+        if !tr.released && t >= tr_rel - 1e-12 * p.scale.time {
             tr.released = true;
             model.mode.trap_active = true;
             model.mode.locked = false;
@@ -517,16 +547,16 @@ fn mode_changes(
         }
     }
     let (clr, vrel) = clearance(p, y);
-    if !model.mode.trap_active && clr < MARGIN {
+    if !model.mode.trap_active && clr < margin {
         model.mode.trap_active = true;
         if tr.node_from.is_infinite() {
             tr.node_from = t;
         }
     }
-    model.mode.contact = model.mode.trap_active && model.mode.payload_active && clr < MARGIN;
+    model.mode.contact = model.mode.trap_active && model.mode.payload_active && clr < margin;
     if model.mode.payload_active && !*landed {
         let base_z = y[PR + 2] - p.cm_pay.z;
-        if base_z < lc.z_pad_m && y[PV + 2] < 0.0 && clr > MARGIN {
+        if base_z < lc.z_pad_m && y[PV + 2] < 0.0 && clr > margin {
             *landed = true;
             model.mode.payload_active = false;
             model.mode.contact = false;
@@ -560,10 +590,29 @@ fn integration_failure(e: &IntegrateError, t: f64) -> ShotFailure {
         | IntegrateError::SingularMatrix { t } => *t,
         _ => t,
     };
-    ShotFailure {
-        t_s: t_fail,
-        cause: e.to_string(),
-    }
+    // In the quad trap's own fields (the shared integrator's message names fields of other
+    // scenarios: `dt_s`, `method`, `bandwidth()`).
+    let cause = match e {
+        IntegrateError::StepTooSmall { t, dt } => format!(
+            "the shot's step size collapsed to {dt:e} s at t = {t} s (below integrator.dt_min_s \
+             or round-off): a contact, the wires or the interlock are stiffer there than \
+             integrator.rtol / atol can follow; loosen integrator.rtol or integrator.atol, \
+             lower integrator.dt_min_s, or soften the contact law (contact.payload, stop, \
+             interlock)"
+        ),
+        IntegrateError::NonFinite { t } => format!(
+            "the shot's state became NaN or infinite in the step from t = {t} s: the model \
+             blew up; check the contact laws against the masses (a stiffness far above what \
+             the parts can carry), and tighten integrator.rtol / atol"
+        ),
+        IntegrateError::NewtonFailed { t } | IntegrateError::SingularMatrix { t } => format!(
+            "the quiet phase's implicit (BDF) step failed at t = {t} s (Newton did not \
+             converge, or its matrix was singular); loosen \
+             integrator.rtol / atol or lower integrator.dt_min_s"
+        ),
+        other => other.to_string(),
+    };
+    ShotFailure { t_s: t_fail, cause }
 }
 
 /// Run one shot: the launch and the DAQ before separation, then segment by segment (mode
@@ -577,7 +626,8 @@ pub fn run_shot(
     live: &mut dyn FnMut(&ShotFrame),
 ) -> ShotResult {
     let mut run = ShotRun::start(sc, draw, opts, monitor, live);
-    while run.t < run.t_end - 1e-12 && run.tr.failure.is_none() && !run.tr.cancelled {
+    let eps = 1e-12 * run.model.p.scale.time;
+    while run.t < run.t_end - eps && run.tr.failure.is_none() && !run.tr.cancelled {
         if !run.segment() {
             break;
         }
@@ -609,7 +659,15 @@ struct ShotRun<'a> {
     atol: f64,
     dt_min: f64,
     thin: f64,
+    /// The quiet phase starts no sooner after release than this, s: the larger of 1 T and
+    /// [`QUIET_AFTER_CLOSURES`] pendulum closure times ([`super::closure::pendulum_closure`]).
+    t_quiet_after_release: f64,
 }
+
+/// The quiet phase waits this many of the trap's pendulum closure times after release (the
+/// closure, then as long again for the knob's landing on the closed plates and the last
+/// rebounds; the prototype's 0.48 s gives 0.96 s, under its 1 s, so its shots keep their bits).
+pub const QUIET_AFTER_CLOSURES: f64 = 2.0;
 
 impl<'a> ShotRun<'a> {
     /// The shot up to separation: launch, trigger plan, the DAQ before separation, the
@@ -674,6 +732,10 @@ impl<'a> ShotRun<'a> {
             atol: sc.integrator.atol * opts.tolerance_scale,
             dt_min: sc.integrator.dt_min_s,
             thin: thinnest(&p),
+            t_quiet_after_release: p
+                .scale
+                .time
+                .max(QUIET_AFTER_CLOSURES * super::closure::pendulum_closure(&p)),
         }
     }
 
@@ -716,8 +778,13 @@ impl<'a> ShotRun<'a> {
         self.tr.apply_hits(&hits, seg_t0);
         self.work.events += hits.len() as u64;
         if let (Ok(tt), true) = (&r, seg.quiet) {
-            self.choice
-                .record(seg.method, t, *tt, self.model.rhs_count - rhs_before);
+            self.choice.record(
+                seg.method,
+                t,
+                *tt,
+                self.model.rhs_count - rhs_before,
+                self.model.p.scale.time,
+            );
         }
         for c in 0..2 {
             if self.tr.latch_request[c] {
@@ -736,7 +803,7 @@ impl<'a> ShotRun<'a> {
         let t = self.t;
         // Ranger reading at a measurement instant.
         if let Some(tm) = ranger_next {
-            if (t - tm).abs() < 1e-12 && self.t_trigger.is_none() {
+            if (t - tm).abs() < 1e-12 * self.model.p.scale.time && self.t_trigger.is_none() {
                 let base_z = self.y[PR + 2] - self.model.p.cm_pay.z;
                 let d = if t < self.t_sep {
                     0.0
@@ -770,58 +837,68 @@ impl<'a> ShotRun<'a> {
         let (t, t_end, t_release, thin) = (self.t, self.t_end, self.t_release, self.thin);
         let mut t_next = t_end;
         if let Some(tr_rel) = t_release {
-            if tr_rel > t + 1e-12 {
+            if tr_rel > t + 1e-12 * self.model.p.scale.time {
                 t_next = t_next.min(tr_rel);
             }
         }
         if let Some(tm) = ranger_next {
             t_next = t_next.min(tm);
         }
-        let mut dt_max = 0.05;
-        // Quiescent: released more than 1 s ago and no new contact for 0.5 s. Then the stiff
-        // modes (wires, resting contacts, friction ramps), not the motion, would bound an
-        // explicit step: BDF takes over, with steps up to 50 ms (the DAQ interpolates 25
-        // samples per step; for the ~1 Hz swing of the hanging trap and payload the error of
-        // that linear interpolation, (ωh)²/8, is ~1 % of a swing amplitude of hundredths of a
-        // g: below the sensor noise).
+        // Every time, step and length of the rules below is in the trap's own units (L, T:
+        // [`super::scaling`]), so a Froude copy runs the same plan scaled; the prototype's
+        // units are exactly 1.
+        let u = self.model.p.scale;
+        let eps = 1e-9 * u.time;
+        let mut dt_max = 0.05 * u.time;
+        // Quiescent: released more than `t_quiet_after_release` ago (the larger of 1 T and
+        // twice the trap's pendulum closure time, so a trap that closes slowly, as the full
+        // scale trap does in 2.76 s, closes and lands before it) and no new contact for 0.5 T.
+        // Then the stiff modes (wires, resting contacts, friction ramps), not the motion,
+        // would bound an explicit step: BDF takes over, with steps up to 50 ms T (the DAQ
+        // interpolates 25 samples per step; for the ~1 Hz swing of the hanging trap and
+        // payload the error of that linear interpolation, (ωh)²/8, is ~1 % of a swing
+        // amplitude of hundredths of a g: below the sensor noise).
         let last_onset = tr
             .impacts
             .last()
             .map_or(f64::NEG_INFINITY, |i| i.t_s)
             .max(tr.last_stop_onset);
-        let quiet = tr.released
-            && t_release.is_some_and(|tr_rel| t >= tr_rel + 1.0 - 1e-9)
-            && t >= last_onset + 0.5 - 1e-9;
+        let (after_release, after_onset) = (self.t_quiet_after_release, 0.5 * u.time);
+        let quiet = self.opts.quiet_phase
+            && tr.released
+            && t_release.is_some_and(|tr_rel| t >= tr_rel + after_release - eps)
+            && t >= last_onset + after_onset - eps;
         let use_bdf = choice.use_bdf(quiet, t);
         let method = if use_bdf { Method::Bdf } else { Method::Rkf45 };
-        if !quiet {
+        if !quiet && self.opts.quiet_phase {
             if let Some(tr_rel) = t_release {
-                let t_quiet = (tr_rel + 1.0).max(last_onset + 0.5);
-                if t_quiet > t + 1e-9 {
+                let t_quiet = (tr_rel + after_release).max(last_onset + after_onset);
+                if t_quiet > t + eps {
                     t_next = t_next.min(t_quiet);
                 }
             }
         }
+        let vmin = 1e-6 * u.speed();
         if quiet {
-            let cap = 0.25 * thin / vrel.max(1e-6);
-            dt_max = cap.clamp(1e-6, 0.05);
-            t_next = t_next.min(t + 1.0);
+            let cap = 0.25 * thin / vrel.max(vmin);
+            dt_max = cap.clamp(1e-6 * u.time, 0.05 * u.time);
+            t_next = t_next.min(t + u.time);
         } else if mode.contact {
-            let cap = 0.25 * thin / vrel.max(1e-6);
-            dt_max = cap.clamp(1e-6, 0.01);
-            t_next = t_next.min(t + 0.1);
+            let cap = 0.25 * thin / vrel.max(vmin);
+            dt_max = cap.clamp(1e-6 * u.time, 0.01 * u.time);
+            t_next = t_next.min(t + 0.1 * u.time);
         } else if mode.payload_active && clr.is_finite() {
             // Conservative advancement: the payload cannot close the gap to MARGIN/2 before.
-            let gap = (clr - MARGIN / 2.0).max(0.0);
-            let seg = (gap / vrel.max(1e-6)).max(1e-4);
+            let gap = (clr - MARGIN * u.len / 2.0).max(0.0);
+            let seg = (gap / vrel.max(vmin)).max(1e-4 * u.time);
             t_next = t_next.min(t + seg);
-            dt_max = 0.05;
+            dt_max = 0.05 * u.time;
         }
         if t_next <= t {
-            t_next = (t + 1e-9).min(t_end);
+            t_next = (t + eps).min(t_end);
         }
         // Quiet phase: tolerances x100. No impact is to be resolved there, and the error this
-        // allows (1e-5 in m, m/s) is far below what the DAQ can see (its noise is 0.01 g).
+        // allows (1e-5 in L, L/T) is far below what the DAQ can see (its noise is 0.01 g).
         let relax = if quiet { 100.0 } else { 1.0 };
         // In contact range (and not quiet), the contact onsets and releases and the
         // interlock are located as events on the integrator's dense output; the interlock is
@@ -878,7 +955,7 @@ impl<'a> ShotRun<'a> {
                 values: vec![],
             },
         );
-        let stages = detect(&rec, &StageThresholds::default());
+        let stages = detect(&rec, &StageThresholds::default().scaled(p.scale.time));
         let impacts = std::mem::take(&mut tr.impacts);
         let peaks = peaks(tr, &rec, &self.present, &impacts, &truth, self.t_sep);
         ShotResult {
@@ -922,7 +999,7 @@ fn outcome(
 ) -> Outcome {
     // Closed: the half-sides within the latch's play of the interlock (plus 5 mm for the
     // mounts' give): the play scales with the trap, a fixed 1 cm would not.
-    let closed_tol = p.latch_play + 0.005;
+    let closed_tol = p.latch_play + 0.005 * p.scale.len;
     let captured_at_end = !failed
         && !landed
         && final_probe.is_some_and(|pb| {
@@ -967,8 +1044,18 @@ fn peaks(
         peaks.true_t_s[c] = tr.peaks_true[c].t_peak;
     }
     let rate = rec.rate_hz;
+    // The DAQ's span starts where the one-pole filter has forgotten what came before the
+    // true peak's span (to 1e-3: ln(1000) time constants), as the true peak's does: the
+    // launcher's stroke (about 200 g for 1 s at the full scale's 63 m/s) is not in the true
+    // payload peak, and its filtered tail read 70.5 g against a true 9.6 g at full scale.
+    let bw = tr.sc.sensors.bandwidth_hz;
+    let memory = if bw > 0.0 {
+        1000f64.ln() / (std::f64::consts::TAU * bw)
+    } else {
+        0.0
+    };
     for c in 0..9 {
-        let from = if c < 6 { tr.node_from } else { t_sep };
+        let from = if c < 6 { tr.node_from } else { t_sep } + memory;
         let k0 = if from.is_finite() {
             (from * rate).ceil() as usize
         } else {
@@ -990,16 +1077,19 @@ fn peaks(
         .fold(f64::INFINITY, f64::min)
         .min(t_closed);
     let win = |w: &[(f64, f64)]| peak_set(&tr.history, &tr.causes, rec, present, w);
+    // Window margins in the trap's time unit (2, 4, 10 and 30 ms for the prototype).
+    let tu = tr.probe_model.p.scale.time;
+    let (ms2, ms4, ms10, ms30) = (0.002 * tu, 0.004 * tu, 0.01 * tu, 0.03 * tu);
     // Boom hits before the first interlock, their windows clipped short of it.
     let before: Vec<(f64, f64)> = impacts
         .iter()
-        .filter(|i| i.t_s < t_interlock - 0.004)
-        .map(|i| (i.t_s - 0.002, (i.t_end_s + 0.01).min(t_interlock - 0.002)))
+        .filter(|i| i.t_s < t_interlock - ms4)
+        .map(|i| (i.t_s - ms2, (i.t_end_s + ms10).min(t_interlock - ms2)))
         .collect();
     let landing: Vec<(f64, f64)> = impacts
         .iter()
         .filter(|i| i.t_s >= t_closed && i.payload_part == "knob")
-        .map(|i| (i.t_s - 0.002, i.t_end_s + 0.01))
+        .map(|i| (i.t_s - ms2, i.t_end_s + ms10))
         .collect();
     let t_rec_peak = present
         .iter()
@@ -1013,7 +1103,7 @@ fn peaks(
     peaks.impacts = win(&before);
     peaks.landing = win(&landing);
     peaks.closure = if t_closed.is_finite() {
-        win(&[(t_interlock - 0.002, t_closed + 0.03)])
+        win(&[(t_interlock - ms2, t_closed + ms30)])
     } else {
         PeakSet::default()
     };

@@ -113,7 +113,7 @@ impl<'a> Tracker<'a> {
             monitor,
             cancelled: false,
             t_end,
-            last_h: 1e-4,
+            last_h: 1e-4 * model.p.scale.time,
             closure_checked: false,
             latch_request: [false; 2],
             steps_hist: vec![0; t_end.ceil().max(1.0) as usize],
@@ -149,7 +149,9 @@ impl Tracker<'_> {
                 Direction::Falling => self
                     .impacts
                     .iter_mut()
-                    .filter(|i| i.pair == k && i.t_end_s >= seg_t0 - 0.02)
+                    .filter(|i| {
+                        i.pair == k && i.t_end_s >= seg_t0 - 0.02 * self.probe_model.p.scale.time
+                    })
                     .min_by(|a, b| (a.t_s - th).abs().total_cmp(&(b.t_s - th).abs())),
                 _ => self
                     .impacts
@@ -159,7 +161,10 @@ impl Tracker<'_> {
             };
             let Some(imp) = best else { continue };
             match dir {
-                Direction::Falling if !imp.onset_event && (imp.t_s - th).abs() < 0.02 => {
+                Direction::Falling
+                    if !imp.onset_event
+                        && (imp.t_s - th).abs() < 0.02 * self.probe_model.p.scale.time =>
+                {
                     imp.t_s = th;
                     imp.onset_event = true;
                 }
@@ -343,6 +348,7 @@ impl Tracker<'_> {
     /// unless within 20 ms of the pair's last contact (chatter within one hit). Returns the
     /// first onset that could not be located.
     fn contact_onsets(&mut self, t0: f64, pb0: &Probe, t: f64, pb: &Probe) -> Option<RootError> {
+        let tu = self.probe_model.p.scale.time;
         let mut root_failure: Option<RootError> = None;
         for pair in 0..N_PAIRS {
             let (g0, g1) = (pb0.gap[pair], pb.gap[pair]);
@@ -363,8 +369,8 @@ impl Tracker<'_> {
                     None
                 };
                 if let Some(tc) = onset {
-                    let merge =
-                        self.open_event[pair].filter(|_| tc - self.last_contact_t[pair] < 0.02);
+                    let merge = self.open_event[pair]
+                        .filter(|_| tc - self.last_contact_t[pair] < 0.02 * tu);
                     if merge.is_none() {
                         let part = TRAP_PARTS[pair % N_TRAP_PARTS];
                         let ppart = PAYLOAD_PARTS[pair / N_TRAP_PARTS];
