@@ -31,14 +31,29 @@ fn load_average() -> String {
 fn main() {
     println!("# quad-trap benchmarks (load average {})", load_average());
     println!("\n## 1. One 30 s shot (best of 3)");
-    println!("| shot | outcome | wall ms | steps | rejected | rhs evals | segments |");
-    println!("|---|---|---|---|---|---|---|");
-    for (label, file, errors) in [
-        ("case 1 (bar 3, bar 2)", "quadtrap_case1.ron", None),
+    println!("| shot | outcome | wall ms | goal | steps | rejected | rhs evals | segments |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for (label, file, errors, goal_ms) in [
+        (
+            "case 1 (bar 3, bar 2)",
+            "quadtrap_case1.ron",
+            None,
+            Some(100.0),
+        ),
         (
             "QT1 nominal (centred)",
             "quadtrap_qt1.ron",
             Some(ShotErrors::default()),
+            Some(100.0),
+        ),
+        (
+            "full scale, 0.25 m offset (no goal)",
+            "quadtrap_fullscale_capture.ron",
+            Some(ShotErrors {
+                offset_x_m: Some(0.25),
+                ..Default::default()
+            }),
+            None,
         ),
     ] {
         let s = load(file);
@@ -62,18 +77,19 @@ fn main() {
             last = Some(r);
         }
         let r = last.expect("ran");
+        let goal = match goal_ms {
+            Some(g) if best * 1e3 <= g => format!("<= {g} ms: met"),
+            Some(g) => format!("<= {g} ms: NOT met"),
+            None => "-".into(),
+        };
         println!(
-            "| {label} | {} | {:.1} | {} | {} | {} | {} |",
+            "| {label} | {} | {:.1} | {goal} | {} | {} | {} | {} |",
             r.outcome.label(),
             best * 1e3,
             r.work.steps,
             r.work.rejected,
             r.work.rhs_evals,
             r.work.segments
-        );
-        println!(
-            "target <= 100 ms: {}",
-            if best <= 0.1 { "met" } else { "NOT met" }
         );
     }
 

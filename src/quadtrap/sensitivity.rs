@@ -30,6 +30,9 @@ pub struct SensitivityRow {
     pub node_closure_true_g: f64,
     pub node_closure_sampled_g: f64,
     pub payload_landing_true_g: f64,
+    /// The half-sides' closing speed into the interlock at the closure's node peak, m/s
+    /// (None when the trap did not close).
+    pub interlock_closing_m_s: Option<f64>,
     pub capture: Option<Proportion>,
 }
 
@@ -107,6 +110,39 @@ pub fn inputs() -> Vec<(&'static str, &'static str, Vary)> {
     ]
 }
 
+/// The estimates the report leaves open whose range is known, at fixed factors beside the
+/// study's grid (issue 16 item 7): the interlock's damping, which carries most of the
+/// interlock's peak force at impact (1500 N s/m estimated; 150, 500 and 4500 N s/m, i.e.
+/// ×0.1, ×1/3 and ×3), and the wire length, on which the closing speed hangs (1 m estimated;
+/// 2 and 3 m).
+pub fn estimate_ranges() -> Vec<(&'static str, &'static str, Vec<f64>, Vary)> {
+    vec![
+        (
+            "interlock damping",
+            "N s/m",
+            vec![0.1, 1.0 / 3.0, 3.0],
+            |s, f| {
+                s.contact.interlock = s.contact.interlock.with_damping_scaled(f);
+                match s.contact.interlock {
+                    super::contact::ContactLaw::AdamsImpact {
+                        max_damping_n_s_m, ..
+                    } => max_damping_n_s_m,
+                    super::contact::ContactLaw::HuntCrossley { damping_s_m, .. } => damping_s_m,
+                }
+            },
+        ),
+        (
+            "wire length (estimate range)",
+            "m",
+            vec![2.0, 3.0],
+            |s, f| {
+                s.trap.wire_length_m *= f;
+                s.trap.wire_length_m
+            },
+        ),
+    ]
+}
+
 /// Run the study.
 pub fn run(
     s: &QuadTrapScenario,
@@ -119,6 +155,11 @@ pub fn run(
     for (name, unit, f) in &ins {
         for fac in &k.factors {
             cases.push((name.to_string(), unit.to_string(), *fac, Some(*f)));
+        }
+    }
+    for (name, unit, facs, f) in estimate_ranges() {
+        for fac in facs {
+            cases.push((name.to_string(), unit.to_string(), fac, Some(f)));
         }
     }
     // Never sharded: no campaign hash.
@@ -194,6 +235,12 @@ pub fn run(
                 node_closure_true_g: r.peaks.closure.node_true_g,
                 node_closure_sampled_g: r.peaks.closure.node_sampled_g,
                 payload_landing_true_g: r.peaks.landing.payload_true_g,
+                interlock_closing_m_s: r
+                    .peaks
+                    .closure
+                    .cause
+                    .as_ref()
+                    .map(|c| c.sample.interlock_rate_m_s),
                 capture,
             })
         },
@@ -219,6 +266,7 @@ pub fn run(
                 node_closure_true_g: f64::NAN,
                 node_closure_sampled_g: f64::NAN,
                 payload_landing_true_g: f64::NAN,
+                interlock_closing_m_s: None,
                 capture: None,
             },
         })

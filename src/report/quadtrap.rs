@@ -681,7 +681,7 @@ pub fn sensitivity(o: &mut String, s: &SensitivityResults) {
     let _ = writeln!(o, "\n-- Sensitivity (reference first) --");
     let _ = writeln!(
         o,
-        "{:<26} {:>6} {:>11} {:<6} {:>9} {:<26} {:>9} {:<8} {:>8} {:>8} {:>8} {:>8}",
+        "{:<28} {:>6} {:>11} {:<6} {:>9} {:<26} {:>9} {:<8} {:>8} {:>8} {:>8} {:>9} {:>8}",
         "input",
         "factor",
         "value",
@@ -693,12 +693,13 @@ pub fn sensitivity(o: &mut String, s: &SensitivityResults) {
         "hit g",
         "hit DAQ",
         "lock g",
+        "lock m/s",
         "capture"
     );
     for r in &s.rows {
         let _ = writeln!(
             o,
-            "{:<26} {:>6.2} {:>11} {:<6} {:>9} {:<26} {:>9} {:<8} {:>8.2} {:>8.2} {:>8.2} {:>8}",
+            "{:<28} {:>6.2} {:>11} {:<6} {:>9} {:<26} {:>9} {:<8} {:>8.2} {:>8.2} {:>8.2} {:>9} {:>8}",
             r.input,
             r.factor,
             sig(r.value),
@@ -710,6 +711,7 @@ pub fn sensitivity(o: &mut String, s: &SensitivityResults) {
             r.node_impacts_true_g,
             r.node_impacts_sampled_g,
             r.node_closure_true_g,
+            opt(r.interlock_closing_m_s, 3),
             r.capture
                 .as_ref()
                 .map_or("-".into(), |p| format!("{:.3}", p.rate))
