@@ -391,7 +391,8 @@ impl App {
         }
         let v = self.view_mut();
         let k = v.view;
-        let cur = v.sel(k) as isize;
+        // A view that shrank (a resize, a scrolled text's last page) starts from its end.
+        let cur = v.sel(k).min(n - 1) as isize;
         v.set_sel(
             k,
             cur.saturating_add(delta).clamp(0, n as isize - 1) as usize,

@@ -12,10 +12,11 @@ use ratatui::style::{Color, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::Line;
 use ratatui::widgets::canvas::{Canvas, Context, Points};
-use ratatui::widgets::{Block, Paragraph, Wrap};
+use ratatui::widgets::{Block, Paragraph};
 use ratatui::Frame;
 
 use super::draw::polyline;
+use super::scroll::{self, Viewport};
 use super::tab::{
     done_status, standard_job, Cmd, Ctx, JobOut, JobRefused, JobSpec, RunningInfo, Tab, TabFor,
     TabKey, TabView,
@@ -62,6 +63,8 @@ pub struct CaptureTab {
     total: usize,
     started: Option<Instant>,
     rx: Option<Receiver<CaptureLive>>,
+    /// What each text view showed at the last frame (for scrolling), by view.
+    vp: [Viewport; 6],
 }
 
 impl TabFor for CaptureBench {
@@ -74,6 +77,7 @@ impl TabFor for CaptureBench {
             total: 0,
             started: None,
             rx: None,
+            vp: Default::default(),
         })
     }
 }
@@ -199,19 +203,18 @@ impl Tab for CaptureTab {
         )
     }
     fn rows(&self, view: usize, _ctx: &Ctx) -> usize {
-        match (view, &self.results) {
-            (1, Some(r)) => r.windows.len(),
-            _ => 0,
-        }
+        // The text views scroll (their selection is the first line shown).
+        self.vp.get(view).map_or(0, Viewport::rows)
     }
     fn draw(&self, f: &mut Frame, area: Rect, v: &TabView, ctx: &Ctx) {
+        let at = v.sel(v.view);
         match v.view {
             0 => self.draw_windows(f, area, ctx),
-            1 => self.draw_ellipses(f, area),
+            1 => self.draw_ellipses(f, area, at),
             2 => self.draw_portraits(f, area),
-            3 => self.draw_event(f, area),
-            4 => self.draw_survey(f, area),
-            _ => self.draw_setup(f, area),
+            3 => self.draw_event(f, area, at),
+            4 => self.draw_survey(f, area, at),
+            _ => self.draw_setup(f, area, at),
         }
     }
     fn as_any(&self) -> &dyn Any {
@@ -410,7 +413,7 @@ impl CaptureTab {
     /// vertical) over the seconds around capture, for the elastic nominal and the rigid ideal
     /// rendezvous, with the windows (where the tip may be relative to the payload, the
     /// ellipses reflected through the payload) over it, and the time inside each window.
-    fn draw_event(&self, f: &mut Frame, area: Rect) {
+    fn draw_event(&self, f: &mut Frame, area: Rect, at: usize) {
         let Some(k) = self.results.as_ref().and_then(|r| r.kinematics.as_ref()) else {
             f.render_widget(
                 Paragraph::new("no capture-event kinematics yet (a whole campaign computes them)")
@@ -421,7 +424,7 @@ impl CaptureTab {
         };
         let rows = Layout::vertical([
             Constraint::Min(8),
-            Constraint::Length(k.windows.len() as u16 + 3),
+            Constraint::Length(k.windows.len() as u16 + 4),
         ])
         .split(area);
         let cols = Layout::horizontal([Constraint::Ratio(1, 2); 2]).split(rows[0]);
@@ -475,14 +478,22 @@ impl CaptureTab {
             None if t.entry_s.is_none() && t.exit_s.is_none() => "not inside".into(),
             None => format!("> {:.0} s", 2.0 * k.track_half_s),
         };
+        // Columns as narrow as their contents, so no number is cut at 80 columns.
+        let lw = k
+            .windows
+            .iter()
+            .map(|w| w.label.chars().count())
+            .chain([22])
+            .max()
+            .unwrap_or(22);
         let mut lines = vec![Line::raw(format!(
-            "{:<40} {:>18} {:>22}",
-            "time inside the window", "elastic nominal", "rigid ideal rendezvous"
+            "{:<lw$} {:>10} {:>12}",
+            "time inside the window", "elastic", "rigid ideal"
         ))];
         for (j, w) in k.windows.iter().enumerate() {
             lines.push(Line::styled(
                 format!(
-                    "{:<40} {:>18} {:>22}",
+                    "{:<lw$} {:>10} {:>12}",
                     w.label,
                     show(&k.elastic.time_inside[j]),
                     show(&k.rigid.time_inside[j])
@@ -490,15 +501,20 @@ impl CaptureTab {
                 Style::new().fg(EVENT_COLOURS[j % EVENT_COLOURS.len()]),
             ));
         }
-        f.render_widget(
-            Paragraph::new(lines).block(Block::bordered().title(format!(
-                "windows (colours as drawn); at capture: elastic {:.1} m/s, {:.1} m/s²; rigid {:.1} m/s, {:.1} m/s²",
-                k.elastic.speed_at_capture_m_s,
-                k.elastic.acceleration_at_capture_m_s2,
-                k.rigid.speed_at_capture_m_s,
-                k.rigid.acceleration_at_capture_m_s2
-            ))),
+        lines.push(Line::raw(format!(
+            "at capture: elastic {:.1} m/s, {:.1} m/s²; rigid {:.1} m/s, {:.1} m/s²",
+            k.elastic.speed_at_capture_m_s,
+            k.elastic.acceleration_at_capture_m_s2,
+            k.rigid.speed_at_capture_m_s,
+            k.rigid.acceleration_at_capture_m_s2
+        )));
+        scroll::text(
+            f,
             rows[1],
+            Block::bordered().title("windows (colours as drawn)"),
+            lines,
+            at,
+            &self.vp[3],
         );
     }
 
@@ -506,7 +522,7 @@ impl CaptureTab {
     /// frame, each with its point at t_c (its EOP error) and its point nearest the zero-error
     /// point (its CAP error, rebuilt from the path), and the rebuilt CAP distance beside the
     /// campaign's. Zoomed, as in the recording, on the EOP points (a path is ~15 km long).
-    fn draw_survey(&self, f: &mut Frame, area: Rect) {
+    fn draw_survey(&self, f: &mut Frame, area: Rect, first: usize) {
         let paths = self.results.as_ref().map_or(&[][..], |r| &r.tip_paths[..]);
         if paths.is_empty() {
             f.render_widget(
@@ -611,15 +627,17 @@ impl CaptureTab {
             Style::new().fg(COLOURS[1]),
         ));
         rows.push(Line::raw("magenta: zero error (the nominal tip)").magenta());
-        f.render_widget(
-            Paragraph::new(rows)
-                .wrap(Wrap { trim: false })
-                .block(Block::bordered().title("EOP and CAP rebuilt from the paths")),
+        scroll::text(
+            f,
             cols[1],
+            Block::bordered().title("EOP and CAP rebuilt from the paths"),
+            rows,
+            first,
+            &self.vp[4],
         );
     }
 
-    fn draw_ellipses(&self, f: &mut Frame, area: Rect) {
+    fn draw_ellipses(&self, f: &mut Frame, area: Rect, at: usize) {
         let text = match &self.results {
             Some(r) => crate::report::capture_table(r),
             None => "no results yet: Enter runs the campaign".into(),
@@ -629,15 +647,17 @@ impl CaptureTab {
             Some(i) => text[i..].to_string(),
             None => text,
         };
-        f.render_widget(
-            Paragraph::new(body)
-                .block(Block::bordered().title("error ellipses (report's, covariance)"))
-                .wrap(Wrap { trim: false }),
+        scroll::text(
+            f,
             area,
+            Block::bordered().title("error ellipses (report's, covariance)"),
+            body.lines().map(|l| Line::raw(l.to_string())).collect(),
+            at,
+            &self.vp[1],
         );
     }
 
-    fn draw_setup(&self, f: &mut Frame, area: Rect) {
+    fn draw_setup(&self, f: &mut Frame, area: Rect, at: usize) {
         let text = match &self.results {
             Some(r) => {
                 let t = crate::report::capture_table(r);
@@ -654,11 +674,13 @@ impl CaptureTab {
                 lines.push(Line::styled(format!("WARNING: {w}"), Style::new().yellow()));
             }
         }
-        f.render_widget(
-            Paragraph::new(lines)
-                .block(Block::bordered().title("Table 2, nominal run, campaign"))
-                .wrap(Wrap { trim: false }),
+        scroll::text(
+            f,
             area,
+            Block::bordered().title("Table 2, nominal run, campaign"),
+            lines,
+            at,
+            &self.vp[5],
         );
     }
 }

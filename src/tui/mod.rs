@@ -13,7 +13,9 @@ pub mod capture_tab;
 pub mod draw;
 pub mod joint_tab;
 pub mod keys;
+pub mod number;
 pub mod quadtrap_tab;
+pub mod scroll;
 pub mod tab;
 pub mod tether_tab;
 
