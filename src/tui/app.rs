@@ -12,7 +12,7 @@ use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use super::keys::{Action, KeyMap};
 use super::tab::{Cmd, Ctx, Entry, JobSpec, RunningInfo, Tab, TabView};
 use crate::catalogue::WorkbenchId;
-use crate::jobs::{Job, JobEvent};
+use crate::jobs::{Job, JobEvent, Progress};
 use crate::scenario;
 
 pub use super::tab::JobOut;
@@ -21,6 +21,8 @@ pub use super::tab::JobOut;
 pub struct Slot {
     pub tab: Box<dyn Tab>,
     pub view: TabView,
+    /// A run of this tab has finished: quitting would lose its results.
+    pub ran: bool,
 }
 
 /// The running job.
@@ -29,8 +31,8 @@ pub struct Running {
     /// The tab (index) and entry the job belongs to (the user may switch tabs meanwhile).
     pub tab: usize,
     pub entry: Option<usize>,
-    pub fraction: f64,
-    pub message: String,
+    /// Phase, fraction, ETA (paused time excluded), cancelled.
+    pub progress: Progress,
     pub started: Instant,
     pub batch: bool,
 }
@@ -74,6 +76,9 @@ pub struct App {
     pub record_dir: PathBuf,
     pub status: String,
     pub quit: bool,
+    /// The user asked to quit while results would be lost: the status line asks, and the
+    /// next key answers (y, q or Enter quits; anything else stays).
+    pub confirm_quit: bool,
     /// Set when a worker panicked: the panic hook restored the terminal, so the event loop
     /// must take it back (raw mode, alternate screen) before the next frame.
     pub worker_panicked: bool,
@@ -117,6 +122,7 @@ impl App {
             .map(|tab| Slot {
                 view: TabView::default(),
                 tab,
+                ran: false,
             })
             .collect();
         let mut app = App {
@@ -131,6 +137,7 @@ impl App {
             record_dir: PathBuf::from("."),
             status,
             quit: false,
+            confirm_quit: false,
             worker_panicked: false,
             wake: Arc::new(|| {}),
         };
@@ -231,7 +238,7 @@ impl App {
         let slot = self.slot_of(w);
         self.switch_to(slot);
         let r = self.record.then_some(self.record_dir.as_path());
-        let Slot { tab, view } = &mut self.tabs[slot];
+        let Slot { tab, view, .. } = &mut self.tabs[slot];
         view.sel.clear();
         let ctx = make_ctx(&self.entries, &self.running, r, &self.wake, slot, Some(i));
         // The tab sees the previous entry in `view.current` (to keep or reset its settings).
@@ -279,8 +286,7 @@ impl App {
             job,
             tab: slot,
             entry,
-            fraction: 0.0,
-            message: message.clone(),
+            progress: Progress::new(&message),
             started: Instant::now(),
             batch,
         });
@@ -313,19 +319,27 @@ impl App {
     /// Wait for the running job to finish and take its results (tests).
     pub fn wait_blocking(&mut self) {
         if let Some(r) = self.running.take() {
-            let (slot, entry) = (r.tab, r.entry);
+            let (slot, entry, cancelled) = (r.tab, r.entry, r.progress.cancelled);
             let res = r.job.wait();
             self.tabs[slot].tab.poll();
             match res {
-                Ok(out) => self.finish(slot, entry, out),
+                Ok(out) => self.finish(slot, entry, out, cancelled),
                 Err(e) => self.status = format!("internal error: {e}"),
             }
         }
     }
 
-    fn finish(&mut self, slot: usize, entry: Option<usize>, out: JobOut) {
+    /// The job of tab `slot` ended; `cancelled` when the user cancelled it (whatever the
+    /// engine says, its results are then partial: the status says so, never "done").
+    fn finish(&mut self, slot: usize, entry: Option<usize>, out: JobOut, cancelled: bool) {
         let s = &mut self.tabs[slot];
-        self.status = s.tab.on_done(out, entry, &s.view);
+        s.ran = true;
+        let status = s.tab.on_done(out, entry, &s.view);
+        self.status = if cancelled {
+            crate::jobs::cancelled_status(&status)
+        } else {
+            status
+        };
     }
 
     /// Drain worker events; returns whether anything changed (so the screen needs a redraw).
@@ -334,16 +348,20 @@ impl App {
         for s in &mut self.tabs {
             changed |= s.tab.poll();
         }
+        let paused = self
+            .running
+            .as_ref()
+            .is_some_and(|r| self.tabs[r.tab].tab.paused());
         let Some(r) = &mut self.running else {
             return changed;
         };
+        r.progress.set_paused(paused, Instant::now());
         let mut done = None;
         while let Ok(ev) = r.job.events.try_recv() {
             changed = true;
             match ev {
                 JobEvent::Progress { fraction, message } => {
-                    r.fraction = fraction;
-                    r.message = message;
+                    r.progress.update(fraction, &message, Instant::now());
                 }
                 JobEvent::Done(res) => done = Some(Ok(res)),
                 JobEvent::Failed(m) => done = Some(Err(m)),
@@ -351,11 +369,11 @@ impl App {
         }
         match done {
             Some(Ok(out)) => {
-                let (slot, entry) = (r.tab, r.entry);
+                let (slot, entry, cancelled) = (r.tab, r.entry, r.progress.cancelled);
                 self.running = None;
                 self.tabs[slot].tab.poll();
                 // Results go to the tab (and entry) that started the job.
-                self.finish(slot, entry, out);
+                self.finish(slot, entry, out, cancelled);
             }
             Some(Err(m)) => {
                 self.running = None;
@@ -411,25 +429,12 @@ impl App {
         self.picker = Some(p);
     }
 
-    /// The picker's rows for `filter`: the visible tab's scenarios first, then the other
-    /// workbenches' in tab order, then the files that do not load; each group under its
-    /// header. The filter keeps entries whose file name, description or workbench contain
-    /// it (case-insensitive).
+    /// The picker's rows for `filter`. With no filter: the visible tab's scenarios first,
+    /// then the other workbenches' in tab order, then the files that do not load; each group
+    /// under its header. With a filter: the entries it matches fuzzily ([`super::fuzzy`]),
+    /// best first, with no headers; a match in the file name ranks above one only in the
+    /// description, name or workbench.
     pub fn picker_rows(&self, filter: &str) -> Vec<PickerRow> {
-        let f = filter.to_lowercase();
-        let keep = |e: &Entry| {
-            if f.is_empty() {
-                return true;
-            }
-            let desc = e
-                .loaded
-                .as_ref()
-                .map(|s| format!("{} {} {}", s.description(), s.name(), s.workbench().title()))
-                .unwrap_or_else(|_| "invalid".into());
-            format!("{} {desc}", e.file_name())
-                .to_lowercase()
-                .contains(&f)
-        };
         let mut order: Vec<Option<WorkbenchId>> = vec![Some(self.tab())];
         order.extend(
             WorkbenchId::ALL
@@ -438,17 +443,44 @@ impl App {
                 .map(|w| Some(*w)),
         );
         order.push(None);
-        let mut rows = Vec::new();
-        for g in order {
-            let members: Vec<usize> = (0..self.entries.len())
-                .filter(|&i| self.entries[i].workbench() == g && keep(&self.entries[i]))
-                .collect();
-            if !members.is_empty() {
-                rows.push(PickerRow::Header(g));
-                rows.extend(members.into_iter().map(PickerRow::Entry));
+        let group = |i: usize| {
+            let w = self.entries[i].workbench();
+            order.iter().position(|g| *g == w).unwrap_or(order.len())
+        };
+        if filter.trim().is_empty() {
+            let mut rows = Vec::new();
+            for (k, g) in order.iter().enumerate() {
+                let members: Vec<usize> =
+                    (0..self.entries.len()).filter(|&i| group(i) == k).collect();
+                if !members.is_empty() {
+                    rows.push(PickerRow::Header(*g));
+                    rows.extend(members.into_iter().map(PickerRow::Entry));
+                }
             }
+            return rows;
         }
-        rows
+        const IN_NAME_FIRST: i64 = 1000;
+        let mut ranked: Vec<(i64, usize, usize)> = (0..self.entries.len())
+            .filter_map(|i| {
+                let e = &self.entries[i];
+                let stem = e
+                    .path
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                let by_name = super::fuzzy::score(filter, &stem).map(|s| s + IN_NAME_FIRST);
+                let desc = e
+                    .loaded
+                    .as_ref()
+                    .map(|s| format!("{} {} {}", s.description(), s.name(), s.workbench().title()))
+                    .unwrap_or_else(|_| "invalid".into());
+                let by_desc = super::fuzzy::score(filter, &desc);
+                let best = by_name.max(by_desc)?;
+                Some((best, group(i), i))
+            })
+            .collect();
+        ranked.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        ranked.into_iter().map(|r| PickerRow::Entry(r.2)).collect()
     }
 
     /// The picker's selectable entries for `filter`, in display order.
@@ -462,48 +494,50 @@ impl App {
             .collect()
     }
 
-    fn picker_key(&mut self, ev: &KeyEvent, action: Option<Action>) {
+    /// A key while the picker is open. As in fzf and gitui's finder: typed characters
+    /// filter; ↑/↓, Ctrl-p/Ctrl-n (and Ctrl-k/Ctrl-j), PgUp/PgDn, Home/End move; Enter runs;
+    /// Ctrl-u clears the filter; Esc clears it, then closes the picker; `[` and `]` still
+    /// switch tabs (the picker follows); `?` is help; Ctrl-C quits.
+    fn picker_key(&mut self, ev: &KeyEvent) {
         let Some(mut p) = self.picker.take() else {
             return;
         };
         let n = self.picker_entries(&p.filter).len();
         let ctrl = ev.modifiers.contains(KeyModifiers::CONTROL);
+        let last = n.saturating_sub(1);
         match ev.code {
             KeyCode::Char('c') if ctrl => self.quit = true,
+            KeyCode::Char('u') if ctrl => {
+                p.filter.clear();
+                p.sel = 0;
+            }
             KeyCode::Esc if !p.filter.is_empty() => {
                 p.filter.clear();
                 p.sel = 0;
-                self.picker = Some(p);
             }
-            KeyCode::Esc => {}
+            KeyCode::Esc => {
+                self.status = "picker closed: o opens it, q quits".into();
+                return;
+            }
             KeyCode::Backspace => {
                 p.filter.pop();
                 p.sel = 0;
-                self.picker = Some(p);
             }
-            KeyCode::Up => {
-                p.sel = p.sel.saturating_sub(1);
-                self.picker = Some(p);
-            }
-            KeyCode::Down => {
-                p.sel = (p.sel + 1).min(n.saturating_sub(1));
-                self.picker = Some(p);
-            }
-            KeyCode::PageUp => {
-                p.sel = p.sel.saturating_sub(10);
-                self.picker = Some(p);
-            }
-            KeyCode::PageDown => {
-                p.sel = (p.sel + 10).min(n.saturating_sub(1));
-                self.picker = Some(p);
-            }
-            KeyCode::Home => {
-                p.sel = 0;
-                self.picker = Some(p);
-            }
-            KeyCode::End => {
-                p.sel = n.saturating_sub(1);
-                self.picker = Some(p);
+            KeyCode::Up => p.sel = p.sel.saturating_sub(1),
+            KeyCode::Char('p' | 'k') if ctrl => p.sel = p.sel.saturating_sub(1),
+            KeyCode::Down => p.sel = (p.sel + 1).min(last),
+            KeyCode::Char('n' | 'j') if ctrl => p.sel = (p.sel + 1).min(last),
+            KeyCode::PageUp => p.sel = p.sel.saturating_sub(10),
+            KeyCode::PageDown => p.sel = (p.sel + 10).min(last),
+            KeyCode::Home => p.sel = 0,
+            KeyCode::End => p.sel = last,
+            KeyCode::Char(c @ (']' | '[')) if !ctrl => {
+                self.step_tab(if c == ']' { 1 } else { -1 });
+                let rows = self.picker_entries(&p.filter);
+                p.sel = match self.view().current {
+                    Some(cur) => rows.iter().position(|&i| i == cur).unwrap_or(0),
+                    None => 0,
+                };
             }
             KeyCode::Enter => match self.picker_entries(&p.filter).get(p.sel) {
                 Some(&i) => {
@@ -511,29 +545,76 @@ impl App {
                     if self.entries[i].loaded.is_ok() {
                         self.start_run();
                     }
+                    return;
                 }
-                None => self.picker = Some(p),
+                None => {}
             },
-            KeyCode::Char('?') => {
-                self.help = true;
-                self.picker = Some(p);
-            }
+            KeyCode::Char('?') => self.help = true,
             KeyCode::Char(ch) if !ctrl => {
                 p.filter.push(ch);
                 p.sel = 0;
-                self.picker = Some(p);
             }
-            _ => {
-                self.picker = Some(p);
-                let _ = action;
-            }
+            _ => {}
         }
+        if !self.quit {
+            self.picker = Some(p);
+        }
+    }
+
+    /// Move `delta` tabs (wrapping).
+    fn step_tab(&mut self, delta: isize) {
+        let n = self.tabs.len() as isize;
+        let next = (self.active as isize + delta).rem_euclid(n) as usize;
+        self.switch_to(next);
+        self.status = format!("{} tab", self.tab().title());
+    }
+
+    /// The tabs whose results quitting would lose (a finished or running run).
+    pub fn would_lose(&self) -> Vec<&'static str> {
+        let running = self.running.as_ref().map(|r| r.tab);
+        self.tabs
+            .iter()
+            .enumerate()
+            .filter(|(k, s)| s.ran || running == Some(*k))
+            .map(|(_, s)| s.tab.id().title())
+            .collect()
+    }
+
+    /// Quit now, or ask first when `ask` (the status line asks; see `confirm_quit`).
+    fn quit_or_ask(&mut self, ask: bool) {
+        if !ask {
+            self.quit = true;
+            return;
+        }
+        self.confirm_quit = true;
+        let running = if self.running.is_some() {
+            "stop the running job and "
+        } else {
+            ""
+        };
+        self.status = format!(
+            "quit, {running}lose the results of {}? y/q/Enter quits, any other key stays",
+            self.would_lose().join(", ")
+        );
     }
 
     // --- keys -------------------------------------------------------------------------
 
     pub fn on_key(&mut self, ev: KeyEvent) {
         let action = self.keymap.action(&ev);
+        let ctrl_c = ev.modifiers.contains(KeyModifiers::CONTROL) && ev.code == KeyCode::Char('c');
+        if ctrl_c {
+            self.quit = true;
+            return;
+        }
+        if std::mem::take(&mut self.confirm_quit) {
+            if matches!(ev.code, KeyCode::Char('y' | 'Y' | 'q') | KeyCode::Enter) {
+                self.quit = true;
+            } else {
+                self.status = "not quitting".into();
+            }
+            return;
+        }
         if self.help {
             // Any key closes help; q still quits.
             self.help = false;
@@ -543,7 +624,7 @@ impl App {
             return;
         }
         if self.picker.is_some() {
-            self.picker_key(&ev, action);
+            self.picker_key(&ev);
             return;
         }
         let Some(action) = action else {
@@ -552,7 +633,11 @@ impl App {
         };
         let nviews = self.views().len().max(1);
         match action {
-            Action::Quit | Action::Back => self.quit = true,
+            // q quits at once, as in gitui and yazi, unless a job is running; Esc (which
+            // also closes overlays, so it is pressed twice by habit) asks whenever results
+            // would be lost.
+            Action::Quit => self.quit_or_ask(self.running.is_some()),
+            Action::Back => self.quit_or_ask(!self.would_lose().is_empty()),
             Action::Help => self.help = true,
             Action::OpenPicker => self.open_picker(),
             Action::NextView => {
@@ -575,11 +660,12 @@ impl App {
                 let cmd = self.with_tab(|tab, v, ctx| tab.on_activate(v, ctx));
                 self.apply(cmd);
             }
-            Action::Cancel => match &self.running {
+            Action::Cancel => match &mut self.running {
                 Some(r) => {
                     r.job.cancel();
+                    r.progress.cancelled = true;
                     self.tabs[r.tab].tab.on_cancel();
-                    self.status = "cancelling…".into();
+                    self.status = "cancelling: results will be partial".into();
                 }
                 None => self.status = "nothing is running".into(),
             },
@@ -599,16 +685,9 @@ impl App {
                 }
             }
             Action::NextTab | Action::PrevTab => {
-                let n = self.tabs.len();
-                let next = if action == Action::NextTab {
-                    (self.active + 1) % n
-                } else {
-                    (self.active + n - 1) % n
-                };
-                self.switch_to(next);
-                self.status = format!("{} tab", self.tab().title());
+                self.step_tab(if action == Action::NextTab { 1 } else { -1 });
                 if self.view().current.is_none() {
-                    // Offer the scenarios of this tab.
+                    // Offer the scenarios of this tab (the picker keeps `[` and `]`).
                     self.open_picker();
                 }
             }
@@ -648,7 +727,7 @@ impl App {
     fn with_tab(&mut self, f: impl FnOnce(&mut dyn Tab, &mut TabView, &Ctx) -> Cmd) -> Cmd {
         let slot = self.active;
         let r = self.record.then_some(self.record_dir.as_path());
-        let Slot { tab, view } = &mut self.tabs[slot];
+        let Slot { tab, view, .. } = &mut self.tabs[slot];
         let ctx = make_ctx(
             &self.entries,
             &self.running,

@@ -183,22 +183,16 @@ impl Tab for CaptureTab {
         }
         status
     }
+    /// The samples done and their rate (the ETA is the status line's one, from the
+    /// progress model).
     fn status_extra(&self, _r: &RunningInfo) -> (String, String) {
         let done = self.points.len();
         let rate = self
             .started
             .map(|t| done as f64 / t.elapsed().as_secs_f64().max(1e-3))
             .unwrap_or(0.0);
-        let eta = if rate > 0.0 {
-            format!(
-                ", ETA {:.0} s",
-                (self.total.saturating_sub(done)) as f64 / rate
-            )
-        } else {
-            String::new()
-        };
         (
-            format!(" {done}/{} samples, {rate:.1}/s{eta} ·", self.total),
+            format!(" · {rate:.1} samples/s"),
             " · x cancel keeps finished samples".into(),
         )
     }

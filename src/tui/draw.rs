@@ -20,27 +20,7 @@ pub fn draw(f: &mut Frame, app: &App) {
     ])
     .areas(f.area());
 
-    // Tab bar: the workbenches of this build, and the scenario.
-    let mut spans = vec![Span::styled(" mxer ", Style::new().bold().reversed())];
-    for slot in &app.tabs {
-        let w = slot.tab.id();
-        let st = if w == app.tab() {
-            Style::new().bold().fg(Color::Cyan)
-        } else {
-            Style::new()
-        };
-        spans.push(Span::raw(" "));
-        spans.push(Span::styled(format!("[{}]", w.title()), st));
-    }
-    if let Some(e) = app.current_entry() {
-        let name = e
-            .loaded
-            .as_ref()
-            .map(|s| s.name().to_string())
-            .unwrap_or_else(|_| e.file_name());
-        spans.push(Span::raw(format!("  {name}")));
-    }
-    f.render_widget(Paragraph::new(Line::from(spans)), top);
+    f.render_widget(Paragraph::new(top_line(app, top.width as usize)), top);
 
     let mut vs = Vec::new();
     for (k, v) in app.views().iter().enumerate() {
@@ -55,29 +35,39 @@ pub fn draw(f: &mut Frame, app: &App) {
 
     app.draw_tab(f, body);
 
-    // Status line: progress gauge while running, else the last message.
-    if let Some(r) = &app.running {
-        let wall = r.started.elapsed().as_secs_f64();
-        let eta = if r.fraction > 1e-3 {
-            format!("{:.0} s", wall * (1.0 - r.fraction) / r.fraction)
-        } else {
-            "-".into()
-        };
-        let (sim, keys, paused) = app.status_extra().unwrap_or_default();
-        let label = format!(
-            "{}{} {}{:>3.0}% · wall {:.1} s · ETA {} · x cancel{}",
-            if paused { "PAUSED " } else { "" },
-            r.message,
-            sim,
-            100.0 * r.fraction,
-            wall,
-            eta,
-            keys
+    // Status line: a question to answer, the progress gauge while running, else the last
+    // message.
+    if app.confirm_quit {
+        f.render_widget(
+            Paragraph::new(app.status.clone()).style(Style::new().fg(Color::Yellow).bold()),
+            status,
         );
+    } else if let Some(r) = &app.running {
+        // One model for every tab (crate::jobs::Progress): the phase, its fraction, one
+        // ETA; the tab adds what it counts and its own keys (or "x cancel").
+        let (extra, keys, _) = app.status_extra().unwrap_or_default();
+        let keys = if keys.contains("x cancel") {
+            keys
+        } else {
+            format!(" · x cancel{keys}")
+        };
+        // The longest form that fits: the keys go first, then the wall time (never a cut
+        // number).
+        let now = std::time::Instant::now();
+        let w = status.width as usize;
+        let label = [
+            format!("{}{keys}", r.progress.label(&extra, true, now)),
+            r.progress.label(&extra, true, now),
+            r.progress.label(&extra, false, now),
+            r.progress.label("", false, now),
+        ]
+        .into_iter()
+        .find(|l| l.chars().count() < w)
+        .unwrap_or_else(|| r.progress.label("", false, now));
         let g = LineGauge::default()
             .filled_style(Style::new().fg(Color::Cyan))
             .label(label)
-            .ratio(r.fraction.clamp(0.0, 1.0));
+            .ratio(r.progress.fraction.clamp(0.0, 1.0));
         f.render_widget(g, status);
     } else {
         let mut s = vec![];
@@ -93,7 +83,7 @@ pub fn draw(f: &mut Frame, app: &App) {
     }
     let tab_hint = app.tabs[app.active].tab.hint();
     let hint = if app.picker.is_some() {
-        "type to filter · ↑/↓:move Enter:run Backspace:erase Esc:clear/close ?:help".to_string()
+        "type to filter · ↑↓/^n^p:move Enter:run [ ]:tab Esc:clear/close ^C:quit".to_string()
     } else if tab_hint.is_empty() {
         "?:help o:open Enter:run Tab:view j/k:move R:rec x:cancel q:quit".to_string()
     } else {
@@ -107,6 +97,59 @@ pub fn draw(f: &mut Frame, app: &App) {
     if app.help {
         draw_help(f, app);
     }
+}
+
+/// The top line: " mxer ", the tabs, and the scenario's name. When it does not fit, the
+/// other tabs shrink to their first word, then to their number, and the name gives way to
+/// the file's name, so neither is cut.
+fn top_line(app: &App, width: usize) -> Line<'static> {
+    let name = app.current_entry().map(|e| {
+        (
+            e.loaded
+                .as_ref()
+                .map(|s| s.name().to_string())
+                .unwrap_or_else(|_| e.file_name()),
+            e.file_name(),
+        )
+    });
+    let label = |level: usize, k: usize, title: &'static str, active: bool| -> String {
+        match (level, active) {
+            (0, _) | (_, true) => format!("[{title}]"),
+            (1, false) => format!("[{}]", title.split_whitespace().next().unwrap_or(title)),
+            _ => format!("[{}]", k + 1),
+        }
+    };
+    let build = |level: usize, show: Option<&str>| -> Line<'static> {
+        let mut spans = vec![Span::styled(" mxer ", Style::new().bold().reversed())];
+        for (k, slot) in app.tabs.iter().enumerate() {
+            let w = slot.tab.id();
+            let active = w == app.tab();
+            let st = if active {
+                Style::new().bold().fg(Color::Cyan)
+            } else {
+                Style::new()
+            };
+            spans.push(Span::raw(" "));
+            spans.push(Span::styled(label(level, k, w.title(), active), st));
+        }
+        if let Some(n) = show {
+            spans.push(Span::raw(format!("  {n}")));
+        }
+        Line::from(spans)
+    };
+    let fits = |l: &Line| l.width() <= width;
+    let Some((full, file)) = name else {
+        return (0..3)
+            .map(|lv| build(lv, None))
+            .find(fits)
+            .unwrap_or_else(|| build(2, None));
+    };
+    for n in [full.as_str(), file.as_str()] {
+        if let Some(l) = (0..3).map(|lv| build(lv, Some(n))).find(fits) {
+            return l;
+        }
+    }
+    build(2, Some(&file))
 }
 
 fn centered(area: Rect, w: u16, h: u16) -> Rect {
@@ -173,6 +216,13 @@ fn draw_picker(f: &mut Frame, app: &App) {
     let Some(p) = &app.picker else { return };
     let w = area.width.saturating_sub(4) as usize;
     let rows = app.picker_rows(&p.filter);
+    let name_w = app
+        .entries
+        .iter()
+        .map(|e| e.file_name().chars().count())
+        .max()
+        .unwrap_or(20)
+        .min(30);
     let mut selected = None;
     let mut k = 0usize;
     let items: Vec<ListItem> = rows
@@ -193,8 +243,28 @@ fn draw_picker(f: &mut Frame, app: &App) {
                     Ok(s) => (s.description().to_string(), Style::new()),
                     Err(err) => (err.summary(), Style::new().fg(Color::Red)),
                 };
-                let line = format!("{:<30} {}", e.file_name(), text);
-                ListItem::new(line.chars().take(w).collect::<String>()).style(st)
+                // With a filter the list is ranked across workbenches: say whose each is.
+                let text = match (&e.loaded, p.filter.is_empty()) {
+                    (Ok(s), false) => format!("[{}] {text}", s.workbench().title()),
+                    _ => text,
+                };
+                // The description wraps under itself (never cut: it carries the sample
+                // counts that tell the quick and full campaigns apart).
+                let name = e.file_name();
+                let nw = name_w.max(name.chars().count());
+                let dw = w.saturating_sub(nw + 1).max(12);
+                let desc = super::scroll::wrap(&Line::raw(text), dw);
+                let lines: Vec<Line> = desc
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, d)| {
+                        let head = if k == 0 { name.clone() } else { String::new() };
+                        let mut spans = vec![Span::raw(format!("{head:<nw$} "))];
+                        spans.extend(d.spans);
+                        Line::from(spans)
+                    })
+                    .collect();
+                ListItem::new(lines).style(st)
             }
         })
         .collect();
@@ -207,6 +277,7 @@ fn draw_picker(f: &mut Frame, app: &App) {
     };
     let list = List::new(items)
         .block(Block::bordered().title(format!(" scenarios · {filter} ({keys} runs, Esc closes) ")))
+        .scroll_padding(1)
         .highlight_style(Style::new().add_modifier(Modifier::REVERSED))
         .highlight_symbol("▶ ");
     if rows.is_empty() {

@@ -11,6 +11,7 @@ pub mod ahp_tab;
 pub mod app;
 pub mod capture_tab;
 pub mod draw;
+pub mod fuzzy;
 pub mod joint_tab;
 pub mod keys;
 pub mod number;

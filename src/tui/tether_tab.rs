@@ -7,9 +7,7 @@ use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::canvas::{Canvas, Circle, Points};
-use ratatui::widgets::{
-    Axis, Block, Cell, Chart, Dataset, GraphType, Paragraph, Row, Table, TableState, Wrap,
-};
+use ratatui::widgets::{Axis, Block, Cell, Chart, Dataset, GraphType, Paragraph, Row, Table, Wrap};
 use ratatui::Frame;
 
 use std::any::Any;
@@ -200,6 +198,10 @@ pub struct TetherTab {
     /// Follow-live speed (simulated s per wall s); 0 = as fast as possible.
     pub speed: f64,
     controls: Arc<Controls>,
+    /// The user cancelled the running job (set by `on_cancel`, read by `on_done`).
+    cancelling: bool,
+    /// Entries whose last run was cancelled (the validation table says so, not "not run").
+    pub cancelled: std::collections::HashSet<usize>,
 }
 
 impl TabFor for TetherBench {
@@ -213,6 +215,8 @@ impl TabFor for TetherBench {
             zoom: 1.0,
             speed: 0.0,
             controls: Controls::new(0.0),
+            cancelling: false,
+            cancelled: Default::default(),
         })
     }
 }
@@ -324,6 +328,7 @@ impl Tab for TetherTab {
             ..Live::default()
         };
         self.live_rx = Some(rx);
+        self.cancelling = false;
         self.controls = Controls::new(self.speed);
         let ctl = self.controls.clone();
         let wake = ctx.wake.clone();
@@ -513,6 +518,12 @@ impl Tab for TetherTab {
             return format!("validation table: {n} of {} cases pass", self.cases.len());
         };
         let mut status = done_status(out.results.as_ref(), None);
+        if std::mem::take(&mut self.cancelling) {
+            self.cancelled.insert(entry);
+            status = "cancelled: results are partial".into();
+        } else {
+            self.cancelled.remove(&entry);
+        }
         if let Some(Results::Tether(t)) = out.results {
             if let Some(e) = &t.error {
                 status = format!("stopped: {e}");
@@ -536,6 +547,7 @@ impl Tab for TetherTab {
         status
     }
     fn on_cancel(&mut self) {
+        self.cancelling = true;
         self.controls.paused.store(false, Ordering::Relaxed);
     }
     fn rows(&self, view: usize, ctx: &Ctx) -> usize {
@@ -547,7 +559,7 @@ impl Tab for TetherTab {
     }
     fn status_extra(&self, r: &RunningInfo) -> (String, String) {
         let sim = match self.live.rows.last() {
-            Some(row) if !r.batch => format!(" t {:.0}/{:.0} s ·", row.t_s, self.live.t_end_s),
+            Some(row) if !r.batch => format!(" · t {:.0}/{:.0} s", row.t_s, self.live.t_end_s),
             _ => String::new(),
         };
         (sim, " · p pause".into())
@@ -1154,13 +1166,17 @@ fn validation(f: &mut Frame, area: Rect, app: &Screen) {
     )
     .header(Row::new(["case", "measured", "bound", "verdict"]).bold())
     .row_highlight_style(Style::new().add_modifier(Modifier::REVERSED))
-    .highlight_symbol("▶")
-    .block(
+    .highlight_symbol("▶");
+    super::scroll::table(
+        f,
+        top,
         Block::bordered()
             .title(" validation matrix (section B Table 2) · Enter runs one · a runs all "),
+        t,
+        1,
+        app.sel[3],
+        cases.len(),
     );
-    let mut st = TableState::default().with_selected(Some(app.sel[3].min(cases.len() - 1)));
-    f.render_stateful_widget(t, top, &mut st);
 
     let i = cases[app.sel[3].min(cases.len() - 1)];
     let lines = case_lines(app, i);
@@ -1191,7 +1207,16 @@ fn case_row<'a>(app: &Screen, i: usize, wide: bool) -> Row<'a> {
     let name = e
         .scenario::<TetherBench>()
         .map_or(String::new(), |t| t.name.clone());
-    let (fig, bound, verdict, st) = case_cells(app.tab.cases.get(&i));
+    let (fig, bound, verdict, st) = if app.tab.cancelled.contains(&i) {
+        (
+            "-".to_string(),
+            "-".to_string(),
+            "cancelled".to_string(),
+            Style::new().fg(Color::Yellow),
+        )
+    } else {
+        case_cells(app.tab.cases.get(&i))
+    };
     let mut cells = vec![Cell::from(if wide {
         name
     } else {
@@ -1267,6 +1292,13 @@ fn case_cells(
 /// study's verdict first, when the current run has one), or why there are none.
 fn case_lines(app: &Screen, i: usize) -> Vec<Line<'static>> {
     let mut lines: Vec<Line> = Vec::new();
+    if app.tab.cancelled.contains(&i) {
+        lines.push(
+            Line::from("cancelled: results are partial (Enter runs this case again)")
+                .fg(Color::Yellow),
+        );
+        return lines;
+    }
     match app.tab.cases.get(&i) {
         None => lines
             .push(Line::from("not run yet: Enter runs this case, a runs the whole table").dim()),
