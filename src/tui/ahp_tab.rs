@@ -7,7 +7,7 @@ use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{
-    Axis, Block, Cell, Chart, Dataset, GraphType, List, ListItem, ListState, Paragraph, Row, Table,
+    Axis, Block, Cell, Chart, Dataset, GraphType, List, ListItem, Paragraph, Row, Table,
     TableState, Wrap,
 };
 use ratatui::Frame;
@@ -361,10 +361,9 @@ fn criteria(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     )
     .header(Row::new(["criterion", "eigenvec", "geo-mean", "col-avg"]).bold())
     .row_highlight_style(sel_style())
-    .highlight_symbol("▶")
-    .block(Block::bordered().title(title));
-    let mut st = TableState::default().with_selected(Some(app.sel[0]));
-    f.render_stateful_widget(t, top, &mut st);
+    .highlight_symbol("▶");
+    let nc = c.labels.len();
+    super::scroll::table(f, top, Block::bordered().title(title), t, 1, app.sel[0], nc);
 
     // The pairwise matrix with abbreviated labels.
     let cw = ((area.width.saturating_sub(14)) / n.max(1)).clamp(5, 9);
@@ -499,15 +498,14 @@ fn concepts(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     let t = Table::new(rows, widths)
         .header(Row::new(header).bold())
         .row_highlight_style(sel_style())
-        .highlight_symbol("▶")
-        .block(Block::bordered().title(format!(
-            " {} concepts · sorted by {} (s) · rk by {} ",
-            a.concepts.len(),
-            app.sort.label(),
-            a.method.label()
-        )));
-    let mut st = TableState::default().with_selected(Some(app.sel[1]));
-    f.render_stateful_widget(t, area, &mut st);
+        .highlight_symbol("▶");
+    let block = Block::bordered().title(format!(
+        " {} concepts · sorted by {} (s) · rk by {} ",
+        a.concepts.len(),
+        app.sort.label(),
+        a.method.label()
+    ));
+    super::scroll::table(f, area, block, t, 1, app.sel[1], a.concepts.len());
 }
 
 fn mark(c: &audit::Cell) -> &'static str {
@@ -608,17 +606,16 @@ fn printed(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     let t = Table::new(rows, widths)
         .header(Row::new(header).bold())
         .row_highlight_style(sel_style())
-        .highlight_symbol("▶")
-        .block(Block::bordered().title(title).title_bottom(format!(
-            " weight applied: {} ",
-            if wrong_rows.is_empty() {
-                "each row its own".to_string()
-            } else {
-                wrong_rows.join("; ")
-            }
-        )));
-    let mut st = TableState::default().with_selected(Some(app.sel[2]));
-    f.render_stateful_widget(t, top, &mut st);
+        .highlight_symbol("▶");
+    let block = Block::bordered().title(title).title_bottom(format!(
+        " weight applied: {} ",
+        if wrong_rows.is_empty() {
+            "each row its own".to_string()
+        } else {
+            wrong_rows.join("; ")
+        }
+    ));
+    super::scroll::table(f, top, block, t, 1, app.sel[2], p.concepts.len());
     if !wide {
         let j = app.sel[2].min(p.concepts.len().saturating_sub(1));
         let Some(cv) = p.concepts.get(j) else {
@@ -690,13 +687,12 @@ fn audit_view(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
         .filter(|x| x.severity == Severity::Warning)
         .count();
     let list = List::new(items)
-        .block(Block::bordered().title(format!(
-            " audit of the printed tables · {errors} errors · {warns} warnings "
-        )))
         .highlight_style(sel_style())
         .highlight_symbol("▶");
-    let mut st = ListState::default().with_selected(Some(app.sel[3]));
-    f.render_stateful_widget(list, top, &mut st);
+    let block = Block::bordered().title(format!(
+        " audit of the printed tables · {errors} errors · {warns} warnings "
+    ));
+    super::scroll::list(f, top, block, list, app.sel[3], a.audit.len());
     let fd = &a.audit[app.sel[3].min(a.audit.len() - 1)];
     let mut lines = vec![Line::from(fd.what.clone()).bold()];
     if !fd.cause.is_empty() {
@@ -779,17 +775,36 @@ fn sensitivity(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
     )
     .header(Row::new(["criterion", "weight", "leader stays", "overtaken by"]).bold())
     .row_highlight_style(sel_style())
-    .highlight_symbol("▶")
-    .block(Block::bordered().title(title));
-    let mut st = TableState::default().with_selected(Some(app.sel[4]));
-    f.render_stateful_widget(t, top, &mut st);
+    .highlight_symbol("▶");
+    let n = s.sweeps.len();
+    super::scroll::table(f, top, Block::bordered().title(title), t, 1, app.sel[4], n);
 
     // Sweep chart of the selected criterion: the five best concepts now.
     let k = app.sel[4].min(s.sweeps.len().saturating_sub(1));
     let Some(sw) = s.sweeps.get(k) else { return };
-    // As many series as the legend has room for (it needs one row each plus borders).
-    let mut best5 = a.order_by(a.method);
-    best5.truncate((bottom.height.saturating_sub(8) as usize).clamp(2, 5));
+    // Every concept that leads somewhere along the sweep, then the best now, up to the
+    // palette's six; the legend is a line of its own under the chart (ratatui's legend box
+    // hides itself when small and covers the curves when not).
+    let mut best5: Vec<usize> = Vec::new();
+    for q in 0..sw.x.len() {
+        let lead = (0..a.concepts.len())
+            .filter(|&j| sw.totals.get(j).is_some_and(|t| t.len() > q))
+            .max_by(|&x, &y| sw.totals[x][q].total_cmp(&sw.totals[y][q]));
+        if let Some(j) = lead {
+            if !best5.contains(&j) {
+                best5.push(j);
+            }
+        }
+    }
+    for j in a.order_by(a.method) {
+        if best5.len() >= 5 {
+            break;
+        }
+        if !best5.contains(&j) {
+            best5.push(j);
+        }
+    }
+    best5.truncate(PALETTE.len());
     let series: Vec<Vec<(f64, f64)>> = best5
         .iter()
         .map(|&j| {
@@ -838,9 +853,27 @@ fn sensitivity(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
                 .bounds([lo, hi])
                 .labels([format!("{lo:.1}"), format!("{hi:.1}")]),
         )
-        .legend_position(Some(ratatui::widgets::LegendPosition::TopRight))
-        .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)));
-    f.render_widget(chart, bottom);
+        .legend_position(None);
+    let legend: Vec<Span> = best5
+        .iter()
+        .enumerate()
+        .flat_map(|(q, &j)| {
+            [
+                Span::styled("━━ ", Style::new().fg(PALETTE[q % PALETTE.len()])),
+                Span::raw(format!("{}   ", a.concepts[j].name)),
+            ]
+        })
+        .chain([
+            Span::styled("··· ", Style::new().dim()),
+            Span::raw("weight now"),
+        ])
+        .collect();
+    let legend = super::scroll::wrap(&Line::from(legend), bottom.width.max(10) as usize);
+    let [plot, key] =
+        Layout::vertical([Constraint::Min(3), Constraint::Length(legend.len() as u16)])
+            .areas(bottom);
+    f.render_widget(chart, plot);
+    f.render_widget(Paragraph::new(legend), key);
 }
 
 fn genealogy(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
@@ -884,14 +917,11 @@ fn genealogy(f: &mut Frame, area: Rect, app: &Screen, a: &AhpResults) {
         })
         .collect();
     let list = List::new(items)
-        .block(
-            Block::bordered()
-                .title(" genealogy: families 01-09 · sub-groups · concepts (#rank score) "),
-        )
         .highlight_style(sel_style())
         .highlight_symbol("▶");
-    let mut st = ListState::default().with_selected(Some(app.sel[5]));
-    f.render_stateful_widget(list, top, &mut st);
+    let block = Block::bordered()
+        .title(" genealogy: families 01-09 · sub-groups · concepts (#rank score) ");
+    super::scroll::list(f, top, block, list, app.sel[5], g.tree.len());
     let Some(row) = g.tree.get(app.sel[5]).or(g.tree.last()) else {
         return;
     };

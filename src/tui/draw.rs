@@ -84,10 +84,27 @@ pub fn draw(f: &mut Frame, app: &App) {
     let tab_hint = app.tabs[app.active].tab.hint();
     let hint = if app.picker.is_some() {
         "type to filter · ↑↓/^n^p:move Enter:run [ ]:tab Esc:clear/close ^C:quit".to_string()
-    } else if tab_hint.is_empty() {
-        "?:help o:open Enter:run Tab:view j/k:move R:rec x:cancel q:quit".to_string()
     } else {
-        format!("?:help o:open Enter:run Tab:view j/k:move {tab_hint} R:rec x:cancel q:quit")
+        // The longest hint that fits the width: the rarer keys give way first.
+        let w = hints.width as usize;
+        let parts = |drop: usize| -> String {
+            let mut v = vec!["?:help", "o:open", "Enter:run", "Tab:view", "j/k:scroll"];
+            if !tab_hint.is_empty() {
+                v.push(tab_hint);
+            }
+            v.extend(["R:rec", "x:cancel", "q:quit"]);
+            for name in ["Tab:view", "R:rec", "Enter:run", "o:open"]
+                .iter()
+                .take(drop)
+            {
+                v.retain(|p| p != name);
+            }
+            v.join(" ")
+        };
+        (0..=4)
+            .map(parts)
+            .find(|h| h.chars().count() <= w)
+            .unwrap_or_else(|| parts(4))
     };
     f.render_widget(Paragraph::new(hint).style(Style::new().dim()), hints);
 

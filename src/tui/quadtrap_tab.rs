@@ -18,6 +18,7 @@ use ratatui::widgets::canvas::{Canvas, Circle, Line as CLine};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, Gauge, GraphType, Paragraph, Wrap};
 use ratatui::Frame;
 
+use super::scroll::{self, Viewport};
 use super::tab::{
     done_status, standard_job, Cmd, Ctx, JobOut, JobRefused, JobSpec, Tab, TabFor, TabKey, TabView,
 };
@@ -77,6 +78,9 @@ pub struct QuadTrapTab {
     pub whole_record: bool,
     /// Inner width of the last text view drawn (the design table wraps to it).
     text_width: std::cell::Cell<usize>,
+    /// What each text view (Setup, Series, Design, Map, Sensitivity) showed at the last
+    /// frame, for scrolling.
+    vp: [Viewport; 7],
 }
 
 impl TabFor for QuadTrapBench {
@@ -88,6 +92,7 @@ impl TabFor for QuadTrapBench {
             frame: 0,
             playing: false,
             whole_record: false,
+            vp: Default::default(),
             text_width: std::cell::Cell::new(118),
         })
     }
@@ -254,13 +259,13 @@ impl Tab for QuadTrapTab {
         status
     }
     fn rows(&self, view: usize, _ctx: &Ctx) -> usize {
-        self.view_text(view, self.text_width.get())
-            .map_or(0, |t| t.lines().count())
+        // The text views scroll (their selection is the first line shown).
+        self.vp.get(view).map_or(0, Viewport::rows)
     }
     fn draw(&self, f: &mut Frame, area: Rect, v: &TabView, ctx: &Ctx) {
         let sc = ctx.entry(v).and_then(|e| e.scenario::<QuadTrapBench>());
         match v.view {
-            0 => setup(f, area, sc, self.results.as_ref()),
+            0 => setup(f, area, sc, self.results.as_ref(), v.sel(0), &self.vp[0]),
             1 => shot_view(f, area, self),
             2 => traces(f, area, self),
             k => self.text_view(f, area, k, v.sel(k)),
@@ -412,12 +417,13 @@ impl QuadTrapTab {
                 }
             })
             .collect();
-        let n = lines.len();
-        f.render_widget(
-            Paragraph::new(lines)
-                .scroll((sel.min(n.saturating_sub(1)) as u16, 0))
-                .block(Block::bordered().title(format!("{title}(↑/↓ scroll) "))),
+        scroll::text(
+            f,
             body,
+            Block::bordered().title(title),
+            lines,
+            sel,
+            &self.vp[view],
         );
     }
 }
@@ -460,7 +466,14 @@ fn trigger_text(s: &QuadTrapScenario) -> String {
     }
 }
 
-fn setup(f: &mut Frame, area: Rect, sc: Option<&QuadTrapScenario>, r: Option<&QuadTrapResults>) {
+fn setup(
+    f: &mut Frame,
+    area: Rect,
+    sc: Option<&QuadTrapScenario>,
+    r: Option<&QuadTrapResults>,
+    first: usize,
+    vp: &Viewport,
+) {
     let Some(s) = sc else {
         f.render_widget(
             Paragraph::new("press o to pick a quad-trap scenario (quadtrap_*.ron)")
@@ -570,12 +583,8 @@ fn setup(f: &mut Frame, area: Rect, sc: Option<&QuadTrapScenario>, r: Option<&Qu
             ),
         ));
     }
-    f.render_widget(
-        Paragraph::new(lines)
-            .wrap(Wrap { trim: false })
-            .block(Block::bordered().title(format!(" {} · setup ", s.name))),
-        area,
-    );
+    let block = Block::bordered().title(format!(" {} · setup ", s.name));
+    scroll::text(f, area, block, lines, first, vp);
 }
 
 /// Draw a frame in one projection: `(u, v)` picks the axes (0 x, 1 y, 2 z).

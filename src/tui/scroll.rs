@@ -15,7 +15,8 @@ use ratatui::layout::{Margin, Rect};
 use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{
-    Block, Paragraph, Scrollbar, ScrollbarOrientation, ScrollbarState, Table, TableState,
+    Block, List, ListState, Paragraph, Scrollbar, ScrollbarOrientation, ScrollbarState, Table,
+    TableState,
 };
 use ratatui::Frame;
 
@@ -122,6 +123,31 @@ pub fn table(
     let mut st = TableState::default().with_selected(Some(selected.min(total.saturating_sub(1))));
     f.render_stateful_widget(t, inner, &mut st);
     let shown = (inner.height as usize).saturating_sub(header);
+    let first = st.offset();
+    let tg = tag(first, shown, total);
+    let block = if tg.is_empty() {
+        block
+    } else {
+        block.title_bottom(Line::from(tg).right_aligned())
+    };
+    f.render_widget(block, area);
+    scrollbar(f, area, first, shown, total);
+}
+
+/// Draw a list whose selected item is `selected` (of `total`, one line each) inside
+/// `block`, with the scrollbar and the position tag.
+pub fn list(
+    f: &mut Frame,
+    area: Rect,
+    block: Block<'_>,
+    l: List<'_>,
+    selected: usize,
+    total: usize,
+) {
+    let inner = block.inner(area);
+    let mut st = ListState::default().with_selected(Some(selected.min(total.saturating_sub(1))));
+    f.render_stateful_widget(l, inner, &mut st);
+    let shown = inner.height as usize;
     let first = st.offset();
     let tg = tag(first, shown, total);
     let block = if tg.is_empty() {

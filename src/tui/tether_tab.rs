@@ -19,6 +19,7 @@ use std::time::{Duration, Instant};
 
 use ratatui::crossterm::event::KeyCode;
 
+use super::number::fit;
 use super::tab::{
     done_status, standard_job, Cmd, Ctx, Entry, JobOut, JobRefused, JobSpec, RunningInfo, Tab,
     TabFor, TabKey, TabView,
@@ -200,6 +201,8 @@ pub struct TetherTab {
     controls: Arc<Controls>,
     /// The user cancelled the running job (set by `on_cancel`, read by `on_done`).
     cancelling: bool,
+    /// What the Setup view showed at the last frame, for scrolling.
+    setup_vp: super::scroll::Viewport,
     /// Entries whose last run was cancelled (the validation table says so, not "not run").
     pub cancelled: std::collections::HashSet<usize>,
 }
@@ -216,6 +219,7 @@ impl TabFor for TetherBench {
             speed: 0.0,
             controls: Controls::new(0.0),
             cancelling: false,
+            setup_vp: Default::default(),
             cancelled: Default::default(),
         })
     }
@@ -551,10 +555,10 @@ impl Tab for TetherTab {
         self.controls.paused.store(false, Ordering::Relaxed);
     }
     fn rows(&self, view: usize, ctx: &Ctx) -> usize {
-        if view == 3 {
-            case_entries(ctx.entries).len()
-        } else {
-            0
+        match view {
+            0 => self.setup_vp.rows(),
+            3 => case_entries(ctx.entries).len(),
+            _ => 0,
         }
     }
     fn status_extra(&self, r: &RunningInfo) -> (String, String) {
@@ -700,12 +704,8 @@ fn setup(f: &mut Frame, area: Rect, app: &Screen) {
     // In orbit: the Table 3 set-up and the rendezvous it implies (last: it is context).
     lines.extend(orbit_lines(&s));
     lines.extend(physical_lines(&s));
-    f.render_widget(
-        Paragraph::new(lines)
-            .wrap(Wrap { trim: true })
-            .block(Block::bordered().title(format!(" setup · {} ", s.name))),
-        area,
-    );
+    let block = Block::bordered().title(format!(" setup · {} ", s.name));
+    super::scroll::text(f, area, block, lines, app.sel[0], &app.tab.setup_vp);
 }
 
 /// The setup view without a tether scenario: why (the file does not load, or is another
@@ -909,7 +909,15 @@ fn thin(rows: &[SeriesRow], width: u16) -> Vec<&SeriesRow> {
     rows.iter().step_by(step).chain(rows.last()).collect()
 }
 
-fn small_chart(f: &mut Frame, area: Rect, title: &str, series: &[Series], xb: [f64; 2]) {
+/// A small line chart over `xb` (in `x_unit`: "s" for time, "" for a fraction).
+fn small_chart(
+    f: &mut Frame,
+    area: Rect,
+    title: &str,
+    series: &[Series],
+    xb: [f64; 2],
+    x_unit: &str,
+) {
     let yb = bounds(series.iter().flat_map(|s| s.2.iter().map(|p| p.1)));
     let datasets: Vec<Dataset> = series
         .iter()
@@ -926,17 +934,31 @@ fn small_chart(f: &mut Frame, area: Rect, title: &str, series: &[Series], xb: [f
             }
         })
         .collect();
+    // ratatui gives the labels left of the y axis a third of the inner width: fit them to
+    // it (fewer digits, never a cut exponent: "-1.0e-12", not "-1.00e-1"). The x axis is
+    // time, with its unit on the labels.
+    let budget = (area.width.saturating_sub(2) / 3).max(4) as usize;
+    let t_label = |t: f64| {
+        if x_unit.is_empty() {
+            fit(t, budget)
+        } else {
+            format!(
+                "{} {x_unit}",
+                fit(t, budget.saturating_sub(1 + x_unit.len()))
+            )
+        }
+    };
     let chart = Chart::new(datasets)
         .block(Block::bordered().title(format!(" {title} ")))
         .x_axis(
             Axis::default()
                 .bounds(xb)
-                .labels([num4(xb[0]), num4(xb[1])]),
+                .labels([t_label(xb[0]), t_label(xb[1])]),
         )
         .y_axis(
             Axis::default()
                 .bounds(yb)
-                .labels([num4(yb[0]), num4(yb[1])]),
+                .labels([fit(yb[0], budget), fit(yb[1], budget)]),
         )
         .legend_position(Some(ratatui::widgets::LegendPosition::TopRight))
         .hidden_legend_constraints((Constraint::Ratio(1, 1), Constraint::Ratio(1, 2)));
@@ -969,6 +991,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         "stretched length, m",
         &[("L", Color::Cyan, pts(|r| r.stretched_length_m))],
         xb,
+        "s",
     );
     small_chart(
         f,
@@ -976,6 +999,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         "mean strain",
         &[("ε", Color::Cyan, pts(|r| r.mean_strain))],
         xb,
+        "s",
     );
     small_chart(
         f,
@@ -986,6 +1010,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
             ("quarter", Color::Magenta, pts(|r| r.transverse_quarter_m)),
         ],
         xb,
+        "s",
     );
     small_chart(
         f,
@@ -993,6 +1018,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         "energy E−E0, J",
         &[("ΔE", Color::Green, pts(|r| r.energy_change_j))],
         xb,
+        "s",
     );
     small_chart(
         f,
@@ -1000,6 +1026,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         "|H−H0|/|H0|",
         &[("ΔH", Color::Green, pts(|r| r.angular_momentum_drift_rel))],
         xb,
+        "s",
     );
     match &app.tab.live.shape {
         Some(s) if !s.tension_n.is_empty() => {
@@ -1023,6 +1050,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
                 &format!("tension, N at t={} s (s/L)", sig(s.t_s)),
                 &[("N", Color::Red, tp)],
                 [0.0, 1.0],
+                "",
             );
         }
         _ => f.render_widget(Block::bordered().title(" tension "), g),
