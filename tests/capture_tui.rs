@@ -32,6 +32,45 @@ fn tui_capture_views_after_a_campaign() {
             );
         }
     }
+    // Issue 18 item 13: at 80×24 every number is the 160-column one rounded, none cut (the
+    // event table's "15." for 15.14 s).
+    for k in 0..CAPTURE_VIEWS.len() {
+        app.view_mut().view = k;
+        let bad = numbers_uncut(&screen(&app, 80, 24), &screen(&app, 160, 24));
+        assert!(bad.is_empty(), "{}: {bad:#?}", CAPTURE_VIEWS[k]);
+    }
+    // Item 12: Ellipses (view 2) and Set-up (view 6) scroll with j/k, PgUp/PgDn, g/G and
+    // say so; G reaches the last line (the goodness-of-fit rows, the warnings).
+    for (view, last) in [("Ellipses", None), ("Set-up", r.warnings.last())] {
+        let k = CAPTURE_VIEWS.iter().position(|v| *v == view).unwrap();
+        key(
+            &mut app,
+            ratatui::crossterm::event::KeyCode::Char((b'1' + k as u8) as char),
+        );
+        let s = screen(&app, 80, 24);
+        assert!(s.contains("rows 1-") && s.contains("j/k"), "{view}\n{s}");
+        key(&mut app, ratatui::crossterm::event::KeyCode::Char('G'));
+        let s = screen(&app, 80, 24);
+        let tag = s
+            .lines()
+            .find_map(|l| l.split("rows ").nth(1))
+            .expect("a position tag");
+        let (range, total) = tag.split_once(" of ").unwrap();
+        let total: String = total.chars().take_while(|c| c.is_ascii_digit()).collect();
+        assert_eq!(range.rsplit('-').next().unwrap(), total, "{view} ends\n{s}");
+        if let Some(w) = last {
+            // The last warning's last words are on screen.
+            let tail: String = w.split_whitespace().last().unwrap().to_string();
+            assert!(s.contains(&tail), "{view}: {tail}\n{s}");
+        }
+        key(&mut app, ratatui::crossterm::event::KeyCode::PageUp);
+        key(&mut app, ratatui::crossterm::event::KeyCode::Char('k'));
+        key(&mut app, ratatui::crossterm::event::KeyCode::Char('g'));
+        assert!(screen(&app, 80, 24).contains("rows 1-"), "{view}: g");
+        key(&mut app, ratatui::crossterm::event::KeyCode::PageDown);
+        key(&mut app, ratatui::crossterm::event::KeyCode::Char('j'));
+        assert!(!screen(&app, 80, 24).contains("rows 1-"), "{view}: PgDn j");
+    }
     let survey = CAPTURE_VIEWS.iter().position(|v| *v == "Survey").unwrap();
     app.view_mut().view = survey;
     let s = screen(&app, 120, 40);

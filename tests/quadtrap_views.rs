@@ -64,6 +64,12 @@ fn tui_quadtrap_shot_views() {
             settings().bind(|| insta::assert_snapshot!(name, screen(&app, w, h)));
         }
     }
+    // Issue 18 item 13: the numbers at 80×24 are the 160-column ones rounded, none cut.
+    for k in 0..QUADTRAP_VIEWS.len() {
+        app.view_mut().view = k;
+        let bad = numbers_uncut(&screen(&app, 80, 24), &screen(&app, 160, 24));
+        assert!(bad.is_empty(), "{}: {bad:#?}", QUADTRAP_VIEWS[k]);
+    }
     // The tab's keys: step, play (ticks advance the frame), zoom.
     app.view_mut().view = 1;
     let f0 = tab(&app).frame;
@@ -92,8 +98,11 @@ fn tui_quadtrap_design_view() {
             insta::assert_snapshot!(format!("tui_quadtrap_5_design_{w}x{h}"), screen(&app, w, h))
         });
     }
-    // Scrolling moves through the table.
+    let bad = numbers_uncut(&screen(&app, 80, 24), &screen(&app, 160, 24));
+    assert!(bad.is_empty(), "Design: {bad:#?}");
+    // Scrolling moves through the table, and says it can.
     let s0 = screen(&app, 120, 40);
+    assert!(s0.contains("rows 1-") && s0.contains("j/k"), "{s0}");
     key(&mut app, KeyCode::Char('j'));
     assert_ne!(s0, screen(&app, 120, 40));
 }

@@ -112,6 +112,10 @@ fn monkey(seed: u64, w: u16, h: u16, presses: usize) {
         "Esc does not close the overlays"
     );
     app.on_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::NONE));
+    if app.confirm_quit {
+        // A job still runs: q asks first (its results would be lost); y answers.
+        app.on_key(KeyEvent::new(KeyCode::Char('y'), KeyModifiers::NONE));
+    }
     assert!(app.quit, "q does not quit");
     eprintln!(
         "monkey seed {seed} at {w}x{h}: {presses} keys in {:.1} s; {runs} runs started, \

@@ -88,7 +88,7 @@ pub fn draw(f: &mut Frame, app: &App) {
         // The longest hint that fits the width: the rarer keys give way first.
         let w = hints.width as usize;
         let parts = |drop: usize| -> String {
-            let mut v = vec!["?:help", "o:open", "Enter:run", "Tab:view", "j/k:scroll"];
+            let mut v = vec!["?:help", "o:open", "Enter:run", "Tab:view", "j/k:move"];
             if !tab_hint.is_empty() {
                 v.push(tab_hint);
             }
