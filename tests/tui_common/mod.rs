@@ -78,7 +78,12 @@ pub fn numbers(screen: &str) -> Vec<(String, String, char)> {
                 }
                 word.clear();
                 let n = words.len();
-                let label = words[n.saturating_sub(2)..].join(" ");
+                let braille = |ch: char| ('\u{2800}'..='\u{28ff}').contains(&ch);
+                let label = if braille(prev) || braille(after) {
+                    "\u{2800}".to_string()
+                } else {
+                    words[n.saturating_sub(2)..].join(" ")
+                };
                 out.push((label, c[i..j].iter().collect(), after));
                 i = j;
                 continue;
@@ -128,6 +133,11 @@ pub fn numbers_uncut(narrow: &str, wide: &str) -> Vec<String> {
     for (label, num, after) in numbers(narrow) {
         if num.ends_with('.') && "│┐┘║\n█".contains(after) {
             bad.push(format!("`{num}` after `{label}` is cut at the edge"));
+            continue;
+        }
+        // A canvas label (bar numbers drawn among the Braille dots) is a picture, not a
+        // number of a table.
+        if label == "\u{2800}" {
             continue;
         }
         // The scroll position tag depends on the height shown, not on the data.
