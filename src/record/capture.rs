@@ -42,9 +42,16 @@ pub fn layout(res: &CaptureResults) -> Node {
         .fold(1.0f64, f64::max)
         * 1.5;
     let win = |d: Definition| -> Node {
+        let k = Definition::ALL.iter().position(|x| *x == d).unwrap_or(0);
+        let f = window_stretch(res, k);
+        let scale = if f > 1.0 {
+            format!(", y drawn ×{f} (not to scale)")
+        } else {
+            String::new()
+        };
         View::spatial2d(
             &format!(
-                "{} window, tip frame: x along the tether, y normal (m)",
+                "{} window, tip frame: x along the tether, y normal{scale} (m)",
                 d.label()
             ),
             &format!("/window/{}", d.label().to_lowercase()),
@@ -86,6 +93,48 @@ pub fn layout(res: &CaptureResults) -> Node {
         View::text("campaign table", "/report").into(),
     ])
     .with_shares([3.0, 2.0, 2.0, 1.0])
+    // Everything is logged static: no timeline to scrub.
+    .without_time()
+}
+
+/// How much a window's y (normal to the tether) is stretched when drawn: the windows are
+/// ~15:1 and would be slivers at equal metres. The largest of 1, 2, 5, 10, 20, ... that
+/// leaves the drawn window at least 1.5:1 wide; 1 (equal metres) when it already is.
+/// The view's title says so.
+pub fn window_stretch(res: &CaptureResults, k: usize) -> f64 {
+    let d = Definition::ALL[k];
+    let mut ext = [0.0f64; 2];
+    let mut add = |p: [f64; 2]| {
+        for i in 0..2 {
+            if p[i].is_finite() {
+                ext[i] = ext[i].max(p[i].abs());
+            }
+        }
+    };
+    for w in res.windows.iter().filter(|w| w.definition == d) {
+        if let Some(e) = w.report.as_ref().filter(|e| e.a_m.is_finite()) {
+            outline(e.centroid_m, e.a_m, e.b_m, e.theta_deg, 48)
+                .into_iter()
+                .for_each(&mut add);
+        }
+        if let Some(e) = &w.covariance {
+            outline(e.mean_m, e.a_m, e.b_m, e.theta_deg, 48)
+                .into_iter()
+                .for_each(&mut add);
+        }
+    }
+    if let Some(c) = &res.campaign {
+        c.ok()
+            .for_each(|(_, o)| add([o.errors[k].x_m, o.errors[k].y_m]));
+    }
+    let ratio = ext[0] / ext[1].max(f64::MIN_POSITIVE);
+    let mut f = 1.0;
+    for step in [2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0] {
+        if ratio / step >= 1.5 {
+            f = step;
+        }
+    }
+    f
 }
 
 /// Log the whole campaign.
@@ -199,8 +248,35 @@ fn log_kinematics(r: &mut Recorder, k: &Kinematics) -> Result<(), super::LogErro
                 rerun::Color::from_rgb(230, 140, 20),
                 rerun::Color::from_rgb(230, 60, 60),
             ])
-            .with_radii([rerun::Radius::new_ui_points(5.0)])
-            .with_labels(["ballast", "CM", "tip"]),
+            .with_radii([rerun::Radius::new_ui_points(5.0)]),
+    )?;
+    // Labels on anchors of their own, set off the points they name: the CM sits near the
+    // ballast and the payload meets the tip, so labels on the points overlap. Offsets are
+    // fractions of the tether's drawn length, on opposite sides.
+    let (b, c, t) = (km(&sc.ballast_m), km(&sc.cm_m), km(&sc.tip_m));
+    let len = ((t[0] - b[0]).powi(2) + (t[1] - b[1]).powi(2))
+        .sqrt()
+        .max(1e-3);
+    // The unit normal to the tether on screen.
+    let n = [-(t[1] - b[1]) / len, (t[0] - b[0]) / len];
+    let off = |p: [f32; 2], s: f32| [p[0] + s * len * n[0], p[1] + s * len * n[1]];
+    let payload_start = sc.payload_track_m.first().map(km).unwrap_or(t);
+    r.log_static(
+        "scene/labels",
+        &rerun::Points2D::new([
+            off(b, 0.08),
+            off(c, -0.08),
+            off(t, 0.08),
+            off(payload_start, -0.08),
+        ])
+        .with_radii([rerun::Radius::new_ui_points(0.5)])
+        .with_colors([
+            rerun::Color::from_rgb(40, 40, 40),
+            rerun::Color::from_rgb(230, 140, 20),
+            rerun::Color::from_rgb(230, 60, 60),
+            rerun::Color::from_rgb(200, 0, 200),
+        ])
+        .with_labels(["ballast", "CM", "tip", "payload at -5 s"]),
     )?;
     r.log_static(
         "scene/tip_track",
@@ -210,8 +286,7 @@ fn log_kinematics(r: &mut Recorder, k: &Kinematics) -> Result<(), super::LogErro
     r.log_static(
         "scene/payload_track",
         &rerun::LineStrips2D::new([sc.payload_track_m.iter().map(km).collect::<Vec<_>>()])
-            .with_colors([rerun::Color::from_rgb(200, 0, 200)])
-            .with_labels(["payload, +-5 s"]),
+            .with_colors([rerun::Color::from_rgb(200, 0, 200)]),
     )?;
     for (name, p) in [("elastic", &k.elastic), ("rigid", &k.rigid)] {
         let path: Vec<[f32; 2]> = p
@@ -219,11 +294,19 @@ fn log_kinematics(r: &mut Recorder, k: &Kinematics) -> Result<(), super::LogErro
             .iter()
             .map(|q| [q.x_m as f32, -q.y_m as f32])
             .collect();
+        // The tip's label at the path's start, not its middle (where the payload is).
+        let start = path.first().copied().unwrap_or([0.0, 0.0]);
         r.log_static(
             &format!("event/{name}/tip_path"),
             &rerun::LineStrips2D::new([path])
                 .with_colors([rerun::Color::from_rgb(20, 20, 20)])
-                .with_radii([rerun::Radius::new_ui_points(2.0)])
+                .with_radii([rerun::Radius::new_ui_points(2.0)]),
+        )?;
+        r.log_static(
+            &format!("event/{name}/tip_label"),
+            &rerun::Points2D::new([start])
+                .with_colors([rerun::Color::from_rgb(20, 20, 20)])
+                .with_radii([rerun::Radius::new_ui_points(0.5)])
                 .with_labels([format!("tip, {:.1} m/s at capture", p.speed_at_capture_m_s)]),
         )?;
         r.log_static(
@@ -280,11 +363,14 @@ fn log_window(
     d: &Definition,
 ) -> Result<(), super::LogError> {
     let base = format!("window/{}", d.label().to_lowercase());
+    // y stretched as the view's title says (see `window_stretch`).
+    let f = window_stretch(res, k);
+    let xy = |p: [f64; 2]| [p[0] as f32, (p[1] * f) as f32];
     for (j, s) in scalings.iter().enumerate() {
         let pts: Vec<[f32; 2]> = c
             .ok()
             .filter(|(_, o)| o.scaling_pct == *s)
-            .map(|(_, o)| [o.errors[k].x_m as f32, o.errors[k].y_m as f32])
+            .map(|(_, o)| xy([o.errors[k].x_m, o.errors[k].y_m]))
             .collect();
         let name = format!("{base}/points_{:.0}pct", s);
         r.log_static(
@@ -301,8 +387,8 @@ fn log_window(
             if let Some(e) = &w.report {
                 if e.a_m.is_finite() {
                     let o: Vec<[f32; 2]> = outline(e.centroid_m, e.a_m, e.b_m, e.theta_deg, 96)
-                        .iter()
-                        .map(|p| [p[0] as f32, p[1] as f32])
+                        .into_iter()
+                        .map(xy)
                         .collect();
                     r.log_static(
                         &format!("{base}/report_ellipse_{:.0}pct", s),
@@ -312,8 +398,8 @@ fn log_window(
             }
             if let Some(e) = &w.covariance {
                 let o: Vec<[f32; 2]> = outline(e.mean_m, e.a_m, e.b_m, e.theta_deg, 96)
-                    .iter()
-                    .map(|p| [p[0] as f32, p[1] as f32])
+                    .into_iter()
+                    .map(xy)
                     .collect();
                 r.log_static(
                     &format!("{base}/covariance_ellipse_{:.0}pct", s),

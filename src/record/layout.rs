@@ -11,12 +11,12 @@
 
 use rerun::external::re_log_types::BlueprintActivationCommand;
 use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, EyeControls3D, PlotLegend, ScalarAxis, TimeAxis, ViewBlueprint,
-    ViewContents, ViewportBlueprint, VisualBounds2D,
+    ContainerBlueprint, EyeControls3D, PlotLegend, ScalarAxis, TimeAxis, TimePanelBlueprint,
+    ViewBlueprint, ViewContents, ViewportBlueprint, VisualBounds2D,
 };
 use rerun::external::re_sdk_types::blueprint::components::{
-    ColumnShare, ContainerKind, IncludedContent, QueryExpression, RootContainer, RowShare,
-    ViewClass,
+    ColumnShare, ContainerKind, IncludedContent, PanelState, QueryExpression, RootContainer,
+    RowShare, ViewClass,
 };
 use rerun::external::re_sdk_types::{components, datatypes};
 use rerun::{RecordingStream, RecordingStreamBuilder, StoreKind};
@@ -30,6 +30,9 @@ pub enum Node {
     Tabs(Vec<Node>),
     Grid(Vec<Node>),
     View(View),
+    /// A layout whose data is all static (no timeline to scrub): the viewer's time panel
+    /// starts collapsed instead of taking a quarter of the screen, empty. Only at the root.
+    Static(Box<Node>),
 }
 
 impl Node {
@@ -44,6 +47,10 @@ impl Node {
     }
     pub fn grid(children: impl IntoIterator<Item = Node>) -> Node {
         Node::Grid(children.into_iter().collect())
+    }
+    /// The same layout with the viewer's time panel collapsed (all its data is static).
+    pub fn without_time(self) -> Node {
+        Node::Static(Box::new(self))
     }
     /// Relative widths (horizontal) or heights (vertical) of the children.
     pub fn with_shares(self, shares: impl Into<Vec<f32>>) -> Node {
@@ -69,6 +76,8 @@ pub struct View {
     contents: Vec<String>,
     /// Time series: show the whole run on the x axis.
     whole_time: bool,
+    /// Time series: open on this window of the timeline, in seconds (the event), instead.
+    time_window: Option<[f64; 2]>,
     /// Time series: fixed y range.
     y_range: Option<[f64; 2]>,
     /// 3D: the camera's position and look target.
@@ -85,6 +94,7 @@ impl View {
             origin: origin.into(),
             contents: vec!["$origin/**".into()],
             whole_time: false,
+            time_window: None,
             y_range: None,
             eye: None,
             bounds2d: None,
@@ -127,6 +137,12 @@ impl View {
     /// which leave out labels).
     pub fn with_bounds2d(mut self, x: [f64; 2], y: [f64; 2]) -> View {
         self.bounds2d = Some((x, y));
+        self
+    }
+    /// A time-series view that opens on `[t0, t1]` seconds of its (duration) timeline, the
+    /// event, rather than the whole run; the viewer still scrolls out to all of it.
+    pub fn with_time_window(mut self, t0: f64, t1: f64) -> View {
+        self.time_window = Some([t0, t1]);
         self
     }
     /// A fixed y range for a time-series view.
@@ -185,11 +201,24 @@ fn log_node(
                     .with_space_origin(v.origin.clone()),
             )?;
             if v.whole_time {
+                let range = match v.time_window {
+                    Some([t0, t1]) => {
+                        let ns = |t: f64| {
+                            datatypes::TimeRangeBoundary::Absolute(datatypes::TimeInt(
+                                (t * 1e9).round() as i64,
+                            ))
+                        };
+                        datatypes::TimeRange {
+                            start: ns(t0),
+                            end: ns(t1),
+                        }
+                    }
+                    None => datatypes::TimeRange::EVERYTHING,
+                };
                 bp.log(
                     format!("{vp}/TimeAxis"),
-                    &TimeAxis::new().with_view_range(rerun::blueprint::components::TimeRange(
-                        datatypes::TimeRange::EVERYTHING,
-                    )),
+                    &TimeAxis::new()
+                        .with_view_range(rerun::blueprint::components::TimeRange(range)),
                 )?;
                 bp.log(
                     format!("{vp}/PlotLegend"),
@@ -228,6 +257,7 @@ fn log_node(
         Node::Vertical(c, s) => (ContainerKind::Vertical, c, s.as_ref()),
         Node::Tabs(c) => (ContainerKind::Tabs, c, None),
         Node::Grid(c) => (ContainerKind::Grid, c, None),
+        Node::Static(inner) => return log_node(bp, rid, path, inner),
     };
     let mut paths = Vec::new();
     for (k, child) in children.iter().enumerate() {
@@ -264,6 +294,18 @@ pub fn send(rec: &RecordingStream, root: &Node, recording_id: &str) -> Result<()
     bp.set_log_tick_enabled(false);
     // The viewer finds blueprint data on this timeline.
     bp.set_time_sequence("blueprint", 0);
+    // A static layout: the time panel starts collapsed.
+    let root = match root {
+        Node::Static(inner) => {
+            bp.log(
+                "time_panel",
+                &TimePanelBlueprint::new().with_state(PanelState::Collapsed),
+            )
+            .map_err(LogError::at("the time panel"))?;
+            inner.as_ref()
+        }
+        other => other,
+    };
     // A view at the root must sit in a container.
     let root_id = uuid(&bp_rid, "root");
     match root {

@@ -37,12 +37,27 @@ fn shows_map(s: &QuadTrapScenario) -> bool {
 pub fn layout(s: &QuadTrapScenario) -> Node {
     let text = View::text("results table", "/report").into();
     if shows_shot(s) {
+        // The traces open on the event (the knob's pass over the plates and the closure,
+        // ~0.5-2 s), not the whole record (30 s): from before the knob reaches the plates to
+        // 1.5 s after it falls back below them, as the TUI's traces window does around
+        // release and closure. The viewer zooms out to the whole record.
+        let l = crate::quadtrap::shot::launch(s);
+        let t0 = (l.t_apex_s - 0.5 * l.time_above_plates_s - 0.5).max(0.0);
+        let t1 = l.t_apex_s + 0.5 * l.time_above_plates_s + 1.5;
+        let series = |title: &str, origin: &str| -> Node {
+            View::time_series(title, origin)
+                .with_time_window(t0, t1)
+                .into()
+        };
         let mut ts: Vec<Node> = SENSORS
             .iter()
-            .map(|(g, title, _)| View::time_series(title, &format!("/accel/{g}")).into())
+            .map(|(g, title, _)| series(title, &format!("/accel/{g}")))
             .collect();
-        ts.push(View::time_series("half-sides of the square a, b (m)", "/shape").into());
-        ts.push(View::time_series("stage marks on the node traces (stage no.)", "/stages").into());
+        ts.push(series("half-sides of the square a, b (m)", "/shape"));
+        ts.push(series(
+            "stage marks on the node traces (stage no.)",
+            "/stages",
+        ));
         Node::horizontal([
             Node::vertical([
                 View::spatial3d("trap and payload, lab frame, z up (m)", "/")

@@ -28,11 +28,14 @@ const DIAGNOSTICS: [(&str, &str, &str); 9] = [
     (
         "angular_momentum",
         "angular_momentum_drift_rel",
-        "|H − H0| / |H0| [-]",
+        "|H − H0| / |H0| [1e-12]",
     ),
     ("orbit", "cm_radius_m", "CM radius [m]"),
     ("tension", "max_tension_n", "max tension [N]"),
 ];
+
+/// The angular-momentum drift is logged in units of 1e-12 (see its view's title).
+const DRIFT_UNIT: f64 = 1e12;
 
 /// The layout: the two 3D views on the left, the diagnostics in a grid on the right.
 pub fn layout() -> Node {
@@ -52,7 +55,12 @@ pub fn layout() -> Node {
             ts("strain: mean and max (-)", "strain"),
             ts("transverse displacement (m)", "transverse"),
             ts("energy change E − E0 (J)", "energy"),
-            ts("angular-momentum drift |ΔH|/|H0| (-)", "angular_momentum"),
+            // In units of 1e-12: the viewer prints small values in full
+            // ("0.000 000 000 01"), which eats the plot.
+            ts(
+                "angular-momentum drift |ΔH|/|H0| (×1e-12)",
+                "angular_momentum",
+            ),
             ts("CM distance from Earth centre (m)", "orbit"),
             ts("largest tension (N)", "tension"),
         ]),
@@ -167,7 +175,7 @@ impl TetherLog {
             row.transverse_mid_m,
             row.transverse_quarter_m,
             row.energy_change_j,
-            row.angular_momentum_drift_rel,
+            row.angular_momentum_drift_rel * DRIFT_UNIT,
             row.cm_radius_m,
             tmax,
         ];

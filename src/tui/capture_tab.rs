@@ -16,6 +16,7 @@ use ratatui::widgets::{Block, Paragraph};
 use ratatui::Frame;
 
 use super::draw::polyline;
+use super::number::fit;
 use super::scroll::{self, Viewport};
 use super::tab::{
     done_status, standard_job, Cmd, Ctx, JobOut, JobRefused, JobSpec, RunningInfo, Tab, TabFor,
@@ -287,29 +288,38 @@ impl CaptureTab {
                     * 1.15
             };
             let (xm, ym) = (ext(0), ext(1));
-            let title = format!("{} x∈±{:.1} m (tether), y∈±{:.2} m", d.label(), xm, ym);
-            let canvas = centred_canvas(title, xm, ym).paint(|c| {
-                for (j, o, report) in &ells {
-                    let col = if *report {
-                        COLOURS[j % COLOURS.len()]
-                    } else {
-                        Color::DarkGray
-                    };
-                    let pts: Vec<(f64, f64)> = o.iter().map(|v| (v[0], v[1])).collect();
-                    polyline(c, &pts, col);
-                }
-                for j in 0..self.scalings.len() {
-                    let p: Vec<(f64, f64)> = pts
-                        .iter()
-                        .filter(|q| q.0 == j)
-                        .map(|q| (q.1, q.2))
-                        .collect();
-                    c.draw(&Points {
-                        coords: &p,
-                        color: COLOURS[j % COLOURS.len()],
-                    });
-                }
-            });
+            // The windows are long and thin (~15:1): each axis keeps its own metres, and the
+            // frame says so (the stretch of y against x, in metres per Braille dot).
+            let title = format!("{} x±{} y±{} m", d.label(), fit(xm, 5), fit(ym, 5));
+            let stretch_y = stretch(cols[k], 2.0 * xm, 2.0 * ym);
+            let canvas = centred_canvas(title.clone(), xm, ym)
+                .block(
+                    Block::bordered()
+                        .title(title)
+                        .title_bottom(Line::from(scale_note(stretch_y)).right_aligned()),
+                )
+                .paint(|c| {
+                    for (j, o, report) in &ells {
+                        let col = if *report {
+                            COLOURS[j % COLOURS.len()]
+                        } else {
+                            Color::DarkGray
+                        };
+                        let pts: Vec<(f64, f64)> = o.iter().map(|v| (v[0], v[1])).collect();
+                        polyline(c, &pts, col);
+                    }
+                    for j in 0..self.scalings.len() {
+                        let p: Vec<(f64, f64)> = pts
+                            .iter()
+                            .filter(|q| q.0 == j)
+                            .map(|q| (q.1, q.2))
+                            .collect();
+                        c.draw(&Points {
+                            coords: &p,
+                            color: COLOURS[j % COLOURS.len()],
+                        });
+                    }
+                });
             f.render_widget(canvas, cols[k]);
         }
     }
@@ -427,7 +437,9 @@ impl CaptureTab {
                 let w = (r[1] - r[0]).max(1.0);
                 [r[0] - 0.1 * w, r[1] + 0.1 * w]
             };
-            let (xs, ys) = (pad(p.x_range_m), pad(p.y_range_m));
+            // Equal metres on both axes (the path's shape is the point): widen the
+            // shorter range about its centre.
+            let (xs, ys) = equal_metres(cols[i], pad(p.x_range_m), pad(p.y_range_m));
             let path: Vec<(f64, f64)> = p.points.iter().map(|q| (q.x_m, q.y_m)).collect();
             let shapes: Vec<Vec<[f64; 2]>> = k
                 .windows
@@ -676,6 +688,41 @@ impl CaptureTab {
             at,
             &self.vp[5],
         );
+    }
+}
+
+/// Metres per Braille dot along x over metres per dot along y, for ranges `xr` and `yr` drawn
+/// in the bordered `area` (a dot is square: a cell is 2 dots wide and 4 tall, and about
+/// twice as tall as wide). Above 1, y is stretched against x.
+fn stretch(area: Rect, xr: f64, yr: f64) -> f64 {
+    let dx = 2.0 * area.width.saturating_sub(2).max(1) as f64;
+    let dy = 4.0 * area.height.saturating_sub(2).max(1) as f64;
+    (xr / dx) / (yr / dy).max(f64::MIN_POSITIVE)
+}
+
+/// The bottom-border note of a canvas whose axes keep their own metres.
+fn scale_note(k: f64) -> String {
+    if (0.9..=1.1).contains(&k) {
+        " equal metres ".into()
+    } else if k > 1.0 {
+        format!(" not to scale: y ×{} ", fit(k, 4))
+    } else {
+        format!(" not to scale: x ×{} ", fit(1.0 / k, 4))
+    }
+}
+
+/// `xs` and `ys` widened (the shorter about its centre) so that a metre spans as many dots
+/// along x as along y in the bordered `area`.
+fn equal_metres(area: Rect, xs: [f64; 2], ys: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    let k = stretch(area, xs[1] - xs[0], ys[1] - ys[0]);
+    let widen = |r: [f64; 2], f: f64| {
+        let (c, h) = (0.5 * (r[0] + r[1]), 0.5 * (r[1] - r[0]) * f);
+        [c - h, c + h]
+    };
+    if k > 1.0 {
+        (xs, widen(ys, k))
+    } else {
+        (widen(xs, 1.0 / k), ys)
     }
 }
 
