@@ -243,3 +243,22 @@ fn the_number_check_catches_a_cut_exponent_and_a_cut_decimal() {
     assert!(!numbers_uncut("│ elastic 15.│", wide).is_empty());
     assert!(numbers_uncut("│ |H−H0|/|H0| -1.0e-12 │ elastic 15.1 s│", wide).is_empty());
 }
+
+#[test]
+fn tether_views_keep_their_numbers_at_80x24() {
+    let mut app = on("steady_rotation.ron");
+    app.run_blocking();
+    for k in 0..app.views().len() {
+        app.view_mut().view = k;
+        let narrow = screen(&app, 80, 24);
+        let bad = numbers_uncut(&narrow, &screen(&app, 160, 24));
+        assert!(bad.is_empty(), "Tether view {}: {bad:#?}\n{narrow}", k + 1);
+    }
+    // The live charts label time with its unit.
+    app.view_mut().view = 1;
+    assert!(
+        screen(&app, 80, 24).contains(" s│"),
+        "{}",
+        screen(&app, 80, 24)
+    );
+}

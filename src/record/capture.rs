@@ -44,10 +44,10 @@ pub fn layout(res: &CaptureResults) -> Node {
     let win = |d: Definition| -> Node {
         let k = Definition::ALL.iter().position(|x| *x == d).unwrap_or(0);
         let f = window_stretch(res, k);
-        let scale = if f > 1.0 {
-            format!(", y drawn ×{f} (not to scale)")
-        } else {
-            String::new()
+        let scale = match f {
+            [fx, _] if fx > 1.0 => format!(", x drawn ×{fx} (not to scale)"),
+            [_, fy] if fy > 1.0 => format!(", y drawn ×{fy} (not to scale)"),
+            _ => String::new(),
         };
         View::spatial2d(
             &format!(
@@ -97,11 +97,11 @@ pub fn layout(res: &CaptureResults) -> Node {
     .without_time()
 }
 
-/// How much a window's y (normal to the tether) is stretched when drawn: the windows are
-/// ~15:1 and would be slivers at equal metres. The largest of 1, 2, 5, 10, 20, ... that
-/// leaves the drawn window at least 1.5:1 wide; 1 (equal metres) when it already is.
-/// The view's title says so.
-pub fn window_stretch(res: &CaptureResults, k: usize) -> f64 {
+/// How much a window's shorter axis is stretched when drawn, as `[x factor, y factor]`
+/// (one of them 1): the windows are ~15:1 and would be slivers at equal metres. The
+/// largest of 2, 5, 10, 20, ... that leaves the drawn window at most 1.5:1 elongated; both 1
+/// (equal metres) when it already is. The view's title says so.
+pub fn window_stretch(res: &CaptureResults, k: usize) -> [f64; 2] {
     let d = Definition::ALL[k];
     let mut ext = [0.0f64; 2];
     let mut add = |p: [f64; 2]| {
@@ -127,14 +127,18 @@ pub fn window_stretch(res: &CaptureResults, k: usize) -> f64 {
         c.ok()
             .for_each(|(_, o)| add([o.errors[k].x_m, o.errors[k].y_m]));
     }
-    let ratio = ext[0] / ext[1].max(f64::MIN_POSITIVE);
-    let mut f = 1.0;
-    for step in [2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0] {
-        if ratio / step >= 1.5 {
-            f = step;
-        }
+    let factor = |long: f64, short: f64| {
+        let ratio = long / short.max(f64::MIN_POSITIVE);
+        [2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0]
+            .into_iter()
+            .filter(|step| ratio / step >= 1.5)
+            .fold(1.0, f64::max)
+    };
+    if ext[0] >= ext[1] {
+        [1.0, factor(ext[0], ext[1])]
+    } else {
+        [factor(ext[1], ext[0]), 1.0]
     }
-    f
 }
 
 /// Log the whole campaign.
@@ -363,9 +367,9 @@ fn log_window(
     d: &Definition,
 ) -> Result<(), super::LogError> {
     let base = format!("window/{}", d.label().to_lowercase());
-    // y stretched as the view's title says (see `window_stretch`).
+    // The shorter axis stretched as the view's title says (see `window_stretch`).
     let f = window_stretch(res, k);
-    let xy = |p: [f64; 2]| [p[0] as f32, (p[1] * f) as f32];
+    let xy = |p: [f64; 2]| [(p[0] * f[0]) as f32, (p[1] * f[1]) as f32];
     for (j, s) in scalings.iter().enumerate() {
         let pts: Vec<[f32; 2]> = c
             .ok()

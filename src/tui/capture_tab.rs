@@ -395,7 +395,17 @@ impl CaptureTab {
                 .map(|q| (q.t_s - tc, q.chord_rate_rad_s))
                 .collect();
             let rot = Canvas::default()
-                .block(Block::bordered().title("rotation rate (rad/s) vs time from capture (s)"))
+                .block(
+                    Block::bordered()
+                        .title("rotation rate (rad/s) vs time from capture (s)")
+                        .title_bottom(format!(
+                            " t {} to {} s, rate {} to {} rad/s ",
+                            fit(ts[0], 5),
+                            fit(ts[1], 5),
+                            fit(ws[0], 5),
+                            fit(ws[1], 5)
+                        )),
+                )
                 .marker(Marker::Braille)
                 .x_bounds(ts)
                 .y_bounds(ws)

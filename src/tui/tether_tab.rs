@@ -979,12 +979,26 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         Layout::vertical([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(area);
     let [a, b, c] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(top);
     let [d, e, g] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(bottom);
-    let th = thin(rows, a.width);
+    // At most ~2 points per Braille column, each bucket's lowest and highest: the drawn
+    // extremes (and so the axis labels) are the data's, at any width.
+    let step = rows.len().div_ceil((a.width as usize * 2).max(2)).max(1);
     let xb = [
         rows[0].t_s,
         rows.last().map_or(1.0, |r| r.t_s).max(rows[0].t_s + 1e-9),
     ];
-    let pts = |fx: fn(&SeriesRow) -> f64| th.iter().map(|r| (r.t_s, fx(r))).collect::<Vec<_>>();
+    let pts = |fx: fn(&SeriesRow) -> f64| {
+        rows.chunks(step)
+            .flat_map(|ch| {
+                let by = |a: &&SeriesRow, b: &&SeriesRow| fx(a).total_cmp(&fx(b));
+                let lo = ch.iter().enumerate().min_by(|x, y| by(&x.1, &y.1));
+                let hi = ch.iter().enumerate().max_by(|x, y| by(&x.1, &y.1));
+                let mut two: Vec<(usize, &SeriesRow)> = lo.into_iter().chain(hi).collect();
+                two.sort_by_key(|p| p.0);
+                two.dedup_by_key(|p| p.0);
+                two.into_iter().map(|(_, r)| (r.t_s, fx(r))).collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+    };
     small_chart(
         f,
         a,
