@@ -12,10 +12,12 @@ use ratatui::style::{Color, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::Line;
 use ratatui::widgets::canvas::{Canvas, Context, Points};
-use ratatui::widgets::{Block, Paragraph, Wrap};
+use ratatui::widgets::{Block, Paragraph};
 use ratatui::Frame;
 
 use super::draw::polyline;
+use super::number::fit;
+use super::scroll::{self, Viewport};
 use super::tab::{
     done_status, standard_job, Cmd, Ctx, JobOut, JobRefused, JobSpec, RunningInfo, Tab, TabFor,
     TabKey, TabView,
@@ -62,6 +64,8 @@ pub struct CaptureTab {
     total: usize,
     started: Option<Instant>,
     rx: Option<Receiver<CaptureLive>>,
+    /// What each text view showed at the last frame (for scrolling), by view.
+    vp: [Viewport; 6],
 }
 
 impl TabFor for CaptureBench {
@@ -74,6 +78,7 @@ impl TabFor for CaptureBench {
             total: 0,
             started: None,
             rx: None,
+            vp: Default::default(),
         })
     }
 }
@@ -179,39 +184,32 @@ impl Tab for CaptureTab {
         }
         status
     }
+    /// The samples done and their rate (the ETA is the status line's one, from the
+    /// progress model).
     fn status_extra(&self, _r: &RunningInfo) -> (String, String) {
         let done = self.points.len();
         let rate = self
             .started
             .map(|t| done as f64 / t.elapsed().as_secs_f64().max(1e-3))
             .unwrap_or(0.0);
-        let eta = if rate > 0.0 {
-            format!(
-                ", ETA {:.0} s",
-                (self.total.saturating_sub(done)) as f64 / rate
-            )
-        } else {
-            String::new()
-        };
         (
-            format!(" {done}/{} samples, {rate:.1}/s{eta} ·", self.total),
+            format!(" · {rate:.1} samples/s"),
             " · x cancel keeps finished samples".into(),
         )
     }
     fn rows(&self, view: usize, _ctx: &Ctx) -> usize {
-        match (view, &self.results) {
-            (1, Some(r)) => r.windows.len(),
-            _ => 0,
-        }
+        // The text views scroll (their selection is the first line shown).
+        self.vp.get(view).map_or(0, Viewport::rows)
     }
     fn draw(&self, f: &mut Frame, area: Rect, v: &TabView, ctx: &Ctx) {
+        let at = v.sel(v.view);
         match v.view {
             0 => self.draw_windows(f, area, ctx),
-            1 => self.draw_ellipses(f, area),
+            1 => self.draw_ellipses(f, area, at),
             2 => self.draw_portraits(f, area),
-            3 => self.draw_event(f, area),
-            4 => self.draw_survey(f, area),
-            _ => self.draw_setup(f, area),
+            3 => self.draw_event(f, area, at),
+            4 => self.draw_survey(f, area, at),
+            _ => self.draw_setup(f, area, at),
         }
     }
     fn as_any(&self) -> &dyn Any {
@@ -290,29 +288,38 @@ impl CaptureTab {
                     * 1.15
             };
             let (xm, ym) = (ext(0), ext(1));
-            let title = format!("{} x∈±{:.1} m (tether), y∈±{:.2} m", d.label(), xm, ym);
-            let canvas = centred_canvas(title, xm, ym).paint(|c| {
-                for (j, o, report) in &ells {
-                    let col = if *report {
-                        COLOURS[j % COLOURS.len()]
-                    } else {
-                        Color::DarkGray
-                    };
-                    let pts: Vec<(f64, f64)> = o.iter().map(|v| (v[0], v[1])).collect();
-                    polyline(c, &pts, col);
-                }
-                for j in 0..self.scalings.len() {
-                    let p: Vec<(f64, f64)> = pts
-                        .iter()
-                        .filter(|q| q.0 == j)
-                        .map(|q| (q.1, q.2))
-                        .collect();
-                    c.draw(&Points {
-                        coords: &p,
-                        color: COLOURS[j % COLOURS.len()],
-                    });
-                }
-            });
+            // The windows are long and thin (~15:1): each axis keeps its own metres, and the
+            // frame says so (the stretch of y against x, in metres per Braille dot).
+            let title = format!("{} x±{} y±{} m", d.label(), fit(xm, 5), fit(ym, 5));
+            let stretch_y = stretch(cols[k], 2.0 * xm, 2.0 * ym);
+            let canvas = centred_canvas(title.clone(), xm, ym)
+                .block(
+                    Block::bordered()
+                        .title(title)
+                        .title_bottom(Line::from(scale_note(stretch_y)).right_aligned()),
+                )
+                .paint(|c| {
+                    for (j, o, report) in &ells {
+                        let col = if *report {
+                            COLOURS[j % COLOURS.len()]
+                        } else {
+                            Color::DarkGray
+                        };
+                        let pts: Vec<(f64, f64)> = o.iter().map(|v| (v[0], v[1])).collect();
+                        polyline(c, &pts, col);
+                    }
+                    for j in 0..self.scalings.len() {
+                        let p: Vec<(f64, f64)> = pts
+                            .iter()
+                            .filter(|q| q.0 == j)
+                            .map(|q| (q.1, q.2))
+                            .collect();
+                        c.draw(&Points {
+                            coords: &p,
+                            color: COLOURS[j % COLOURS.len()],
+                        });
+                    }
+                });
             f.render_widget(canvas, cols[k]);
         }
     }
@@ -388,7 +395,17 @@ impl CaptureTab {
                 .map(|q| (q.t_s - tc, q.chord_rate_rad_s))
                 .collect();
             let rot = Canvas::default()
-                .block(Block::bordered().title("rotation rate (rad/s) vs time from capture (s)"))
+                .block(
+                    Block::bordered()
+                        .title("rotation rate (rad/s) vs time from capture (s)")
+                        .title_bottom(format!(
+                            " t {} to {} s, rate {} to {} rad/s ",
+                            fit(ts[0], 5),
+                            fit(ts[1], 5),
+                            fit(ws[0], 5),
+                            fit(ws[1], 5)
+                        )),
+                )
                 .marker(Marker::Braille)
                 .x_bounds(ts)
                 .y_bounds(ws)
@@ -410,7 +427,7 @@ impl CaptureTab {
     /// vertical) over the seconds around capture, for the elastic nominal and the rigid ideal
     /// rendezvous, with the windows (where the tip may be relative to the payload, the
     /// ellipses reflected through the payload) over it, and the time inside each window.
-    fn draw_event(&self, f: &mut Frame, area: Rect) {
+    fn draw_event(&self, f: &mut Frame, area: Rect, at: usize) {
         let Some(k) = self.results.as_ref().and_then(|r| r.kinematics.as_ref()) else {
             f.render_widget(
                 Paragraph::new("no capture-event kinematics yet (a whole campaign computes them)")
@@ -421,7 +438,7 @@ impl CaptureTab {
         };
         let rows = Layout::vertical([
             Constraint::Min(8),
-            Constraint::Length(k.windows.len() as u16 + 3),
+            Constraint::Length(k.windows.len() as u16 + 4),
         ])
         .split(area);
         let cols = Layout::horizontal([Constraint::Ratio(1, 2); 2]).split(rows[0]);
@@ -430,7 +447,9 @@ impl CaptureTab {
                 let w = (r[1] - r[0]).max(1.0);
                 [r[0] - 0.1 * w, r[1] + 0.1 * w]
             };
-            let (xs, ys) = (pad(p.x_range_m), pad(p.y_range_m));
+            // Equal metres on both axes (the path's shape is the point): widen the
+            // shorter range about its centre.
+            let (xs, ys) = equal_metres(cols[i], pad(p.x_range_m), pad(p.y_range_m));
             let path: Vec<(f64, f64)> = p.points.iter().map(|q| (q.x_m, q.y_m)).collect();
             let shapes: Vec<Vec<[f64; 2]>> = k
                 .windows
@@ -475,14 +494,22 @@ impl CaptureTab {
             None if t.entry_s.is_none() && t.exit_s.is_none() => "not inside".into(),
             None => format!("> {:.0} s", 2.0 * k.track_half_s),
         };
+        // Columns as narrow as their contents, so no number is cut at 80 columns.
+        let lw = k
+            .windows
+            .iter()
+            .map(|w| w.label.chars().count())
+            .chain([22])
+            .max()
+            .unwrap_or(22);
         let mut lines = vec![Line::raw(format!(
-            "{:<40} {:>18} {:>22}",
-            "time inside the window", "elastic nominal", "rigid ideal rendezvous"
+            "{:<lw$} {:>10} {:>12}",
+            "time inside the window", "elastic", "rigid ideal"
         ))];
         for (j, w) in k.windows.iter().enumerate() {
             lines.push(Line::styled(
                 format!(
-                    "{:<40} {:>18} {:>22}",
+                    "{:<lw$} {:>10} {:>12}",
                     w.label,
                     show(&k.elastic.time_inside[j]),
                     show(&k.rigid.time_inside[j])
@@ -490,15 +517,20 @@ impl CaptureTab {
                 Style::new().fg(EVENT_COLOURS[j % EVENT_COLOURS.len()]),
             ));
         }
-        f.render_widget(
-            Paragraph::new(lines).block(Block::bordered().title(format!(
-                "windows (colours as drawn); at capture: elastic {:.1} m/s, {:.1} m/s²; rigid {:.1} m/s, {:.1} m/s²",
-                k.elastic.speed_at_capture_m_s,
-                k.elastic.acceleration_at_capture_m_s2,
-                k.rigid.speed_at_capture_m_s,
-                k.rigid.acceleration_at_capture_m_s2
-            ))),
+        lines.push(Line::raw(format!(
+            "at capture: elastic {:.1} m/s, {:.1} m/s²; rigid {:.1} m/s, {:.1} m/s²",
+            k.elastic.speed_at_capture_m_s,
+            k.elastic.acceleration_at_capture_m_s2,
+            k.rigid.speed_at_capture_m_s,
+            k.rigid.acceleration_at_capture_m_s2
+        )));
+        scroll::text(
+            f,
             rows[1],
+            Block::bordered().title("windows (colours as drawn)"),
+            lines,
+            at,
+            &self.vp[3],
         );
     }
 
@@ -506,7 +538,7 @@ impl CaptureTab {
     /// frame, each with its point at t_c (its EOP error) and its point nearest the zero-error
     /// point (its CAP error, rebuilt from the path), and the rebuilt CAP distance beside the
     /// campaign's. Zoomed, as in the recording, on the EOP points (a path is ~15 km long).
-    fn draw_survey(&self, f: &mut Frame, area: Rect) {
+    fn draw_survey(&self, f: &mut Frame, area: Rect, first: usize) {
         let paths = self.results.as_ref().map_or(&[][..], |r| &r.tip_paths[..]);
         if paths.is_empty() {
             f.render_widget(
@@ -611,15 +643,17 @@ impl CaptureTab {
             Style::new().fg(COLOURS[1]),
         ));
         rows.push(Line::raw("magenta: zero error (the nominal tip)").magenta());
-        f.render_widget(
-            Paragraph::new(rows)
-                .wrap(Wrap { trim: false })
-                .block(Block::bordered().title("EOP and CAP rebuilt from the paths")),
+        scroll::text(
+            f,
             cols[1],
+            Block::bordered().title("EOP and CAP rebuilt from the paths"),
+            rows,
+            first,
+            &self.vp[4],
         );
     }
 
-    fn draw_ellipses(&self, f: &mut Frame, area: Rect) {
+    fn draw_ellipses(&self, f: &mut Frame, area: Rect, at: usize) {
         let text = match &self.results {
             Some(r) => crate::report::capture_table(r),
             None => "no results yet: Enter runs the campaign".into(),
@@ -629,15 +663,17 @@ impl CaptureTab {
             Some(i) => text[i..].to_string(),
             None => text,
         };
-        f.render_widget(
-            Paragraph::new(body)
-                .block(Block::bordered().title("error ellipses (report's, covariance)"))
-                .wrap(Wrap { trim: false }),
+        scroll::text(
+            f,
             area,
+            Block::bordered().title("error ellipses (report's, covariance)"),
+            body.lines().map(|l| Line::raw(l.to_string())).collect(),
+            at,
+            &self.vp[1],
         );
     }
 
-    fn draw_setup(&self, f: &mut Frame, area: Rect) {
+    fn draw_setup(&self, f: &mut Frame, area: Rect, at: usize) {
         let text = match &self.results {
             Some(r) => {
                 let t = crate::report::capture_table(r);
@@ -654,12 +690,49 @@ impl CaptureTab {
                 lines.push(Line::styled(format!("WARNING: {w}"), Style::new().yellow()));
             }
         }
-        f.render_widget(
-            Paragraph::new(lines)
-                .block(Block::bordered().title("Table 2, nominal run, campaign"))
-                .wrap(Wrap { trim: false }),
+        scroll::text(
+            f,
             area,
+            Block::bordered().title("Table 2, nominal run, campaign"),
+            lines,
+            at,
+            &self.vp[5],
         );
+    }
+}
+
+/// Metres per Braille dot along x over metres per dot along y, for ranges `xr` and `yr` drawn
+/// in the bordered `area` (a dot is square: a cell is 2 dots wide and 4 tall, and about
+/// twice as tall as wide). Above 1, y is stretched against x.
+fn stretch(area: Rect, xr: f64, yr: f64) -> f64 {
+    let dx = 2.0 * area.width.saturating_sub(2).max(1) as f64;
+    let dy = 4.0 * area.height.saturating_sub(2).max(1) as f64;
+    (xr / dx) / (yr / dy).max(f64::MIN_POSITIVE)
+}
+
+/// The bottom-border note of a canvas whose axes keep their own metres.
+fn scale_note(k: f64) -> String {
+    if (0.9..=1.1).contains(&k) {
+        " equal metres ".into()
+    } else if k > 1.0 {
+        format!(" not to scale: y ×{} ", fit(k, 4))
+    } else {
+        format!(" not to scale: x ×{} ", fit(1.0 / k, 4))
+    }
+}
+
+/// `xs` and `ys` widened (the shorter about its centre) so that a metre spans as many dots
+/// along x as along y in the bordered `area`.
+fn equal_metres(area: Rect, xs: [f64; 2], ys: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    let k = stretch(area, xs[1] - xs[0], ys[1] - ys[0]);
+    let widen = |r: [f64; 2], f: f64| {
+        let (c, h) = (0.5 * (r[0] + r[1]), 0.5 * (r[1] - r[0]) * f);
+        [c - h, c + h]
+    };
+    if k > 1.0 {
+        (xs, widen(ys, k))
+    } else {
+        (widen(xs, 1.0 / k), ys)
     }
 }
 

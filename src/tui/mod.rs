@@ -11,9 +11,12 @@ pub mod ahp_tab;
 pub mod app;
 pub mod capture_tab;
 pub mod draw;
+pub mod fuzzy;
 pub mod joint_tab;
 pub mod keys;
+pub mod number;
 pub mod quadtrap_tab;
+pub mod scroll;
 pub mod tab;
 pub mod tether_tab;
 

@@ -7,9 +7,7 @@ use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::canvas::{Canvas, Circle, Points};
-use ratatui::widgets::{
-    Axis, Block, Cell, Chart, Dataset, GraphType, Paragraph, Row, Table, TableState, Wrap,
-};
+use ratatui::widgets::{Axis, Block, Cell, Chart, Dataset, GraphType, Paragraph, Row, Table, Wrap};
 use ratatui::Frame;
 
 use std::any::Any;
@@ -21,6 +19,7 @@ use std::time::{Duration, Instant};
 
 use ratatui::crossterm::event::KeyCode;
 
+use super::number::fit;
 use super::tab::{
     done_status, standard_job, Cmd, Ctx, Entry, JobOut, JobRefused, JobSpec, RunningInfo, Tab,
     TabFor, TabKey, TabView,
@@ -200,6 +199,12 @@ pub struct TetherTab {
     /// Follow-live speed (simulated s per wall s); 0 = as fast as possible.
     pub speed: f64,
     controls: Arc<Controls>,
+    /// The user cancelled the running job (set by `on_cancel`, read by `on_done`).
+    cancelling: bool,
+    /// What the Setup view showed at the last frame, for scrolling.
+    setup_vp: super::scroll::Viewport,
+    /// Entries whose last run was cancelled (the validation table says so, not "not run").
+    pub cancelled: std::collections::HashSet<usize>,
 }
 
 impl TabFor for TetherBench {
@@ -213,6 +218,9 @@ impl TabFor for TetherBench {
             zoom: 1.0,
             speed: 0.0,
             controls: Controls::new(0.0),
+            cancelling: false,
+            setup_vp: Default::default(),
+            cancelled: Default::default(),
         })
     }
 }
@@ -324,6 +332,7 @@ impl Tab for TetherTab {
             ..Live::default()
         };
         self.live_rx = Some(rx);
+        self.cancelling = false;
         self.controls = Controls::new(self.speed);
         let ctl = self.controls.clone();
         let wake = ctx.wake.clone();
@@ -513,6 +522,12 @@ impl Tab for TetherTab {
             return format!("validation table: {n} of {} cases pass", self.cases.len());
         };
         let mut status = done_status(out.results.as_ref(), None);
+        if std::mem::take(&mut self.cancelling) {
+            self.cancelled.insert(entry);
+            status = "cancelled: results are partial".into();
+        } else {
+            self.cancelled.remove(&entry);
+        }
         if let Some(Results::Tether(t)) = out.results {
             if let Some(e) = &t.error {
                 status = format!("stopped: {e}");
@@ -536,18 +551,19 @@ impl Tab for TetherTab {
         status
     }
     fn on_cancel(&mut self) {
+        self.cancelling = true;
         self.controls.paused.store(false, Ordering::Relaxed);
     }
     fn rows(&self, view: usize, ctx: &Ctx) -> usize {
-        if view == 3 {
-            case_entries(ctx.entries).len()
-        } else {
-            0
+        match view {
+            0 => self.setup_vp.rows(),
+            3 => case_entries(ctx.entries).len(),
+            _ => 0,
         }
     }
     fn status_extra(&self, r: &RunningInfo) -> (String, String) {
         let sim = match self.live.rows.last() {
-            Some(row) if !r.batch => format!(" t {:.0}/{:.0} s ·", row.t_s, self.live.t_end_s),
+            Some(row) if !r.batch => format!(" · t {:.0}/{:.0} s", row.t_s, self.live.t_end_s),
             _ => String::new(),
         };
         (sim, " · p pause".into())
@@ -688,12 +704,8 @@ fn setup(f: &mut Frame, area: Rect, app: &Screen) {
     // In orbit: the Table 3 set-up and the rendezvous it implies (last: it is context).
     lines.extend(orbit_lines(&s));
     lines.extend(physical_lines(&s));
-    f.render_widget(
-        Paragraph::new(lines)
-            .wrap(Wrap { trim: true })
-            .block(Block::bordered().title(format!(" setup · {} ", s.name))),
-        area,
-    );
+    let block = Block::bordered().title(format!(" setup · {} ", s.name));
+    super::scroll::text(f, area, block, lines, app.sel[0], &app.tab.setup_vp);
 }
 
 /// The setup view without a tether scenario: why (the file does not load, or is another
@@ -897,7 +909,15 @@ fn thin(rows: &[SeriesRow], width: u16) -> Vec<&SeriesRow> {
     rows.iter().step_by(step).chain(rows.last()).collect()
 }
 
-fn small_chart(f: &mut Frame, area: Rect, title: &str, series: &[Series], xb: [f64; 2]) {
+/// A small line chart over `xb` (in `x_unit`: "s" for time, "" for a fraction).
+fn small_chart(
+    f: &mut Frame,
+    area: Rect,
+    title: &str,
+    series: &[Series],
+    xb: [f64; 2],
+    x_unit: &str,
+) {
     let yb = bounds(series.iter().flat_map(|s| s.2.iter().map(|p| p.1)));
     let datasets: Vec<Dataset> = series
         .iter()
@@ -914,17 +934,31 @@ fn small_chart(f: &mut Frame, area: Rect, title: &str, series: &[Series], xb: [f
             }
         })
         .collect();
+    // ratatui gives the labels left of the y axis a third of the inner width: fit them to
+    // it (fewer digits, never a cut exponent: "-1.0e-12", not "-1.00e-1"). The x axis is
+    // time, with its unit on the labels.
+    let budget = (area.width.saturating_sub(2) / 3).max(4) as usize;
+    let t_label = |t: f64| {
+        if x_unit.is_empty() {
+            fit(t, budget)
+        } else {
+            format!(
+                "{} {x_unit}",
+                fit(t, budget.saturating_sub(1 + x_unit.len()))
+            )
+        }
+    };
     let chart = Chart::new(datasets)
         .block(Block::bordered().title(format!(" {title} ")))
         .x_axis(
             Axis::default()
                 .bounds(xb)
-                .labels([num4(xb[0]), num4(xb[1])]),
+                .labels([t_label(xb[0]), t_label(xb[1])]),
         )
         .y_axis(
             Axis::default()
                 .bounds(yb)
-                .labels([num4(yb[0]), num4(yb[1])]),
+                .labels([fit(yb[0], budget), fit(yb[1], budget)]),
         )
         .legend_position(Some(ratatui::widgets::LegendPosition::TopRight))
         .hidden_legend_constraints((Constraint::Ratio(1, 1), Constraint::Ratio(1, 2)));
@@ -945,18 +979,33 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         Layout::vertical([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(area);
     let [a, b, c] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(top);
     let [d, e, g] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(bottom);
-    let th = thin(rows, a.width);
+    // At most ~2 points per Braille column, each bucket's lowest and highest: the drawn
+    // extremes (and so the axis labels) are the data's, at any width.
+    let step = rows.len().div_ceil((a.width as usize * 2).max(2)).max(1);
     let xb = [
         rows[0].t_s,
         rows.last().map_or(1.0, |r| r.t_s).max(rows[0].t_s + 1e-9),
     ];
-    let pts = |fx: fn(&SeriesRow) -> f64| th.iter().map(|r| (r.t_s, fx(r))).collect::<Vec<_>>();
+    let pts = |fx: fn(&SeriesRow) -> f64| {
+        rows.chunks(step)
+            .flat_map(|ch| {
+                let by = |a: &&SeriesRow, b: &&SeriesRow| fx(a).total_cmp(&fx(b));
+                let lo = ch.iter().enumerate().min_by(|x, y| by(&x.1, &y.1));
+                let hi = ch.iter().enumerate().max_by(|x, y| by(&x.1, &y.1));
+                let mut two: Vec<(usize, &SeriesRow)> = lo.into_iter().chain(hi).collect();
+                two.sort_by_key(|p| p.0);
+                two.dedup_by_key(|p| p.0);
+                two.into_iter().map(|(_, r)| (r.t_s, fx(r))).collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+    };
     small_chart(
         f,
         a,
         "stretched length, m",
         &[("L", Color::Cyan, pts(|r| r.stretched_length_m))],
         xb,
+        "s",
     );
     small_chart(
         f,
@@ -964,6 +1013,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         "mean strain",
         &[("ε", Color::Cyan, pts(|r| r.mean_strain))],
         xb,
+        "s",
     );
     small_chart(
         f,
@@ -974,6 +1024,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
             ("quarter", Color::Magenta, pts(|r| r.transverse_quarter_m)),
         ],
         xb,
+        "s",
     );
     small_chart(
         f,
@@ -981,6 +1032,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         "energy E−E0, J",
         &[("ΔE", Color::Green, pts(|r| r.energy_change_j))],
         xb,
+        "s",
     );
     small_chart(
         f,
@@ -988,6 +1040,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
         "|H−H0|/|H0|",
         &[("ΔH", Color::Green, pts(|r| r.angular_momentum_drift_rel))],
         xb,
+        "s",
     );
     match &app.tab.live.shape {
         Some(s) if !s.tension_n.is_empty() => {
@@ -1011,6 +1064,7 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
                 &format!("tension, N at t={} s (s/L)", sig(s.t_s)),
                 &[("N", Color::Red, tp)],
                 [0.0, 1.0],
+                "",
             );
         }
         _ => f.render_widget(Block::bordered().title(" tension "), g),
@@ -1154,13 +1208,17 @@ fn validation(f: &mut Frame, area: Rect, app: &Screen) {
     )
     .header(Row::new(["case", "measured", "bound", "verdict"]).bold())
     .row_highlight_style(Style::new().add_modifier(Modifier::REVERSED))
-    .highlight_symbol("▶")
-    .block(
+    .highlight_symbol("▶");
+    super::scroll::table(
+        f,
+        top,
         Block::bordered()
             .title(" validation matrix (section B Table 2) · Enter runs one · a runs all "),
+        t,
+        1,
+        app.sel[3],
+        cases.len(),
     );
-    let mut st = TableState::default().with_selected(Some(app.sel[3].min(cases.len() - 1)));
-    f.render_stateful_widget(t, top, &mut st);
 
     let i = cases[app.sel[3].min(cases.len() - 1)];
     let lines = case_lines(app, i);
@@ -1191,7 +1249,16 @@ fn case_row<'a>(app: &Screen, i: usize, wide: bool) -> Row<'a> {
     let name = e
         .scenario::<TetherBench>()
         .map_or(String::new(), |t| t.name.clone());
-    let (fig, bound, verdict, st) = case_cells(app.tab.cases.get(&i));
+    let (fig, bound, verdict, st) = if app.tab.cancelled.contains(&i) {
+        (
+            "-".to_string(),
+            "-".to_string(),
+            "cancelled".to_string(),
+            Style::new().fg(Color::Yellow),
+        )
+    } else {
+        case_cells(app.tab.cases.get(&i))
+    };
     let mut cells = vec![Cell::from(if wide {
         name
     } else {
@@ -1267,6 +1334,13 @@ fn case_cells(
 /// study's verdict first, when the current run has one), or why there are none.
 fn case_lines(app: &Screen, i: usize) -> Vec<Line<'static>> {
     let mut lines: Vec<Line> = Vec::new();
+    if app.tab.cancelled.contains(&i) {
+        lines.push(
+            Line::from("cancelled: results are partial (Enter runs this case again)")
+                .fg(Color::Yellow),
+        );
+        return lines;
+    }
     match app.tab.cases.get(&i) {
         None => lines
             .push(Line::from("not run yet: Enter runs this case, a runs the whole table").dim()),
