@@ -325,3 +325,162 @@ fn thrust_conditioning_symmetries() {
     }
     assert!(compared > 60, "{compared}");
 }
+
+/// The distal plate's angular velocity from finite differences of the kinematics alone:
+/// ω× ≈ (R(θ + h e_j) − R(θ − h e_j)) R(θ)ᵀ / 2h, R the mirrored plate's orientation from
+/// forward kinematics (no Jacobian, no statics).
+fn omega_fd(g: &kinematics::Geometry, th: &[f64; 3], j: usize, h: f64) -> V3 {
+    let (mut a, mut b) = (*th, *th);
+    a[j] += h;
+    b[j] -= h;
+    let r = |t: &[f64; 3]| kinematics::forward(g, t).unwrap().rotation();
+    let w = (r(&a) - r(&b)) * r(th).transpose() / (2.0 * h);
+    V3::new(
+        0.5 * (w[(2, 1)] - w[(1, 2)]),
+        0.5 * (w[(0, 2)] - w[(2, 0)]),
+        0.5 * (w[(1, 0)] - w[(0, 1)]),
+    )
+}
+
+/// Item 17: a roll moment about the pointing axis p is not carried by the constraints.
+/// Virtual work with the plate's rotation from finite differences of the forward
+/// kinematics (independent of the Jacobian and of the statics code) gives the torques of a
+/// unit moment about p, τ_j = −p·ω_j; the full chain must agree. At tilt 90°, azimuth 0
+/// (demo design, legs at 0/120/240°) they are (0, 0.80, −0.80) per unit moment, not zero;
+/// only the moment about the midplane normal n is free.
+#[test]
+fn a_moment_about_the_pointing_axis_costs_actuator_torque() {
+    let s = load("joint_demo.ron");
+    let g = s.geometry.geometry();
+    let mut rng = Rng::seed(17);
+    let mut tested = 0;
+    let mut poses = vec![(90.0_f64, 0.0_f64, 3.3_f64)];
+    while poses.len() < 60 {
+        poses.push((
+            5.0 + 95.0 * rng.uniform(),
+            360.0 * rng.uniform(),
+            3.0 + 0.6 * rng.uniform(),
+        ));
+    }
+    for (k, (tilt, az, plunge)) in poses.into_iter().enumerate() {
+        let pose = Pose::from_angles(tilt.to_radians(), az.to_radians(), plunge).unwrap();
+        let Ok(th) = kinematics::reach(&g, &pose, None) else {
+            continue;
+        };
+        if kinematics::measures(&g, &th, &pose).min() < 0.05 {
+            continue;
+        }
+        let p = pose.pointing();
+        let full = loads::full_chain(&g, &th, &pose, &p, &V3::zeros()).unwrap();
+        let vw = [0, 1, 2].map(|j| -p.dot(&omega_fd(&g, &th, j, 1e-6)));
+        for j in 0..3 {
+            assert!(
+                (full.torque[j] - vw[j]).abs() < 1e-6,
+                "tilt {tilt} az {az}: full chain {:?} vs virtual work {vw:?}",
+                full.torque
+            );
+        }
+        // The roll moment's torques are those of its part ⊥ n: p − (p·n) n.
+        let perp = p - pose.n * p.dot(&pose.n);
+        let fp = loads::full_chain(&g, &th, &pose, &perp, &V3::zeros()).unwrap();
+        assert!((0..3).all(|j| (fp.torque[j] - full.torque[j]).abs() < 1e-9));
+        assert!(perp.norm() > 0.04, "p ∦ n at tilt {tilt}");
+        if k == 0 {
+            let want = [0.0, 0.80, -0.80];
+            for j in 0..3 {
+                assert!(
+                    (vw[j] - want[j]).abs() < 0.005,
+                    "tilt 90 az 0: {vw:?} vs {want:?}"
+                );
+            }
+        }
+        tested += 1;
+    }
+    assert!(tested > 30, "{tested} poses tested");
+}
+
+/// The moment in any direction: the sweep's worst torque per leg is |τ_F| + |(T1, T2, Tp)|
+/// (exact), never below the ⊥-pointing case, and attained by the direction it reports;
+/// the solar-array design's 820 lbf·ft case gives 12,002 lbf·in against 9,798 (×1.22).
+#[test]
+fn the_moment_in_any_direction() {
+    let s = load("joint_solar_array.ron");
+    let r = mxer::joint::run(&s, &NoMonitor);
+    let l = r.loads.unwrap();
+    let a = &l.any_direction;
+    assert!((a.peak_torque_lbf_in - 12_002.0).abs() < 0.5, "{a:?}");
+    assert!((l.peak_torque_lbf_in - 9_798.0).abs() < 0.5);
+    assert!((a.peak_torque_lbf_in / l.peak_torque_lbf_in - 1.22).abs() < 0.005);
+    for smp in l.samples.iter().filter(|x| x.reachable) {
+        for i in 0..3 {
+            assert!(smp.torque_any_lbf_in[i] >= smp.torque_lbf_in[i] - 1e-9);
+            assert!(smp.joint_force_any_lbf[i] >= smp.joint_force_lbf[i] - 1e-6);
+        }
+    }
+    // The reported direction attains the peak: evaluate it through the full chain.
+    let k = l
+        .samples
+        .iter()
+        .position(|x| x.reachable && x.azimuth_deg == a.peak_torque_azimuth_deg)
+        .unwrap();
+    let smp = &l.samples[k];
+    let g = loads::in_inches(&s.geometry.geometry(), s.length_unit);
+    let pose = kinematics::forward(&g, &smp.actuator_rad).unwrap();
+    let d = V3::from(smp.worst_any_dir);
+    assert!((d.norm() - 1.0).abs() < 1e-12);
+    let st = loads::full_chain(
+        &g,
+        &smp.actuator_rad,
+        &pose,
+        &(d * l.moment_lbf_in),
+        &V3::zeros(),
+    )
+    .unwrap();
+    let got = st.torque[a.peak_torque_leg].abs();
+    assert!(
+        (got - a.peak_torque_lbf_in).abs() < 1e-6 * got,
+        "{got} vs {a:?}"
+    );
+}
+
+/// max |a + B m| over the unit sphere: against dense sampling (a Fibonacci sphere of
+/// 200 000 points: never above the exact value, below it by at most the sampling error);
+/// with a = 0 it is B's largest singular value.
+#[test]
+fn the_worst_direction_on_the_sphere_is_exact() {
+    let mut rng = Rng::seed(19);
+    let v = |r: &mut Rng| V3::new(r.normal(), r.normal(), r.normal());
+    let n = 200_000;
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let dirs: Vec<V3> = (0..n)
+        .map(|k| {
+            let z = 1.0 - 2.0 * (k as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * k as f64;
+            V3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .collect();
+    for case in 0..40 {
+        let b = [v(&mut rng), v(&mut rng), v(&mut rng)];
+        let a = if case % 4 == 0 {
+            V3::zeros()
+        } else {
+            v(&mut rng) * (0.1 + 3.0 * rng.uniform())
+        };
+        let (got, m) = loads::max_on_sphere(&a, &b);
+        let bm = nalgebra::Matrix3::from_columns(&b);
+        assert!((m.norm() - 1.0).abs() < 1e-9);
+        assert!(((a + bm * m).norm() - got).abs() < 1e-12 * got);
+        let dense = dirs
+            .iter()
+            .map(|d| (a + bm * d).norm())
+            .fold(0.0_f64, f64::max);
+        let scale = a.norm() + bm.norm();
+        assert!(got >= dense - 1e-12 * scale, "{got} < {dense}");
+        assert!(got - dense < 1e-4 * scale, "case {case}: {got} vs {dense}");
+        if case % 4 == 0 {
+            let smax = bm.singular_values().max();
+            assert!((got - smax).abs() < 1e-12 * smax);
+        }
+    }
+}

@@ -17,11 +17,18 @@
 //! Σσ_i (n × m_i) = (I − nnᵀ)(M + h n × F), τ_i = 2 (n·t_i) σ_i. Both must agree (a
 //! test), and satisfy virtual work Σ τ_i θ̇_i + M·ω + F·ċ = 0 (a test).
 //!
-//! The load case: a moment of fixed magnitude perpendicular to the pointing axis, in the
-//! worst direction χ (exact: for torques |τ_i|max = |τ_F,i| + |T_i|; for the force and
-//! bending-moment magnitudes by [`max_on_circle`]), along the tilt sweep with the azimuth
-//! turning fully, and over the whole workspace ([`workspace_map`]); the peaks against an
-//! actuator's ratings ([`rate`]).
+//! The load case (report A 4.7.1: "820 ft-lb torque load", direction not stated): a moment of
+//! fixed magnitude, in the worst direction, two readings of the wording:
+//! - ⊥ the pointing axis p (a bending moment on the array's mast), worst over the angle χ
+//!   in that plane (exact: for torques |τ_i|max = |τ_F,i| + |T_i|; for the force and
+//!   bending-moment magnitudes by [`max_on_circle`]);
+//! - any direction, a roll component about p included (worst over the unit sphere: exact,
+//!   |τ_i|max = |τ_F,i| + |(T_e1, T_e2, T_p)_i|; forces by [`max_on_sphere`]). A moment
+//!   about p is NOT carried by the constraints: only a moment about the midplane normal n
+//!   is free (every actuator torque is ⊥ n in moment space), and p ∦ n at any tilt ≠ 0.
+//!
+//! Both along the tilt sweep with the azimuth turning fully, the first also over the whole
+//! workspace ([`workspace_map`]); the peaks against an actuator's ratings ([`rate`]).
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -123,6 +130,17 @@ pub struct LoadSample {
     pub actuator_rad: [f64; 3],
     /// Unit vector of the worst moment direction in the base frame (⊥ the pointing).
     pub worst_moment_dir: [f64; 3],
+    /// The moment in any direction (about p included): worst |τ_i| over the unit sphere
+    /// of directions (lbf·in).
+    pub torque_any_lbf_in: [f64; 3],
+    /// Worst |f_i| over the sphere of moment directions (lbf).
+    pub joint_force_any_lbf: [f64; 3],
+    /// Signed τ_i of a moment of the case's magnitude about p alone (a roll moment, lbf·in).
+    pub torque_roll_lbf_in: [f64; 3],
+    /// The direction of the sphere's worst torque (base frame) and its angle from the p
+    /// axis (deg, 0-90; 90 = ⊥ p).
+    pub worst_any_dir: [f64; 3],
+    pub worst_any_from_p_deg: f64,
 }
 
 /// The sweep and its worst cases.
@@ -145,10 +163,28 @@ pub struct LoadsResult {
     pub reduced_vs_full: f64,
     /// Poses of the sweep out of reach.
     pub unreachable: usize,
+    /// The same moment in any direction (a roll component about p included).
+    pub any_direction: AnyDirection,
     /// The same load case over the whole workspace (when asked for).
     pub map: Option<LoadMap>,
     /// The actuator against the peaks (when given).
     pub actuator: Option<ActuatorCheck>,
+}
+
+/// The sweep's peaks for the moment in any direction (the sphere of directions), and for a
+/// roll moment about p alone.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AnyDirection {
+    pub peak_torque_lbf_in: f64,
+    pub peak_torque_leg: usize,
+    pub peak_torque_azimuth_deg: f64,
+    /// Angle of that worst moment from the pointing axis (deg, 0-90; 90 = ⊥ p).
+    pub peak_torque_from_p_deg: f64,
+    pub peak_force_lbf: f64,
+    pub peak_force_leg: usize,
+    pub peak_force_azimuth_deg: f64,
+    /// Largest |τ_i| of the moment about p alone (lbf·in).
+    pub peak_roll_torque_lbf_in: f64,
 }
 
 /// The geometry in inches.
@@ -206,6 +242,67 @@ pub fn max_on_circle(a: &V3, b: &V3, c: &V3) -> (f64, f64) {
     (best.0.sqrt(), best.1)
 }
 
+/// The largest |a + B m| over unit vectors m (B = [b1 b2 b3] as columns), and the m that
+/// gives it: maximise mᵀGm + 2gᵀm (G = BᵀB, g = Bᵀa) on the sphere. Stationary points
+/// solve (λI − G) m = g; the global maximum has λ ≥ λ_1 (G's largest eigenvalue), where
+/// |m(λ)| = |Σ g_k v_k/(λ − λ_k)| falls monotonically from ∞ to 0, so one bisection on
+/// λ > λ_1 finds it (the trust-region secular equation, Moré & Sorensen 1983). In the hard
+/// case (g ⊥ v_1, |m(λ_1)| ≤ 1) m = m(λ_1) + t v_1 with t making it unit. Exact to round-off
+/// (a test against dense sampling).
+pub fn max_on_sphere(a: &V3, b: &[V3; 3]) -> (f64, V3) {
+    let bm = Matrix3::from_columns(b);
+    let gm = bm.transpose() * bm;
+    let g = bm.transpose() * a;
+    let eig = gm.symmetric_eigen();
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let lam = order.map(|k| eig.eigenvalues[k]);
+    let vec = order.map(|k| eig.eigenvectors.column(k).into_owned());
+    let gk = vec.map(|v| v.dot(&g));
+    let scale = lam[0].abs().max(g.norm()).max(1e-300);
+    let tol = 1e-12 * scale;
+    // The eigenspace of λ_1 (eigenvalues within round-off of it).
+    let top = |k: usize| lam[0] - lam[k] <= tol;
+    let m_of = |l: f64, skip_top: bool| -> V3 {
+        (0..3)
+            .filter(|&k| !(skip_top && top(k)))
+            .map(|k| vec[k] * (gk[k] / (l - lam[k])))
+            .sum()
+    };
+    let g_top = (0..3)
+        .filter(|&k| top(k))
+        .map(|k| gk[k] * gk[k])
+        .sum::<f64>();
+    let m0 = m_of(lam[0], true);
+    let m = if g_top.sqrt() <= 1e-13 * scale && m0.norm() <= 1.0 {
+        // Hard case: either sign of t gives a maximum; take the larger (ties: +).
+        let t = (1.0 - m0.norm_squared()).max(0.0).sqrt();
+        let (c1, c2) = (m0 + vec[0] * t, m0 - vec[0] * t);
+        if (a + bm * c1).norm() >= (a + bm * c2).norm() {
+            c1
+        } else {
+            c2
+        }
+    } else {
+        // |m(λ)| = 1 on (λ_1, λ_1 + |g|]: |m| > 1 just above λ_1 (|g_1|/(λ − λ_1) → ∞, or
+        // |m0| > 1) and |m| ≤ |g|/(λ − λ_1) ≤ 1 at λ_1 + |g|.
+        let (mut lo, mut hi) = (lam[0], lam[0] + g.norm());
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if m_of(mid, false).norm() > 1.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        m_of(hi, false).normalize()
+    };
+    ((a + bm * m).norm(), m)
+}
+
 /// The basis of the moments ⊥ the pointing p at a pose: (p, e1, e2), e1 along ẑ × p (x̂ at
 /// zero tilt), e2 = p × e1.
 pub fn pointing_basis(pose: &Pose) -> (V3, V3, V3) {
@@ -227,9 +324,10 @@ pub fn worst_case(
     moment: f64,
     force: &V3,
 ) -> Option<(LoadSample, f64)> {
-    let (_, e1, e2) = pointing_basis(pose);
+    let (p, e1, e2) = pointing_basis(pose);
     let s1 = full_chain(g, theta, pose, &(e1 * moment), &V3::zeros())?;
     let s2 = full_chain(g, theta, pose, &(e2 * moment), &V3::zeros())?;
+    let s3 = full_chain(g, theta, pose, &(p * moment), &V3::zeros())?;
     let s0 = full_chain(g, theta, pose, &V3::zeros(), force)?;
     let red = reduced_torques(g, theta, pose, &(e1 * moment), force)?;
     let torque = [0, 1, 2].map(|i| s0.torque[i].abs() + s1.torque[i].hypot(s2.torque[i]));
@@ -244,7 +342,24 @@ pub fn worst_case(
         distal_moment_lbf_in: [0.0; 3],
         actuator_rad: *theta,
         worst_moment_dir: [0.0; 3],
+        torque_any_lbf_in: [0, 1, 2]
+            .map(|i| s0.torque[i].abs() + V3::new(s1.torque[i], s2.torque[i], s3.torque[i]).norm()),
+        joint_force_any_lbf: [0, 1, 2]
+            .map(|i| max_on_sphere(&s0.force[i], &[s1.force[i], s2.force[i], s3.force[i]]).0),
+        torque_roll_lbf_in: s3.torque,
+        worst_any_dir: [0.0; 3],
+        worst_any_from_p_deg: 0.0,
     };
+    // The sphere's worst torque: τ_F + T·m peaks at m ∥ ±T (the sign of τ_F), exact.
+    let (_, wl) = arg_max(&sample.torque_any_lbf_in);
+    let tv = V3::new(s1.torque[wl], s2.torque[wl], s3.torque[wl]);
+    if tv.norm() > 0.0 {
+        let sg = if s0.torque[wl] < 0.0 { -1.0 } else { 1.0 };
+        let m = tv.normalize() * sg;
+        let d = e1 * m.x + e2 * m.y + p * m.z;
+        sample.worst_any_dir = [d.x, d.y, d.z];
+        sample.worst_any_from_p_deg = m.z.abs().min(1.0).acos().to_degrees();
+    }
     for i in 0..3 {
         sample.joint_force_lbf[i] = max_on_circle(&s0.force[i], &s1.force[i], &s2.force[i]).0;
         sample.base_moment_lbf_in[i] =
@@ -334,6 +449,11 @@ pub fn sweep(g: &Geometry, l: &LoadSpec, plunge_nominal: f64, unit: LengthUnit) 
                     distal_moment_lbf_in: [f64::NAN; 3],
                     actuator_rad: [f64::NAN; 3],
                     worst_moment_dir: [f64::NAN; 3],
+                    torque_any_lbf_in: [f64::NAN; 3],
+                    joint_force_any_lbf: [f64::NAN; 3],
+                    torque_roll_lbf_in: [f64::NAN; 3],
+                    worst_any_dir: [f64::NAN; 3],
+                    worst_any_from_p_deg: f64::NAN,
                 });
             }
         }
@@ -353,7 +473,24 @@ pub fn sweep(g: &Geometry, l: &LoadSpec, plunge_nominal: f64, unit: LengthUnit) 
     let (pf, pfl, pfa) = peak(&|s| s.joint_force_lbf);
     let (pb, _, _) = peak(&|s| s.base_moment_lbf_in);
     let (pd, _, _) = peak(&|s| s.distal_moment_lbf_in);
+    let (pta_v, pta_l, pta_a) = peak(&|s| s.torque_any_lbf_in);
+    let (pfa_v, pfa_l, pfa_a) = peak(&|s| s.joint_force_any_lbf);
+    let (prl, _, _) = peak(&|s| s.torque_roll_lbf_in.map(f64::abs));
+    let any_from_p = samples
+        .iter()
+        .find(|s| s.reachable && s.azimuth_deg == pta_a)
+        .map_or(f64::NAN, |s| s.worst_any_from_p_deg);
     LoadsResult {
+        any_direction: AnyDirection {
+            peak_torque_lbf_in: pta_v,
+            peak_torque_leg: pta_l,
+            peak_torque_azimuth_deg: pta_a,
+            peak_torque_from_p_deg: any_from_p,
+            peak_force_lbf: pfa_v,
+            peak_force_leg: pfa_l,
+            peak_force_azimuth_deg: pfa_a,
+            peak_roll_torque_lbf_in: prl,
+        },
         moment_lbf_in: moment,
         force_lbf: fl,
         tilt_deg: l.tilt_deg,

@@ -1,8 +1,11 @@
 //! Thrust from torques (report A 4.7.2: the joint as the gimbal of a thruster). The
 //! thruster's wrench on the distal plate is a force F along the pointing p at the distal
-//! centre and a moment M ⊥ p (the moment about p, a roll torque, is carried by the
-//! constraints, as any moment about the midplane normal's direction would not be: see
-//! `loads`). In the basis e1 = ẑ × p / |ẑ × p| (the tilt axis; x̂ at zero tilt),
+//! centre and a moment M ⊥ p. The recovery ASSUMES no roll moment about p: such a moment is
+//! not carried by the constraints (only a moment about the midplane normal n is, and
+//! p ∦ n at any tilt ≠ 0; its part ⊥ n, M_p (p − (p·n) n), costs actuator torque: at tilt
+//! 90°, azimuth 0 a unit moment about p costs (0, 0.80, −0.80) on the demo's legs, see
+//! `loads` and tests/joint_loads.rs), so a roll torque of the thruster would be read as
+//! thrust and moment. In the basis e1 = ẑ × p / |ẑ × p| (the tilt axis; x̂ at zero tilt),
 //! e2 = p × e1, the statics map is linear,
 //!
 //!   τ = A w,  w = [F, M·e1, M·e2],

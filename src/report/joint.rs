@@ -198,29 +198,54 @@ fn tracking(o: &mut String, t: &TrackingResult) {
 fn loads(o: &mut String, l: &LoadsResult) {
     let _ = writeln!(
         o,
-        "\n== Loads (worst over the moment direction ⊥ pointing) =="
+        "\n== Loads (the moment worst over its direction: the report does not state it) =="
     );
     let _ = writeln!(
-            o,
-            "moment {:.0} lbf·in ({:.0} lbf·ft) ⊥ pointing, force [{}, {}, {}] lbf; tilt {}°, plunge {:.4}, azimuth 0-360°",
-            l.moment_lbf_in,
-            l.moment_lbf_in / 12.0,
-            l.force_lbf[0],
-            l.force_lbf[1],
-            l.force_lbf[2],
-            l.tilt_deg,
-            l.plunge
-        );
+        o,
+        "moment {:.0} lbf·in ({:.0} lbf·ft), force [{}, {}, {}] lbf; tilt {}°, plunge {:.4}, azimuth 0-360°",
+        l.moment_lbf_in,
+        l.moment_lbf_in / 12.0,
+        l.force_lbf[0],
+        l.force_lbf[1],
+        l.force_lbf[2],
+        l.tilt_deg,
+        l.plunge
+    );
+    let a = &l.any_direction;
     let _ = writeln!(
-            o,
-            "peak actuator torque {:.0} lbf·in (leg {}, az {:.0}°); peak joint force {:.0} lbf (leg {}, az {:.0}°)",
-            l.peak_torque_lbf_in,
-            l.peak_torque_leg + 1,
-            l.peak_torque_azimuth_deg,
-            l.peak_force_lbf,
-            l.peak_force_leg + 1,
-            l.peak_force_azimuth_deg
-        );
+        o,
+        "  {:<40} {:<34} peak joint force",
+        "moment direction", "peak actuator torque"
+    );
+    let _ = writeln!(
+        o,
+        "  {:<40} {:>6.0} lbf·in (leg {}, az {:>3.0}°)      {:>6.0} lbf (leg {}, az {:>3.0}°)",
+        "⊥ pointing (bending of the mast)",
+        l.peak_torque_lbf_in,
+        l.peak_torque_leg + 1,
+        l.peak_torque_azimuth_deg,
+        l.peak_force_lbf,
+        l.peak_force_leg + 1,
+        l.peak_force_azimuth_deg
+    );
+    let _ = writeln!(
+        o,
+        "  {:<40} {:>6.0} lbf·in (leg {}, az {:>3.0}°)      {:>6.0} lbf (leg {}, az {:>3.0}°)",
+        "any (a component about p included)",
+        a.peak_torque_lbf_in,
+        a.peak_torque_leg + 1,
+        a.peak_torque_azimuth_deg,
+        a.peak_force_lbf,
+        a.peak_force_leg + 1,
+        a.peak_force_azimuth_deg
+    );
+    let _ = writeln!(
+        o,
+        "  any direction: torque {:.2}× the ⊥-pointing case, its worst moment {:.1}° from p; about p alone (roll) {:.0} lbf·in: a roll moment is not carried by the constraints (only one about the midplane normal is)",
+        a.peak_torque_lbf_in / l.peak_torque_lbf_in,
+        a.peak_torque_from_p_deg,
+        a.peak_roll_torque_lbf_in
+    );
     let _ = writeln!(
             o,
             "peak bearing bending moments: base {:.0} lbf·in, distal {:.0} lbf·in; reduced vs full-chain torques agree to {:.1e}; out of reach: {}",
