@@ -40,7 +40,7 @@ fn sun(beta: f64) -> SunSpec {
 fn orbit_period_and_eclipse_closed_forms() {
     let s = load("joint_demo.ron");
     let g = s.geometry.geometry();
-    let t = tracking::track(&g, &sun(0.0), s.geometry.plunge_nominal);
+    let t = tracking::track(&g, &sun(0.0), s.geometry.plunge_nominal, None);
     assert!(
         (t.period_s / 60.0 - 92.56).abs() < 0.005,
         "{}",
@@ -55,7 +55,7 @@ fn orbit_period_and_eclipse_closed_forms() {
     );
     assert!(tracking::eclipse_fraction((beta_star - 1.0).to_radians(), r) > 0.0);
     for beta in [0.0, 30.0, 60.0] {
-        let t = tracking::track(&g, &sun(beta), s.geometry.plunge_nominal);
+        let t = tracking::track(&g, &sun(beta), s.geometry.plunge_nominal, None);
         assert!(
             (t.eclipse_fraction - t.eclipse_fraction_sampled).abs() <= 1.0 / 3600.0 + 1e-12,
             "β {beta}: {} vs {}",
@@ -107,7 +107,7 @@ fn beta_from_a_date() {
 fn sun_tracking_at_beta_zero() {
     let s = load("joint_demo.ron");
     let g = s.geometry.geometry();
-    let t = tracking::track(&g, &sun(0.0), s.geometry.plunge_nominal);
+    let t = tracking::track(&g, &sun(0.0), s.geometry.plunge_nominal, None);
     assert!(t.all_reachable);
     assert!((t.tilt_deg - 90.0).abs() < 1e-12);
     let dt = t.samples[1].t_s - t.samples[0].t_s;
@@ -249,4 +249,150 @@ fn load_samples_carry_their_pose_and_moment_direction() {
         checked += 1;
     }
     assert!(checked > 10, "only {checked} reachable samples");
+}
+
+/// Item 18: "greater than hemispherical" off the grid, at the nominal plunge and at the best
+/// plunge of a 1-D search. The refined cone has its defining property at the limiting
+/// azimuth (free just below it, not just above), lies within one tilt step of the grid's
+/// cone, and the search's best beats every grid level and its own neighbours.
+#[test]
+fn the_hemisphere_claim_at_the_nominal_and_the_searched_plunge() {
+    let s = load("joint_demo.ron");
+    let g = s.geometry.geometry();
+    let w = WorkspaceSpec {
+        tilt_step_deg: 1.0,
+        azimuth_step_deg: 5.0,
+        plunge_levels: 4,
+    };
+    let r = workspace::map(&g, &w, 0.05, 3.3, &NoMonitor);
+    let tol = workspace::CONE_TOL_DEG;
+    let free = |t: f64, az: f64, p: f64| {
+        workspace::point(&g, t.to_radians(), az.to_radians(), p).is_some_and(|m| m.min() >= 0.05)
+    };
+    let nom = r.nominal_cone.clone().expect("nominal cone");
+    assert_eq!(nom.plunge, 3.3);
+    assert!(free(nom.cone_deg - 2.0 * tol, nom.azimuth_deg, 3.3));
+    assert!(!free(nom.cone_deg + 2.0 * tol, nom.azimuth_deg, 3.3));
+    let grid = r.levels[r.nominal].free_cone_deg;
+    assert!(
+        nom.cone_deg >= grid - tol && nom.cone_deg < grid + w.tilt_step_deg,
+        "{nom:?} vs {grid}"
+    );
+    assert!(nom.cone_deg > 90.0 && nom.cone_deg < 91.0, "{nom:?}");
+    let best = r.best_cone.clone().expect("best cone");
+    for l in &r.levels {
+        assert!(
+            best.cone_deg >= l.free_cone_deg,
+            "{best:?} vs grid level {l:?}"
+        );
+    }
+    let span = g.plunge_max - g.plunge_min;
+    for dp in [-0.01, 0.01] {
+        let c = workspace::free_cone(&g, best.plunge + dp * span, 0.05, 5.0);
+        assert!(best.cone_deg >= c.cone_deg - tol, "{best:?} vs {c:?}");
+    }
+    assert!(best.cone_deg > 99.0, "{best:?}");
+    // The claims name the plunge and the margin, and measure the excess over 90°.
+    let claims = workspace::claims(&r);
+    assert_eq!(claims.len(), 2);
+    assert!(
+        claims[0].name.contains("nominal plunge 3.3000") && claims[0].name.contains("margin 0.05")
+    );
+    assert!((claims[0].measured - (nom.cone_deg - 90.0)).abs() < 1e-12);
+    assert!(claims[1]
+        .name
+        .contains(&format!("plunge {:.4}", best.plunge)));
+    assert!(claims.iter().all(|c| c.passed));
+}
+
+/// Item 8: a sun-tracking orbit partly out of reach does not claim that each actuator
+/// "oscillates and returns" (β = −20° on the solar-array design: tilt 110°, with net turns
+/// of −33° and −140° over the reachable arcs); the fully reachable β = 0 orbit does.
+#[test]
+fn the_tracking_summary_says_what_the_actuators_do() {
+    let s = load("joint_solar_array.ron");
+    let g = s.geometry.geometry();
+    let mut sp = s.sun_tracking.clone().unwrap();
+    sp.beta_deg = Some(-20.0);
+    let t = tracking::track(&g, &sp, s.geometry.plunge_nominal, None);
+    assert!(!t.all_reachable && t.unreachable_samples > 0);
+    assert_eq!(t.motion, tracking::Motion::Interrupted);
+    assert!(
+        t.net_turn_deg.iter().any(|x| x.abs() > 1.0),
+        "{:?}",
+        t.net_turn_deg
+    );
+    let mut sc = s.clone();
+    sc.sun_tracking = Some(sp);
+    sc.workspace = None;
+    sc.loads = None;
+    sc.thrust = None;
+    let text = mxer::report::joint::joint_table(&mxer::joint::run(&sc, &NoMonitor));
+    assert!(!text.contains("oscillates and returns"), "{text}");
+    assert!(text.contains("OUT OF REACH"));
+    sc.sun_tracking.as_mut().unwrap().beta_deg = Some(0.0);
+    let r = mxer::joint::run(&sc, &NoMonitor);
+    assert_eq!(
+        r.tracking.as_ref().unwrap().motion,
+        tracking::Motion::Returns
+    );
+    assert!(mxer::report::joint::joint_table(&r).contains("oscillates and returns"));
+}
+
+/// Item 19: the solar-array envelope over the β = 0 orbit against closed forms from the
+/// actuator ranges: the lowest knee is at l·sin θ_max (θ_max = 206.7° > 180°: 2.36 in below
+/// the base plane); θ passes 180° (a link horizontal, pointing out), so the knees reach
+/// r_b + l = 7.00 in from the axis, outside Table 10's 5.5 in; the distal centre's lateral
+/// reach at 90° tilt is P·sin 45° = 4.08 in. Both flags are raised and the claim fails.
+#[test]
+fn the_solar_array_envelope() {
+    let s = load("joint_solar_array.ron");
+    let mut sc = s.clone();
+    sc.workspace = None;
+    sc.loads = None;
+    sc.thrust = None;
+    let r = mxer::joint::run(&sc, &NoMonitor);
+    let t = r.tracking.as_ref().unwrap();
+    let e = &t.envelope;
+    let (rb, l) = (s.geometry.base_radius, s.geometry.link_length);
+    let zero = s.geometry.actuator_zero_deg[0];
+    let th_max = t
+        .actuator_range_deg
+        .iter()
+        .map(|x| x[1])
+        .fold(f64::MIN, f64::max)
+        + zero;
+    let th_min = t
+        .actuator_range_deg
+        .iter()
+        .map(|x| x[0])
+        .fold(f64::MAX, f64::min)
+        + zero;
+    assert!(th_max > 180.0 && th_min < 180.0);
+    assert!(
+        (e.knee_lowest_z - l * th_max.to_radians().sin()).abs() < 1e-9,
+        "{e:?}"
+    );
+    assert!((e.knee_lowest_z + 2.36).abs() < 0.005);
+    // Sampled at 720 per orbit: within the sampling's O(Δθ²) of the closed form.
+    assert!((e.max_radius - (rb + l)).abs() < 1e-3, "{e:?}");
+    assert!(e.max_radius_part.starts_with("knee"));
+    let p = s.geometry.plunge_nominal;
+    assert!((e.centre_lateral_reach - p * 0.5f64.sqrt()).abs() < 1e-9);
+    assert!(e.below_base() && e.outside_working_radius());
+    assert_eq!(e.working_radius, Some(5.5));
+    let text = mxer::report::joint::joint_table(&r);
+    for want in [
+        "BELOW THE BASE PLANE by 2.36",
+        "OUTSIDE by 1.50",
+        "lateral reach of the distal centre 4.08",
+    ] {
+        assert!(text.contains(want), "{want}: {text}");
+    }
+    let claim = r
+        .claims
+        .iter()
+        .find(|c| c.name.contains("farthest point"))
+        .unwrap();
+    assert!(!claim.passed && claim.bound == 5.5);
 }

@@ -230,8 +230,8 @@ pub fn run(s: &JointScenario, monitor: &dyn Monitor) -> JointResults {
     } else {
         s.sun_tracking.as_ref().map(|t| {
             monitor.report(0.7, "sun tracking");
-            let r = tracking::track(&g, t, s.geometry.plunge_nominal);
-            claims.extend(tracking::claims(&r));
+            let r = tracking::track(&g, t, s.geometry.plunge_nominal, s.geometry.working_radius);
+            claims.extend(tracking::claims(&r, s.length_unit.label()));
             r
         })
     };

@@ -65,6 +65,11 @@ pub struct GeometrySpec {
     /// Length L in the Jacobian's task vector [ω_1, ω_2, Ṗ/L]; default: the base radius.
     #[serde(default)]
     pub characteristic_length: Option<f64>,
+    /// Radius of the working-volume cylinder about the base axis that the mechanism must stay
+    /// within (length unit; > 0). Default: none, no envelope check (today's behaviour). The
+    /// solar-array design gives Table 10's 5.5 in.
+    #[serde(default)]
+    pub working_radius: Option<f64>,
 }
 
 fn default_azimuths() -> Vec<f64> {
@@ -463,6 +468,9 @@ impl GeometrySpec {
         let pnom = c.positive("plunge_nominal", self.plunge_nominal, "");
         if let Some(lc) = self.characteristic_length {
             c.positive("characteristic_length", lc, "");
+        }
+        if let Some(w) = self.working_radius {
+            c.positive("working_radius", w, "");
         }
         if !(sizes_ok && pmin && pmax && pnom) {
             return;

@@ -76,9 +76,106 @@ pub struct TrackingResult {
     /// wraps once).
     pub net_turn_deg: [f64; 3],
     pub wraps: bool,
+    /// Samples of the orbit out of reach (the actuators cannot follow it there).
+    pub unreachable_samples: usize,
+    /// What the actuators do over the orbit, from the above.
+    pub motion: Motion,
     pub rate_limit_deg_s: f64,
     /// Largest follower pointing error in sunlight (deg).
     pub max_pointing_error_deg: f64,
+    /// Where the mechanism goes over the orbit (length unit of the geometry).
+    pub envelope: Envelope,
+}
+
+/// The space the mechanism sweeps over the orbit (reachable samples), in the geometry's
+/// length unit, base frame (base plane z = 0, axis = ẑ through the base centre).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Envelope {
+    /// Lowest knee (leg midpoint) height; negative: below the base plane.
+    pub knee_lowest_z: f64,
+    /// Orbit angle (deg) and leg (0-based) of it.
+    pub knee_lowest_u_deg: f64,
+    pub knee_lowest_leg: usize,
+    /// Largest distance from the base axis of any point of the mechanism (knees, distal
+    /// joints, distal plate rim), and which part.
+    pub max_radius: f64,
+    pub max_radius_part: String,
+    pub max_radius_u_deg: f64,
+    /// Largest distance from the axis of the distal centre (its lateral reach).
+    pub centre_lateral_reach: f64,
+    /// The working radius checked against (the scenario's), if any.
+    pub working_radius: Option<f64>,
+}
+
+impl Envelope {
+    /// The knees dip below the base plane.
+    pub fn below_base(&self) -> bool {
+        self.knee_lowest_z < 0.0
+    }
+    /// Some part leaves the working-radius cylinder.
+    pub fn outside_working_radius(&self) -> bool {
+        self.working_radius.is_some_and(|w| self.max_radius > w)
+    }
+    /// Take in one pose at orbit angle `u_deg`.
+    fn offer(&mut self, g: &Geometry, theta: &[f64; 3], pose: &Pose, u_deg: f64) {
+        let m = g.midpoints(theta);
+        for (i, k) in m.iter().enumerate() {
+            if k.z < self.knee_lowest_z {
+                self.knee_lowest_z = k.z;
+                self.knee_lowest_u_deg = u_deg;
+                self.knee_lowest_leg = i;
+            }
+        }
+        let mut far = |r: f64, part: &str| {
+            if r > self.max_radius {
+                self.max_radius = r;
+                self.max_radius_part = part.to_string();
+                self.max_radius_u_deg = u_deg;
+            }
+        };
+        for (i, k) in m.iter().enumerate() {
+            far(k.xy().norm(), &format!("knee {}", i + 1));
+        }
+        for (i, leg) in g.legs().iter().enumerate() {
+            far(
+                pose.mirror(&leg.base).xy().norm(),
+                &format!("distal joint {}", i + 1),
+            );
+        }
+        // The distal plate's rim (radius r_b), 72 points.
+        for k in 0..72 {
+            let a = std::f64::consts::TAU * k as f64 / 72.0;
+            let x = pose.mirror(&(V3::new(a.cos(), a.sin(), 0.0) * g.base_radius));
+            far(x.xy().norm(), "distal plate rim");
+        }
+        self.centre_lateral_reach = self.centre_lateral_reach.max(pose.centre().xy().norm());
+    }
+}
+
+/// What the actuators do over one orbit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Motion {
+    /// Every sample reachable and every net turn zero: each actuator oscillates and returns.
+    Returns,
+    /// Every sample reachable and some actuator turns a full turn or more (cable wrap).
+    Wraps,
+    /// Part of the orbit is out of reach: the actuators cannot follow it, so the path is not
+    /// closed and the net turns (over the reachable arcs, joined across the gaps) say nothing
+    /// about oscillating or wrapping.
+    Interrupted,
+}
+
+impl Motion {
+    /// One line for people.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Motion::Returns => "no actuator wraps: each oscillates and returns (net turn 0)",
+            Motion::Wraps => "an actuator WRAPS (net turn of a full turn or more per orbit)",
+            Motion::Interrupted => {
+                "part of the orbit is OUT OF REACH: the actuators cannot follow it, so no claim of oscillating or wrapping"
+            }
+        }
+    }
 }
 
 /// Julian date at 0h UTC of a calendar date ([`crate::sun::julian_date`]).
@@ -119,8 +216,14 @@ pub fn rate_limited_step(from: &[f64; 3], to: &[f64; 3], max_step: f64) -> [f64;
     [0, 1, 2].map(|i| from[i] + d[i] * k)
 }
 
-/// Track the sun over one orbit.
-pub fn track(g: &Geometry, s: &SunSpec, plunge_nominal: f64) -> TrackingResult {
+/// Track the sun over one orbit; `working_radius` (the scenario's) is what the envelope is
+/// checked against.
+pub fn track(
+    g: &Geometry,
+    s: &SunSpec,
+    plunge_nominal: f64,
+    working_radius: Option<f64>,
+) -> TrackingResult {
     let r_km = EARTH_RADIUS_KM + s.altitude_km;
     let period = std::f64::consts::TAU * (r_km.powi(3) / MU_EARTH_KM3_S2).sqrt();
     let (beta, source) = match (s.beta_deg, &s.date) {
@@ -156,6 +259,11 @@ pub fn track(g: &Geometry, s: &SunSpec, plunge_nominal: f64) -> TrackingResult {
     let mut min_dex = f64::INFINITY;
     let mut max_err = 0.0_f64;
     let mut eclipsed = 0usize;
+    let mut envelope = Envelope {
+        knee_lowest_z: f64::INFINITY,
+        working_radius,
+        ..Envelope::default()
+    };
     for k in 0..=n {
         let t = k as f64 * dt;
         let u = rate * t;
@@ -203,6 +311,7 @@ pub fn track(g: &Geometry, s: &SunSpec, plunge_nominal: f64) -> TrackingResult {
                 }
                 let m = kinematics::measures(g, &theta, &pose);
                 min_dex = min_dex.min(m.dexterity);
+                envelope.offer(g, &theta, &pose, u.to_degrees());
                 // Follower: commanded with the previous sample's solution (one sample late).
                 let f = match (follower, cmd_prev) {
                     (Some(f), Some(c)) => rate_limited_step(&f, &c, max_step),
@@ -227,6 +336,15 @@ pub fn track(g: &Geometry, s: &SunSpec, plunge_nominal: f64) -> TrackingResult {
         samples.push(sample);
     }
     let net = [0, 1, 2].map(|i| (unwrapped[i] - start[i]).to_degrees());
+    let unreachable_samples = samples.iter().filter(|s| !s.reachable).count();
+    let wraps = all_reachable && net.iter().any(|x| x.abs() > 180.0);
+    let motion = if !all_reachable {
+        Motion::Interrupted
+    } else if wraps {
+        Motion::Wraps
+    } else {
+        Motion::Returns
+    };
     TrackingResult {
         altitude_km: s.altitude_km,
         inclination_deg: s.inclination_deg,
@@ -244,17 +362,22 @@ pub fn track(g: &Geometry, s: &SunSpec, plunge_nominal: f64) -> TrackingResult {
         actuator_range_deg: range,
         max_rate_deg_s: max_rate,
         net_turn_deg: net,
-        wraps: net.iter().any(|x| x.abs() > 180.0),
+        wraps,
+        unreachable_samples,
+        motion,
         rate_limit_deg_s: s.actuator_rate_limit_deg_s,
         max_pointing_error_deg: max_err,
+        envelope,
     }
 }
 
-/// The report's tracking claim: the wrist pitched to 90° while rotating fully.
-pub fn claims(t: &TrackingResult) -> Vec<CheckLine> {
+/// The report's tracking claim: the wrist pitched to 90° while rotating fully; and, with a
+/// working radius, Table 10's working volume over the same orbit (`unit`: the length unit's
+/// label).
+pub fn claims(t: &TrackingResult, unit: &str) -> Vec<CheckLine> {
     let reach =
         t.samples.iter().filter(|s| s.reachable).count() as f64 / t.samples.len().max(1) as f64;
-    vec![CheckLine::at_least(
+    let mut out = vec![CheckLine::at_least(
         &format!(
             "sun tracking at tilt {:.1}° (β {:.1}°): fraction of the orbit reachable",
             t.tilt_deg, t.beta_deg
@@ -263,5 +386,19 @@ pub fn claims(t: &TrackingResult) -> Vec<CheckLine> {
         1.0,
         "",
         "report A 4.7.1: \"wrist pitched to 90 degrees while rotating fully\"",
-    )]
+    )];
+    let e = &t.envelope;
+    if let Some(w) = e.working_radius {
+        out.push(CheckLine::at_most(
+            &format!(
+                "sun tracking: farthest point of the mechanism from the base axis ({} at u {:.1}°)",
+                e.max_radius_part, e.max_radius_u_deg
+            ),
+            e.max_radius,
+            w,
+            unit,
+            "report Table 10: \"Working Volume 5.5 inch radius cylinder\"",
+        ));
+    }
+    out
 }

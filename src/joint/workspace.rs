@@ -59,8 +59,28 @@ pub struct WorkspaceResult {
     pub map_min_measure: Vec<Vec<Option<f64>>>,
     /// Same cells: the dexterity alone.
     pub map_dexterity: Vec<Vec<Option<f64>>>,
+    /// The free cone refined off the grid (tilt and azimuth searched to
+    /// [`CONE_TOL_DEG`]): at the nominal plunge, and at the best plunge of a 1-D search over
+    /// the plunge range (None when cancelled).
+    pub nominal_cone: Option<FreeCone>,
+    pub best_cone: Option<FreeCone>,
     pub cancelled: bool,
 }
+
+/// The free cone at one plunge, off the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FreeCone {
+    pub plunge: f64,
+    /// Largest tilt free at every azimuth (deg, to [`CONE_TOL_DEG`]).
+    pub cone_deg: f64,
+    /// The azimuth where it is smallest (deg) and what ends it there.
+    pub azimuth_deg: f64,
+    pub limited_by: String,
+}
+
+/// Resolution of the refined free cone (deg of tilt, of azimuth, and the plunge search's
+/// relative bracket).
+pub const CONE_TOL_DEG: f64 = 1e-3;
 
 /// Evaluate one grid point: None when out of reach.
 pub fn point(g: &Geometry, tilt: f64, azimuth: f64, plunge: f64) -> Option<Measures> {
@@ -331,24 +351,148 @@ pub fn map(
         map_azimuth_step_deg: map_as as f64 * w.azimuth_step_deg,
         map_min_measure: map_min,
         map_dexterity: map_dex,
+        nominal_cone: (!was_cancelled)
+            .then(|| free_cone(g, plunge_nominal, margin, w.azimuth_step_deg)),
+        best_cone: (!was_cancelled).then(|| best_plunge(g, margin, w.azimuth_step_deg)),
         cancelled: was_cancelled,
     }
 }
 
-/// The report's claim, checked on the map: a singularity-free cone greater than a
-/// hemisphere (> 90°) at the best plunge level, with every measure ≥ the margin.
-pub fn claims(w: &WorkspaceResult) -> Vec<CheckLine> {
-    let Some(b) = w.levels.get(w.best) else {
-        return Vec::new();
+/// The free tilt at one azimuth (rad): the first tilt where the pose is out of reach or a
+/// measure falls under the margin, walking from the pole in 1° steps, then bisected to
+/// [`CONE_TOL_DEG`]; and what ends it ("none" when 179° is still free).
+pub fn free_tilt(g: &Geometry, azimuth: f64, plunge: f64, margin: f64) -> (f64, &'static str) {
+    let ok = |t: f64| limiting(&point(g, t, azimuth, plunge), margin);
+    let step = 1.0_f64.to_radians();
+    let mut lo = 0.0;
+    let mut t = step;
+    while t <= 179.0_f64.to_radians() + 1e-12 {
+        let why = ok(t);
+        if why != "none" {
+            let (mut a, mut b, mut lim) = (lo, t, why);
+            while b - a > CONE_TOL_DEG.to_radians() {
+                let mid = 0.5 * (a + b);
+                match ok(mid) {
+                    "none" => a = mid,
+                    w => {
+                        b = mid;
+                        lim = w;
+                    }
+                }
+            }
+            return (a, lim);
+        }
+        lo = t;
+        t += step;
+    }
+    (lo, "none")
+}
+
+/// Golden-section search of a unimodal function's minimum on [a, b] to `tol`.
+fn golden_min(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> (f64, f64) {
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    while b - a > tol {
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc < fd {
+        (c, fc)
+    } else {
+        (d, fd)
+    }
+}
+
+/// The free cone at `plunge`, off the grid: the free tilt at every azimuth of an
+/// `az_step_deg` grid (rayon, order-independent minimum), then the worst azimuth refined by
+/// a golden-section search over the neighbouring grid cells.
+pub fn free_cone(g: &Geometry, plunge: f64, margin: f64, az_step_deg: f64) -> FreeCone {
+    let azs = grid(az_step_deg, 360.0 - 1e-6);
+    let tilts: Vec<(f64, &'static str)> = azs
+        .par_iter()
+        .map(|a| free_tilt(g, a.to_radians(), plunge, margin))
+        .collect();
+    let (k, _) = tilts
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1 .0.total_cmp(&y.1 .0))
+        .expect("azimuths");
+    let f = |az: f64| free_tilt(g, az, plunge, margin).0;
+    let centre = azs[k].to_radians();
+    let step = az_step_deg.to_radians();
+    let (az, t) = golden_min(&f, centre - step, centre + step, CONE_TOL_DEG.to_radians());
+    let (az, t, lim) = if t < tilts[k].0 {
+        (az, t, free_tilt(g, az, plunge, margin).1)
+    } else {
+        (centre, tilts[k].0, tilts[k].1)
     };
-    vec![CheckLine::at_least(
-        &format!(
-            "singularity-free cone (all measures ≥ {}) at plunge {:.4}",
-            w.margin, b.plunge
-        ),
-        b.free_cone_deg,
-        90.0,
-        "deg",
-        "report A 4.7.1: \"greater-than hemispherical, singularity-free workspace\"",
-    )]
+    FreeCone {
+        plunge,
+        cone_deg: t.to_degrees(),
+        azimuth_deg: az.to_degrees().rem_euclid(360.0),
+        limited_by: lim.to_string(),
+    }
+}
+
+/// The plunge with the largest free cone: a scan of 16 plunges over the design's range,
+/// then a golden-section search of the bracket around the best of them (the cone is a
+/// function of the plunge, not of a grid).
+pub fn best_plunge(g: &Geometry, margin: f64, az_step_deg: f64) -> FreeCone {
+    let (lo, hi) = (g.plunge_min, g.plunge_max);
+    let n = 16;
+    let ps: Vec<f64> = (0..n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+        .collect();
+    let cones: Vec<f64> = ps
+        .iter()
+        .map(|p| free_cone(g, *p, margin, az_step_deg).cone_deg)
+        .collect();
+    let (k, _) = cones
+        .iter()
+        .enumerate()
+        .max_by(|x, y| x.1.total_cmp(y.1).then(y.0.cmp(&x.0)))
+        .expect("plunges");
+    let (a, b) = (ps[k.saturating_sub(1)], ps[(k + 1).min(n - 1)]);
+    let f = |p: f64| -free_cone(g, p, margin, az_step_deg).cone_deg;
+    let (p, v) = golden_min(&f, a, b, 1e-4 * (hi - lo));
+    let p = if -v >= cones[k] { p } else { ps[k] };
+    free_cone(g, p, margin, az_step_deg)
+}
+
+/// The report's claim, checked off the grid: a singularity-free cone greater than a
+/// hemisphere (tilt > 90° at every azimuth with every measure ≥ the margin) at the nominal
+/// plunge, and at the best plunge of the 1-D search. Measured: the cone's excess over 90°,
+/// which must be at least the search's resolution ("greater than").
+pub fn claims(w: &WorkspaceResult) -> Vec<CheckLine> {
+    let basis = "report A 4.7.1: \"greater-than hemispherical, singularity-free workspace\"";
+    let mut out = Vec::new();
+    for (what, c) in [
+        ("nominal", &w.nominal_cone),
+        ("best (1-D search)", &w.best_cone),
+    ] {
+        let Some(c) = c else { continue };
+        out.push(CheckLine::at_least(
+            &format!(
+                "singularity-free cone beyond a hemisphere, {what} plunge {:.4} (all measures ≥ margin {}): cone {:.3}°, limited by {} at az {:.1}°; excess over 90°",
+                c.plunge, w.margin, c.cone_deg, c.limited_by, c.azimuth_deg
+            ),
+            c.cone_deg - 90.0,
+            CONE_TOL_DEG,
+            "deg",
+            basis,
+        ));
+    }
+    out
 }

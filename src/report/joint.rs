@@ -141,6 +141,26 @@ fn workspace(o: &mut String, w: &WorkspaceResult) {
             if k == w.best { "  ← best" } else { "" }
         );
     }
+    for (what, c) in [
+        ("nominal plunge", &w.nominal_cone),
+        (
+            "best plunge (1-D search over the range, not the grid)",
+            &w.best_cone,
+        ),
+    ] {
+        if let Some(c) = c {
+            let _ = writeln!(
+                o,
+                "off the grid (tilt and azimuth to {}°), {what} {:.4}: free cone {:.3}° ({:+.3}° beyond a hemisphere), limited by {} at az {:.1}°",
+                crate::joint::workspace::CONE_TOL_DEG,
+                c.plunge,
+                c.cone_deg,
+                c.cone_deg - 90.0,
+                c.limited_by,
+                c.azimuth_deg
+            );
+        }
+    }
 }
 
 /// The Sun-tracking summary: orbit, eclipses, reach, actuator ranges and rates, and the
@@ -165,13 +185,29 @@ fn tracking(o: &mut String, t: &TrackingResult) {
     let _ = writeln!(
         o,
         "reachable over the whole orbit: {}; smallest dexterity {:.3}",
-        if t.all_reachable { "yes" } else { "NO" },
+        if t.all_reachable {
+            "yes".to_string()
+        } else {
+            format!(
+                "NO ({} of {} samples out of reach)",
+                t.unreachable_samples,
+                t.samples.len()
+            )
+        },
         t.min_dexterity
     );
+    let closed = t.motion != crate::joint::tracking::Motion::Interrupted;
     let _ = writeln!(
         o,
         "{:>9} {:>20} {:>14} {:>12}",
-        "actuator", "range (deg)", "max rate (°/s)", "net turn"
+        "actuator",
+        "range (deg)",
+        "max rate (°/s)",
+        if closed {
+            "net turn"
+        } else {
+            "reachable arcs' net turn"
+        }
     );
     for i in 0..3 {
         let _ = writeln!(
@@ -184,13 +220,47 @@ fn tracking(o: &mut String, t: &TrackingResult) {
             z(t.net_turn_deg[i], 2)
         );
     }
-    let _ = writeln!(
+    let _ = writeln!(o, "{}", t.motion.describe());
+    let e = &t.envelope;
+    if e.max_radius > 0.0 {
+        let _ = writeln!(
             o,
-            "any actuator wraps: {}; follower (rate limit {}°/s, one sample late): max pointing error in sunlight {:.4}°",
-            if t.wraps { "YES" } else { "no (each oscillates and returns)" },
-            t.rate_limit_deg_s,
-            t.max_pointing_error_deg
+            "envelope over the orbit: lowest knee z {:.2} (leg {}, u {:.1}°){}",
+            z(e.knee_lowest_z, 2),
+            e.knee_lowest_leg + 1,
+            e.knee_lowest_u_deg,
+            if e.below_base() {
+                format!(
+                    "  ← BELOW THE BASE PLANE by {:.2}: clearance needed under the base",
+                    -e.knee_lowest_z
+                )
+            } else {
+                String::new()
+            }
         );
+        let _ = writeln!(
+            o,
+            "farthest from the axis {:.2} ({}, u {:.1}°){}; lateral reach of the distal centre {:.2}",
+            e.max_radius,
+            e.max_radius_part,
+            e.max_radius_u_deg,
+            match e.working_radius {
+                Some(w) if e.outside_working_radius() => format!(
+                    " against the working radius {w}  ← OUTSIDE by {:.2}",
+                    e.max_radius - w
+                ),
+                Some(w) => format!(" within the working radius {w}"),
+                None => " (no working radius given)".to_string(),
+            },
+            e.centre_lateral_reach
+        );
+    }
+
+    let _ = writeln!(
+        o,
+        "follower (rate limit {}°/s, one sample late): max pointing error in sunlight {:.4}°",
+        t.rate_limit_deg_s, t.max_pointing_error_deg
+    );
 }
 
 /// The worst-case loads over the moment direction ⊥ pointing, then the same load over the
