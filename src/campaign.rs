@@ -28,6 +28,7 @@ use crate::rng::Rng;
 /// Shard `index` of `count` (0-based index; written `i/N` on the command line, with
 /// `0 <= i < N`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Shard {
     pub index: usize,
     pub count: usize,
@@ -102,6 +103,7 @@ impl SampleError for std::convert::Infallible {
 
 /// One sample's outcome, keyed by its index.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Sample<T> {
     pub index: usize,
     /// The sample's result, or why it failed (an engine error, or a panic's message).
@@ -110,6 +112,7 @@ pub struct Sample<T> {
 
 /// A campaign's samples (or one shard's), in index order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Campaign<T> {
     /// Identifies the campaign's inputs (see [`hash_of`]); shards merge only when equal.
     pub hash: u64,
@@ -255,9 +258,28 @@ pub enum MergeError {
         part + 1
     )]
     Mismatch { part: usize, what: String },
-    /// An index appears in more than one part.
-    #[error("sample {index} appears in more than one shard result; pass each shard once")]
-    Duplicate { index: usize },
+    /// An index appears in two parts (`first` and `second`; equal when one part lists it
+    /// twice).
+    #[error(
+        "sample {index} appears in shard results {} and {}; pass each shard once",
+        first + 1,
+        second + 1
+    )]
+    Duplicate {
+        index: usize,
+        first: usize,
+        second: usize,
+    },
+    /// An index that is not a sample of the campaign at all.
+    #[error(
+        "shard result {} holds sample {index}, outside the campaign (samples 0..{total})",
+        part + 1
+    )]
+    Outside {
+        part: usize,
+        index: usize,
+        total: usize,
+    },
     /// Indices no part holds (the first few, and how many).
     #[error(
         "{count} sample(s) are in no shard result (first: {first:?}); run the missing shards \
@@ -286,9 +308,18 @@ pub fn on_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
 /// Merge shard results into the campaign they are parts of: same hash, seed and total,
 /// every index of `0..total` exactly once. Parts may come in any order.
 pub fn merge<T>(parts: Vec<Campaign<T>>) -> Result<Campaign<T>, MergeError> {
-    let first = parts.first().ok_or(MergeError::Empty)?;
+    merge_parts(parts.into_iter().map(|p| (p, false)).collect())
+}
+
+/// [`merge`], where a part marked `true` is a *partial* part: cancelled before it finished,
+/// it holds only the samples it lists (its caller has checked that list), and the other
+/// parts must hold the rest. Memory is what the parts hold: no slot is allocated per index
+/// of `0..total` (a `total` read from a file is bounded by the caller, but an index list
+/// is never sized by it).
+pub fn merge_parts<T>(parts: Vec<(Campaign<T>, bool)>) -> Result<Campaign<T>, MergeError> {
+    let (first, _) = parts.first().ok_or(MergeError::Empty)?;
     let (hash, seed, total) = (first.hash, first.seed, first.total);
-    for (k, p) in parts.iter().enumerate() {
+    for (k, (p, partial)) in parts.iter().enumerate() {
         let what = if p.hash != hash {
             Some(format!("campaign hash {:016x} vs {:016x}", p.hash, hash))
         } else if p.seed != seed {
@@ -301,25 +332,43 @@ pub fn merge<T>(parts: Vec<Campaign<T>>) -> Result<Campaign<T>, MergeError> {
         if let Some(what) = what {
             return Err(MergeError::Mismatch { part: k, what });
         }
-        if !p.complete {
+        if !p.complete && !partial {
             return Err(MergeError::Incomplete { part: k });
         }
     }
-    let mut slots: Vec<Option<Sample<T>>> = (0..total).map(|_| None).collect();
-    for p in parts {
+    let mut all: Vec<(usize, usize, Sample<T>)> = Vec::new();
+    for (k, (p, _)) in parts.into_iter().enumerate() {
         for s in p.samples {
-            let i = s.index;
-            if i >= total || slots[i].is_some() {
-                return Err(MergeError::Duplicate { index: i });
+            if s.index >= total {
+                return Err(MergeError::Outside {
+                    part: k,
+                    index: s.index,
+                    total,
+                });
             }
-            slots[i] = Some(s);
+            all.push((s.index, k, s));
         }
     }
-    let missing: Vec<usize> = (0..total).filter(|&i| slots[i].is_none()).collect();
-    if !missing.is_empty() {
+    all.sort_by_key(|(i, k, _)| (*i, *k));
+    if let Some(w) = all.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(MergeError::Duplicate {
+            index: w[0].0,
+            first: w[0].1,
+            second: w[1].1,
+        });
+    }
+    if all.len() != total {
+        // sorted and distinct, all below `total`: the gaps are where index != position
+        let mut missing = Vec::new();
+        let mut next = 0;
+        for (i, _, _) in &all {
+            missing.extend((next..*i).take(5 - missing.len().min(5)));
+            next = i + 1;
+        }
+        missing.extend((next..total).take(5 - missing.len().min(5)));
         return Err(MergeError::Missing {
-            count: missing.len(),
-            first: missing.into_iter().take(5).collect(),
+            count: total - all.len(),
+            first: missing,
         });
     }
     Ok(Campaign {
@@ -327,7 +376,7 @@ pub fn merge<T>(parts: Vec<Campaign<T>>) -> Result<Campaign<T>, MergeError> {
         seed,
         total,
         range: 0..total,
-        samples: slots.into_iter().flatten().collect(),
+        samples: all.into_iter().map(|(_, _, s)| s).collect(),
         complete: true,
     })
 }
@@ -436,7 +485,11 @@ mod tests {
         ));
         assert!(matches!(
             merge(vec![part(1, 0..5), part(1, 4..10)]),
-            Err(MergeError::Duplicate { index: 4 })
+            Err(MergeError::Duplicate {
+                index: 4,
+                first: 0,
+                second: 1
+            })
         ));
         assert!(matches!(
             merge(vec![part(1, 0..5), part(1, 7..10)]),

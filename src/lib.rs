@@ -11,11 +11,11 @@
 //! - **shared core**: the seam [`engine`] (what every engine provides) and [`catalogue`] (the
 //!   engine-level list: scenario and results enums, ids), and the pieces below.
 //!
-//! Shared: [`scenario`] (RON files, load, located errors), [`validate`] (value checks with
+//! Shared: [`files`] (capped reads, refused devices, atomic writes), [`scenario`] (RON files, load, located errors), [`validate`] (value checks with
 //! field paths), [`check`] (check lines), [`closed_form`] (closed forms), [`signal`]
 //! (periods, envelopes, orders, the one root finder), [`sun`] (the Sun's direction),
 //! [`units`] (standard gravity), [`integrate`] (ODE methods, event location), [`campaign`]
-//! (Monte Carlo runner), [`monitor`] (progress and cancel), [`rng`] (seeded generator),
+//! (Monte Carlo runner), [`monitor`] (progress and cancel), [`eta`] (time left), [`rng`] (seeded generator),
 //! [`jobs`] (worker threads).
 #![forbid(unsafe_code)]
 
@@ -28,6 +28,8 @@ pub mod check;
 pub mod cli;
 pub mod closed_form;
 pub mod engine;
+pub mod eta;
+pub mod files;
 pub mod integrate;
 pub mod jobs;
 pub mod joint;

@@ -77,6 +77,13 @@ fn command() -> clap::Command {
 
 fn main() -> ExitCode {
     let matches = command().get_matches();
+    // Headless commands: Ctrl-C and SIGTERM remove the atomic writer's live temporary files
+    // (the TUI reads Ctrl-C as a key, so it is left alone).
+    if !matches!(matches.subcommand_name(), None | Some("tui")) {
+        if let Err(e) = mxer::files::install_signal_handler() {
+            eprintln!("warning: {e}");
+        }
+    }
     if let Some((name, sub)) = matches.subcommand() {
         if let Some((_, w)) = app::commands()
             .into_iter()
@@ -214,6 +221,8 @@ fn run(file: &std::path::Path, format: Format, args: &clap::ArgMatches) -> ExitC
     if let Err(e) = app::before_run(&mut s, args) {
         return exit_with(&e);
     }
+    // A workbench that keeps a cancelled run's work: the first Ctrl-C cancels.
+    mxer::files::cancel_on_interrupt(app::keeps_partial(&s));
     let progress = Progress::new();
     let r = mxer::catalogue::run(&s, &progress);
     progress.clear();
@@ -232,6 +241,10 @@ fn run(file: &std::path::Path, format: Format, args: &clap::ArgMatches) -> ExitC
 }
 
 fn record(file: &std::path::Path, output: &std::path::Path) -> ExitCode {
+    if let Err(e) = mxer::files::check_output(output) {
+        eprintln!("error: {e}");
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
     let s = match load_or_exit(file) {
         Ok(s) => s,
         Err(c) => return c,
@@ -296,29 +309,73 @@ fn tui(scenario: Option<PathBuf>) -> ExitCode {
 }
 
 /// A progress line on stderr for long headless runs: only when stderr is a terminal (so
-/// nothing extra lands in pipes, logs or CI), only after the run has taken half a second,
-/// and at most ten redraws a second. `clear` erases it before the results are printed.
+/// nothing extra lands in pipes, logs or CI), from the start (a ticker redraws it every
+/// second, so the nominal run shows too), at most ten redraws a second, with the running
+/// time-left estimate and its spread ([`mxer::eta::Eta`]). `clear` erases it before the
+/// results are printed. Cancelled by the first Ctrl-C where the workbench keeps partial work.
 struct Progress {
     tty: bool,
     started: std::time::Instant,
-    last: std::sync::Mutex<Option<std::time::Instant>>,
+    state: std::sync::Arc<std::sync::Mutex<ProgressState>>,
+}
+
+#[derive(Default)]
+struct ProgressState {
+    last_draw: Option<std::time::Instant>,
+    fraction: f64,
+    message: String,
+    eta: mxer::eta::Eta,
+    done: bool,
 }
 
 impl Progress {
     fn new() -> Self {
         use std::io::IsTerminal;
-        Progress {
+        let p = Progress {
             tty: std::io::stderr().is_terminal(),
             started: std::time::Instant::now(),
-            last: std::sync::Mutex::new(None),
+            state: Default::default(),
+        };
+        if p.tty {
+            let (state, started) = (p.state.clone(), p.started);
+            std::thread::spawn(move || loop {
+                std::thread::sleep(std::time::Duration::from_secs(1));
+                let Ok(mut st) = state.lock() else { return };
+                if st.done {
+                    return;
+                }
+                draw(&mut st, started);
+            });
         }
+        p
     }
 
     fn clear(&self) {
-        if self.tty && self.last.lock().is_ok_and(|l| l.is_some()) {
-            eprint!("\r\x1b[2K");
+        if let Ok(mut st) = self.state.lock() {
+            st.done = true;
+            if self.tty && st.last_draw.is_some() {
+                eprint!("\r\x1b[2K");
+            }
         }
     }
+}
+
+fn draw(st: &mut ProgressState, started: std::time::Instant) {
+    let now = std::time::Instant::now();
+    st.last_draw = Some(now);
+    let wall = now.duration_since(started).as_secs_f64();
+    let f = st.fraction.clamp(0.0, 1.0);
+    const W: usize = 24;
+    let filled = (f * W as f64).round() as usize;
+    let msg: String = st.message.chars().take(40).collect();
+    eprint!(
+        "\r\x1b[2K[{}{}] {:>3.0}% {msg} · {} · {}",
+        "=".repeat(filled),
+        " ".repeat(W - filled),
+        100.0 * f,
+        mxer::eta::seconds(wall),
+        st.eta.text()
+    );
 }
 
 impl mxer::monitor::Monitor for Progress {
@@ -327,31 +384,22 @@ impl mxer::monitor::Monitor for Progress {
             return;
         }
         let now = std::time::Instant::now();
-        let wall = now.duration_since(self.started).as_secs_f64();
-        let Ok(mut last) = self.last.lock() else {
+        let Ok(mut st) = self.state.lock() else {
             return;
         };
-        if wall < 0.5 || last.is_some_and(|t| now.duration_since(t).as_secs_f64() < 0.1) {
+        st.eta
+            .push(now.duration_since(self.started).as_secs_f64(), fraction);
+        st.fraction = fraction;
+        st.message = message.to_string();
+        if st
+            .last_draw
+            .is_some_and(|t| now.duration_since(t).as_secs_f64() < 0.1)
+        {
             return;
         }
-        *last = Some(now);
-        let f = fraction.clamp(0.0, 1.0);
-        const W: usize = 24;
-        let filled = (f * W as f64).round() as usize;
-        let eta = if f > 1e-3 {
-            format!("ETA {:.0} s", wall * (1.0 - f) / f)
-        } else {
-            "ETA -".into()
-        };
-        let msg: String = message.chars().take(40).collect();
-        eprint!(
-            "\r\x1b[2K[{}{}] {:>3.0}% {msg} · {wall:.0} s · {eta}",
-            "=".repeat(filled),
-            " ".repeat(W - filled),
-            100.0 * f
-        );
+        draw(&mut st, self.started);
     }
     fn is_cancelled(&self) -> bool {
-        false
+        mxer::files::cancel_flag().load(std::sync::atomic::Ordering::Relaxed)
     }
 }

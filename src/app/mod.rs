@@ -67,6 +67,11 @@ macro_rules! app {
             match s { $(Scenario::$id(x) => <$bench as Cli>::before_run(x, args)),+ }
         }
 
+        /// Whether a cancelled run of this scenario's workbench keeps its finished work.
+        pub fn keeps_partial(s: &Scenario) -> bool {
+            match s { $(Scenario::$id(_) => <$bench as Cli>::keeps_partial()),+ }
+        }
+
         /// Act on the workbench's own `mxer run` flags after the run.
         pub fn after_run(s: &Scenario, r: &Results, args: &clap::ArgMatches) -> Result<Vec<String>, CliError> {
             match (s, r) {

@@ -272,6 +272,7 @@ pub fn from_json(text: &str, file: &str) -> Result<WindowExport, CaptureError> {
             ));
         }
     }
+    super::export_check::export(&e, file)?;
     Ok(e)
 }
 

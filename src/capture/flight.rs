@@ -115,6 +115,7 @@ pub struct TrackSpec {
 
 /// The tether at one instant: tip and ballast (end 0) position and velocity, and the CM.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Snapshot {
     pub t_s: f64,
     pub tip_r_m: [f64; 3],

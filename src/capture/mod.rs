@@ -28,6 +28,7 @@ mod bench;
 pub mod ellipse;
 pub mod error;
 pub mod export;
+pub mod export_check;
 pub mod flight;
 pub mod kinematics;
 pub mod scenario;

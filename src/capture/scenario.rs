@@ -43,6 +43,10 @@ pub struct CaptureScenario {
     /// not part of the campaign hash). Default: none = every sample.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<crate::campaign::Shard>,
+    /// Sample indices already finished, ascending (`mxer run --resume FILE` sets them from
+    /// a partial shard): the run leaves them out. Not in the file; not hashed.
+    #[serde(skip)]
+    pub done: Vec<usize>,
 }
 
 impl CaptureScenario {
@@ -50,6 +54,7 @@ impl CaptureScenario {
     pub fn unsharded(&self) -> CaptureScenario {
         CaptureScenario {
             shard: None,
+            done: Vec::new(),
             ..self.clone()
         }
     }

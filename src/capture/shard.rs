@@ -16,30 +16,58 @@ use super::window::{finish, table2, CaptureResults, Nominal, SampleOutcome};
 use super::CaptureScenario;
 use crate::campaign::{self, Campaign, Shard};
 
-/// The format tag of a shard file.
-pub const SHARD_FORMAT: &str = "mxer-capture-shard-1";
+/// The format tag of a shard file (2: the checksum and the partial shard's index list).
+pub const SHARD_FORMAT: &str = "mxer-capture-shard-2";
 
 /// One shard's results.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename = "CaptureShard")]
+#[serde(rename = "CaptureShard", deny_unknown_fields)]
 pub struct ShardFile {
     pub format: String,
     /// The scenario without its shard.
     pub scenario: CaptureScenario,
     pub shard: Shard,
+    /// `None` for a range shard (every index of `shard`'s block). `Some` for a *partial*
+    /// shard: exactly these indices of the block, ascending (the finished samples of a
+    /// cancelled run, or the rest of the block run by `--resume`).
+    pub indices: Option<Vec<usize>>,
     pub nominal: Nominal,
     pub campaign: Campaign<SampleOutcome>,
+    /// FNV-1a (16 hex digits) of the JSON form of `shard`, `indices`, `nominal` and
+    /// `campaign`: catches corruption and accidental edits, not a deliberate forgery (which
+    /// can recompute it).
+    pub checksum: String,
 }
 
-/// The shard file of a run's results (`None` when the run has no campaign).
+/// The checksum a shard file carries (see [`ShardFile::checksum`]).
+pub fn checksum_of(f: &ShardFile) -> Result<String, campaign::HashError> {
+    Ok(format!(
+        "{:016x}",
+        campaign::hash_of(&(&f.shard, &f.indices, &f.nominal, &f.campaign))?
+    ))
+}
+
+/// The shard file of a run's results (`None` when the run has no campaign). A run that did
+/// not finish its block (cancelled), or ran only some of its indices (`--resume`), gives a
+/// partial shard listing the indices it holds.
 pub fn shard_file(s: &CaptureScenario, r: &CaptureResults) -> Option<ShardFile> {
-    Some(ShardFile {
+    let camp = r.campaign.clone()?;
+    let shard = s.shard.unwrap_or(Shard::ALL);
+    let whole_block = camp.complete
+        && camp.range == shard.range(camp.total)
+        && camp.samples.len() == camp.range.len();
+    let indices = (!whole_block).then(|| camp.samples.iter().map(|x| x.index).collect());
+    let mut f = ShardFile {
         format: SHARD_FORMAT.into(),
         scenario: s.unsharded(),
-        shard: s.shard.unwrap_or(Shard::ALL),
+        shard,
+        indices,
         nominal: r.nominal.clone()?,
-        campaign: r.campaign.clone()?,
-    })
+        campaign: camp,
+        checksum: String::new(),
+    };
+    f.checksum = checksum_of(&f).ok()?;
+    Some(f)
 }
 
 /// Why a shard file could not be written as text.
@@ -55,7 +83,11 @@ pub fn to_text(f: &ShardFile) -> Result<String, ShardWriteError> {
     )?)
 }
 
-/// Parse a shard file; the error names the file and what is wrong.
+/// Parse a shard file and check it against itself: the format, the checksum, the campaign
+/// hash against its own scenario (validated as a scenario file is), every count and range
+/// against that scenario, the sample indices against the block or the list, every value
+/// finite ([`super::export_check::shard_values`]). The error names the file and what is
+/// wrong.
 pub fn from_text(text: &str, file: &str) -> Result<ShardFile, CaptureError> {
     let f: ShardFile = ron::Options::default()
         .from_str(text)
@@ -73,6 +105,7 @@ pub fn from_text(text: &str, file: &str) -> Result<ShardFile, CaptureError> {
             hint: "re-run the shard with this mxer".into(),
         });
     }
+    super::export_check::shard(&f, text, file)?;
     Ok(f)
 }
 
@@ -111,23 +144,52 @@ pub fn merge_files(parts: Vec<(String, ShardFile)>) -> Result<CaptureResults, Ca
         }
     }
     let names: Vec<String> = parts.iter().map(|(n, _)| n.clone()).collect();
-    let merged =
-        campaign::merge(parts.into_iter().map(|(_, p)| p.campaign).collect()).map_err(|e| {
-            let reason = e.to_string();
-            match e {
-                campaign::MergeError::Mismatch { part, .. }
-                | campaign::MergeError::Incomplete { part } => CaptureError::File {
-                    file: names.get(part).cloned().unwrap_or_default(),
-                    at: None,
-                    reason,
-                    hint: String::new(),
-                },
-                _ => CaptureError::Merge {
-                    reason,
-                    hint: String::new(),
-                },
-            }
-        })?;
+    let name = |k: usize| names.get(k).cloned().unwrap_or_default();
+    let merged = campaign::merge_parts(
+        parts
+            .into_iter()
+            .map(|(_, p)| {
+                let partial = p.indices.is_some();
+                (p.campaign, partial)
+            })
+            .collect(),
+    )
+    .map_err(|e| {
+        let reason = e.to_string();
+        match e {
+            campaign::MergeError::Mismatch { part, .. }
+            | campaign::MergeError::Incomplete { part } => CaptureError::File {
+                file: name(part),
+                at: None,
+                reason,
+                hint: String::new(),
+            },
+            campaign::MergeError::Outside { part, index, total } => CaptureError::File {
+                file: name(part),
+                at: None,
+                reason: format!("sample {index} is outside the campaign (samples 0..{total})"),
+                hint: "the file was edited or belongs to another campaign".into(),
+            },
+            campaign::MergeError::Duplicate {
+                index,
+                first,
+                second,
+            } => CaptureError::Merge {
+                reason: format!(
+                    "sample {index} appears in more than one shard: {} and {}",
+                    name(first),
+                    name(second)
+                ),
+                hint: "pass each shard once; a --resume file and the partial shard it resumed \
+                       go together, not with a second copy of either"
+                    .into(),
+            },
+            _ => CaptureError::Merge {
+                reason,
+                hint: String::new(),
+            },
+        }
+    })?;
     let sc = first.scenario;
     let mut res = CaptureResults {
         scenario: sc.name.clone(),

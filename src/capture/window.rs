@@ -46,6 +46,7 @@ impl Definition {
 /// tip) at its capture instant, y = z x x in the orbit plane; the vector from the payload
 /// to the tip.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TipError {
     /// Capture instant, s.
     pub t_s: f64,
@@ -61,6 +62,7 @@ pub struct TipError {
 
 /// One sample's outcome.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SampleOutcome {
     /// Variance scaling, % of the Table 1 variance.
     pub scaling_pct: f64,
@@ -74,6 +76,7 @@ pub struct SampleOutcome {
 
 /// The nominal run and what it fixes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Nominal {
     /// Capture time = one facility orbit, s.
     pub t_capture_s: f64,
@@ -564,7 +567,13 @@ pub fn run_campaign(
         range,
         monitor,
         on_done,
-        |i, _rng| run_sample(sc, &plan, &zero, i, monitor),
+        |i, _rng| {
+            // already finished (a resumed run): left out like a cancelled sample
+            if sc.done.binary_search(&i).is_ok() {
+                return Err(CaptureError::Cancelled);
+            }
+            run_sample(sc, &plan, &zero, i, monitor)
+        },
     ))
 }
 

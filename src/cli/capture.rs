@@ -27,6 +27,12 @@ impl Cli for CaptureBench {
                 .value_name("FILE")
                 .value_parser(clap::value_parser!(std::path::PathBuf))
                 .help("Capture campaigns: write the windows (samples, both ellipses, definition, variance scaling, campaign hash) as JSON, the file the quad trap reads for P(capture)"),
+            clap::Arg::new("resume")
+                .long("resume")
+                .value_name("FILE")
+                .action(clap::ArgAction::Append)
+                .value_parser(clap::value_parser!(std::path::PathBuf))
+                .help("Capture campaigns: run only the samples the partial shard FILE (written on Ctrl-C) does not hold, and write them as a shard that `mxer merge FILE OUT` completes (repeat for several partial files of one block)"),
         ]
     }
     fn before_run(s: &mut CaptureScenario, args: &clap::ArgMatches) -> Result<(), CliError> {
@@ -41,7 +47,27 @@ impl Cli for CaptureBench {
             }
             s.shard = Some(sh);
         }
+        resume(s, args)?;
+        // Every output path is checked before the run, not after it.
+        let partial = s.shard.is_some_and(|sh| sh.count > 1) || !s.done.is_empty();
+        if partial && args.get_one::<std::path::PathBuf>("window_out").is_some() {
+            return Err(CliError::bad_input(
+                "--window-out needs the whole campaign, and this run is one shard (or the rest \
+                 of one)\n  hint: write the shards, then `mxer merge FILES --window-out FILE`",
+            ));
+        }
+        for path in [shard_out(s, args), Some(cancel_out(s, args))]
+            .into_iter()
+            .flatten()
+            .chain(args.get_one::<std::path::PathBuf>("csv").cloned())
+            .chain(args.get_one::<std::path::PathBuf>("window_out").cloned())
+        {
+            check_output(&path)?;
+        }
         Ok(())
+    }
+    fn keeps_partial() -> bool {
+        true
     }
     fn after_run(
         s: &CaptureScenario,
@@ -49,24 +75,12 @@ impl Cli for CaptureBench {
         args: &clap::ArgMatches,
     ) -> Result<Vec<String>, CliError> {
         let mut lines = Vec::new();
-        let out = args
-            .get_one::<std::path::PathBuf>("shard_out")
-            .cloned()
-            .or_else(|| {
-                s.shard.map(|sh| {
-                    std::path::PathBuf::from(format!(
-                        "{}.shard-{}-of-{}.ron",
-                        s.name, sh.index, sh.count
-                    ))
-                })
-            });
-        if let Some(path) = out {
-            if r.campaign.as_ref().is_some_and(|c| !c.complete) {
-                return Err(CliError::internal(format!(
-                    "{}: not written: the shard was cancelled before it finished",
-                    path.display()
-                )));
+        if let Some(c) = r.campaign.as_ref() {
+            if c.samples.len() + s.done.len() < c.range.len() {
+                return Err(write_partial(s, r, args));
             }
+        }
+        if let Some(path) = shard_out(s, args) {
             let f = crate::capture::shard::shard_file(s, r).ok_or_else(|| {
                 CliError::internal(format!(
                     "{}: not written: the run produced no samples ({})",
@@ -76,13 +90,18 @@ impl Cli for CaptureBench {
             })?;
             let text = crate::capture::shard::to_text(&f)
                 .map_err(|e| CliError::internal(e.to_string()))?;
-            write_atomically(&path, text.as_bytes())?;
+            write(&path, text.as_bytes())?;
+            let what = match &f.indices {
+                None => format!(
+                    "indices {}..{}",
+                    f.campaign.range.start, f.campaign.range.end
+                ),
+                Some(_) => "the indices the resumed files lacked; merge it with them".into(),
+            };
             lines.push(format!(
-                "wrote shard {} ({} samples, indices {}..{}) to {}",
+                "wrote shard {} ({} samples, {what}) to {}",
                 f.shard,
                 f.campaign.samples.len(),
-                f.campaign.range.start,
-                f.campaign.range.end,
                 path.display()
             ));
         }
@@ -136,6 +155,12 @@ impl Cli for CaptureBench {
         if name != "merge" {
             return Err(CliError::internal(format!("unknown command {name}")));
         }
+        for path in ["csv", "window_out"]
+            .into_iter()
+            .filter_map(|k| args.get_one::<std::path::PathBuf>(k))
+        {
+            check_output(path)?;
+        }
         let mut parts = Vec::new();
         for p in args
             .get_many::<std::path::PathBuf>("files")
@@ -143,9 +168,7 @@ impl Cli for CaptureBench {
             .flatten()
         {
             let file = p.display().to_string();
-            let text = std::fs::read_to_string(p).map_err(|e| {
-                CliError::bad_input(format!("{file}: cannot read ({e})\n  hint: check the path"))
-            })?;
+            let text = read_shard_text(p)?;
             let f = crate::capture::shard::from_text(&text, &file)
                 .map_err(|e| CliError::bad_input(e.to_string()))?;
             parts.push((file, f));
@@ -193,7 +216,7 @@ fn write_window(
     let e = crate::capture::export::WindowExport::of(s, r).ok_or_else(|| not("no nominal run"))?;
     let text =
         crate::capture::export::to_json(&e).map_err(|e| CliError::internal(e.to_string()))?;
-    write_atomically(path, text.as_bytes())?;
+    write(path, text.as_bytes())?;
     Ok(format!(
         "wrote {} windows (campaign {}) to {}",
         e.windows.len(),
@@ -202,26 +225,132 @@ fn write_window(
     ))
 }
 
-/// Write `bytes` to `path` through `path.partial` and a rename, so an existing file is
-/// never replaced by a partial one.
-fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = std::path::PathBuf::from(tmp);
-    let fail = |e: &dyn std::fmt::Display| {
-        CliError::bad_input(format!(
-            "{}: cannot write ({e})\n  hint: check the folder exists and is writable",
-            path.display()
-        ))
+/// The shard file this run writes: `--shard-out`, else (with `--shard` or `--resume`)
+/// `<name>.shard-i-of-N.ron` (`.resumed.ron` for a resumed run).
+fn shard_out(s: &CaptureScenario, args: &clap::ArgMatches) -> Option<std::path::PathBuf> {
+    let resumed = if s.done.is_empty() { "" } else { ".resumed" };
+    args.get_one::<std::path::PathBuf>("shard_out")
+        .cloned()
+        .or_else(|| {
+            let sh = s
+                .shard
+                .or_else(|| (!s.done.is_empty()).then_some(crate::campaign::Shard::ALL))?;
+            Some(std::path::PathBuf::from(format!(
+                "{}.shard-{}-of-{}{resumed}.ron",
+                s.name, sh.index, sh.count
+            )))
+        })
+}
+
+/// Where an interrupted run writes its finished samples: the shard file, else
+/// `<name>.partial.ron`.
+fn cancel_out(s: &CaptureScenario, args: &clap::ArgMatches) -> std::path::PathBuf {
+    shard_out(s, args)
+        .unwrap_or_else(|| std::path::PathBuf::from(format!("{}.partial.ron", s.name)))
+}
+
+/// Read the partial shards of `--resume` (each checked as `mxer merge` checks it) and set
+/// the scenario's shard and the indices already done.
+fn resume(s: &mut CaptureScenario, args: &clap::ArgMatches) -> Result<(), CliError> {
+    let mut done: Vec<usize> = Vec::new();
+    let mut shard = None;
+    for p in args
+        .get_many::<std::path::PathBuf>("resume")
+        .into_iter()
+        .flatten()
+    {
+        let file = p.display().to_string();
+        let text = read_shard_text(p)?;
+        let f = crate::capture::shard::from_text(&text, &file)
+            .map_err(|e| CliError::bad_input(format!("--resume: {e}")))?;
+        if f.scenario != s.unsharded() {
+            return Err(CliError::bad_input(format!(
+                "--resume {file}: written by another campaign than this scenario's (campaign \
+                 hash {:016x} vs {:016x})\n  hint: resume with the scenario file the partial \
+                 shard was run from",
+                f.campaign.hash,
+                crate::campaign::hash_of(&s.unsharded()).unwrap_or(0)
+            )));
+        }
+        if let Some(sh) = shard.filter(|sh| *sh != f.shard) {
+            return Err(CliError::bad_input(format!(
+                "--resume {file}: shard {} but the other files are of shard {sh}\n  hint: resume \
+                 one shard at a time",
+                f.shard
+            )));
+        }
+        shard = Some(f.shard);
+        done.extend(f.campaign.samples.iter().map(|x| x.index));
+    }
+    if let Some(fsh) = shard {
+        if let Some(sh) = s.shard.filter(|sh| *sh != fsh) {
+            return Err(CliError::bad_input(format!(
+                "--resume: the files are of shard {fsh}, not --shard {sh}\n  hint: drop --shard \
+                 (the files say which shard they resume)"
+            )));
+        }
+        s.shard = Some(fsh).filter(|sh| sh.count > 1);
+    }
+    done.sort_unstable();
+    if let Some(w) = done.windows(2).find(|w| w[0] == w[1]) {
+        return Err(CliError::bad_input(format!(
+            "--resume: sample {} is in two of the files\n  hint: pass each partial shard once",
+            w[0]
+        )));
+    }
+    s.done = done;
+    Ok(())
+}
+
+/// Write the finished samples of an interrupted run as a partial shard, and say how to
+/// resume (returned as the error: the run did not finish).
+fn write_partial(s: &CaptureScenario, r: &CaptureResults, args: &clap::ArgMatches) -> CliError {
+    let path = cancel_out(s, args);
+    let Some(f) = crate::capture::shard::shard_file(s, r) else {
+        return CliError::internal("interrupted before any sample finished; nothing to keep");
     };
-    std::fs::write(&tmp, bytes).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(&e)
-    })?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(&e)
-    })
+    let text = match crate::capture::shard::to_text(&f) {
+        Ok(t) => t,
+        Err(e) => return CliError::internal(e.to_string()),
+    };
+    if let Err(e) = write(&path, text.as_bytes()) {
+        return e;
+    }
+    let c = &f.campaign;
+    let mut earlier = String::new();
+    for p in args
+        .get_many::<std::path::PathBuf>("resume")
+        .into_iter()
+        .flatten()
+    {
+        earlier.push_str(&format!(" --resume {}", p.display()));
+    }
+    CliError::internal(format!(
+        "interrupted: wrote the {} finished samples (of {} in this run's block) as a partial \
+         shard to {}\n  hint: resume with `mxer run SCENARIO{earlier} --resume {} --shard-out \
+         REST.ron`, then `mxer merge` the partial files and REST.ron",
+        c.samples.len(),
+        c.range.len(),
+        path.display(),
+        path.display()
+    ))
+}
+
+/// A shard file's text, through the capped reader (`-`: standard input).
+fn read_shard_text(p: &std::path::Path) -> Result<String, CliError> {
+    crate::files::read_text(p, crate::files::DATA_CAP_BYTES, "shard files")
+        .map_err(|e| CliError::bad_input(e.to_string()))
+}
+
+fn check_output(path: &std::path::Path) -> Result<(), CliError> {
+    crate::files::check_output(path).map_err(|e| CliError::bad_input(e.to_string()))
+}
+
+/// Write `bytes` to `path` atomically (a unique temporary file beside it, fsync, rename,
+/// fsync of the folder; `-` is standard output), so an existing file is never replaced by
+/// a partial one and a device, FIFO or link is never replaced at all.
+fn write(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
+    crate::files::write_atomic(path, bytes).map_err(|e| CliError::bad_input(e.to_string()))
 }
 
 /// One CSV row per sample.
@@ -254,7 +383,7 @@ fn write_csv(path: &std::path::Path, r: &CaptureResults) -> Result<usize, CliErr
             path.display()
         ))
     };
-    let mut w = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
     let mut n = 0;
     for smp in r.campaign.iter().flat_map(|c| c.samples.iter()) {
         let row = match &smp.outcome {
@@ -306,6 +435,7 @@ fn write_csv(path: &std::path::Path, r: &CaptureResults) -> Result<usize, CliErr
         w.serialize(row).map_err(|e| fail(&e))?;
         n += 1;
     }
-    w.flush().map_err(|e| fail(&e))?;
+    let bytes = w.into_inner().map_err(|e| fail(&e))?;
+    write(path, &bytes)?;
     Ok(n)
 }

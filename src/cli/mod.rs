@@ -57,6 +57,11 @@ pub trait Cli: Engine {
     fn before_run(_s: &mut Self::Scenario, _args: &clap::ArgMatches) -> Result<(), CliError> {
         Ok(())
     }
+    /// True when a cancelled run of this workbench keeps what it finished (the first Ctrl-C
+    /// of a headless run then cancels instead of exiting, and `after_run` writes it).
+    fn keeps_partial() -> bool {
+        false
+    }
     /// Act on this workbench's `run` flags after the run (write a CSV, a shard file...).
     /// Returns lines for stderr (e.g. "wrote 120 rows to x.csv").
     fn after_run(

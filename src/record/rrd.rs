@@ -18,7 +18,7 @@
 //! (rerun's internal row ids still carry creation times, so two files are equal in content,
 //! not byte for byte.)
 //!
-//! Files are written to `OUT.partial` and renamed to `OUT` only when complete, so an
+//! Files are written to a unique temporary file beside `OUT` and renamed to `OUT` only when complete, so an
 //! interrupted run never leaves a half file under the final name.
 
 use std::path::{Path, PathBuf};
@@ -140,15 +140,6 @@ impl Recorder {
     }
 }
 
-fn partial_path(out: &Path) -> PathBuf {
-    let mut name = out
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(".partial");
-    out.with_file_name(name)
-}
-
 /// A stable recording id from the scenario name (FNV-1a, hex).
 fn recording_id(name: &str) -> String {
     format!("mxer-{:016x}", crate::campaign::fnv1a(name.as_bytes()))
@@ -170,7 +161,9 @@ pub const FLUSH_EVERY_ROWS: usize = 4096;
 /// An open recording: logs go to `OUT.partial`; [`RecordingFile::finish`] flushes and renames.
 pub struct RecordingFile {
     pub recorder: Recorder,
-    tmp: PathBuf,
+    /// The unique temporary file beside the target (`crate::files::AtomicFile`: created with
+    /// O_EXCL, removed on drop, Ctrl-C or SIGTERM; fsynced and renamed by `finish`).
+    tmp: crate::files::AtomicFile,
     out: PathBuf,
 }
 
@@ -184,24 +177,18 @@ impl RecordingFile {
             hint: hint.to_string(),
             bad_input: true,
         };
-        if out.is_dir() {
+        // Not a device, FIFO, link or folder, and the folder exists.
+        crate::files::check_output(out).map_err(|e| err(e.problem(), &e.hint()))?;
+        if crate::files::is_stdio(out) {
             return Err(err(
-                "is a directory".into(),
+                "a recording cannot go to standard output".into(),
                 "give a file name such as run.rrd",
             ));
-        }
-        if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
-            if !parent.is_dir() {
-                return Err(err(
-                    format!("folder {} does not exist", parent.display()),
-                    "create it first",
-                ));
-            }
         }
         Ok(())
     }
 
-    /// Open `out.partial`, send the recording's name and its `layout`.
+    /// Open a unique temporary file beside `out`, send the recording's name and its `layout`.
     pub fn create(
         out: &Path,
         scenario_name: &str,
@@ -215,13 +202,18 @@ impl RecordingFile {
             hint: hint.to_string(),
             bad_input: true,
         };
-        let tmp = partial_path(out);
+        let mut tmp = crate::files::AtomicFile::create(out).map_err(|e| RecordError {
+            bad_input: true,
+            ..err(e.problem(), &e.hint())
+        })?;
+        // rerun opens the file by its name; the handle is reopened to fsync it.
+        tmp.close();
         let id = recording_id(scenario_name);
         let rec = RecordingStreamBuilder::new(APP_ID)
             .recording_id(id.clone())
             .send_properties(false)
             .batcher_config(BATCHING)
-            .save(&tmp)
+            .save(tmp.temp_path())
             .map_err(|e| {
                 err(
                     format!("cannot create the recording: {e}"),
@@ -238,7 +230,7 @@ impl RecordingFile {
             .and_then(|()| layout::send(&rec, &layout, &id))
         {
             drop(rec);
-            let _ = std::fs::remove_file(&tmp);
+            drop(tmp);
             return Err(RecordError {
                 bad_input: false,
                 ..err(format!("cannot write the layout: {e}"), "")
@@ -268,7 +260,7 @@ impl RecordingFile {
     pub fn abandon(self, problem: String) -> RecordError {
         let e = self.error(problem);
         drop(self.recorder);
-        let _ = std::fs::remove_file(&self.tmp);
+        drop(self.tmp);
         e
     }
 
@@ -278,13 +270,15 @@ impl RecordingFile {
             return Err(self.abandon(format!("flushing failed: {e}")));
         }
         let entities: Vec<String> = self.recorder.entities.iter().cloned().collect();
-        let (tmp, out) = (self.tmp.clone(), self.out.clone());
+        let (tmp, out) = (self.tmp, self.out);
         drop(self.recorder);
-        if let Err(e) = std::fs::rename(&tmp, &out) {
-            let _ = std::fs::remove_file(&tmp);
+        if let Err(e) = tmp.commit() {
             return Err(RecordError {
                 file: out.display().to_string(),
-                problem: format!("cannot move the finished recording into place: {e}"),
+                problem: format!(
+                    "cannot move the finished recording into place: {}",
+                    e.problem()
+                ),
                 hint: "check that the folder is writable".into(),
                 bad_input: false,
             });

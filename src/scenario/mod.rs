@@ -238,54 +238,57 @@ fn clean_path(p: &str) -> String {
         .join(".")
 }
 
-/// Read, parse and validate a scenario file.
+/// Read, parse and validate a scenario file; `-` reads it from standard input (its side
+/// files, such as a quad-trap study's window export, then resolve against the current
+/// folder). The file is read through [`crate::files::read_text`] with the cap
+/// [`MAX_FILE_BYTES`]: a FIFO, a device or a folder is refused before it is opened.
 pub fn load(path: &Path) -> Result<Scenario, LoadError> {
-    let file = path.display().to_string();
-    let read_err = |problem: String, hint: &str| LoadError::Read {
-        file: file.clone(),
-        problem,
-        hint: hint.into(),
+    let stdin = crate::files::is_stdio(path);
+    let file = if stdin {
+        "standard input".to_string()
+    } else {
+        path.display().to_string()
     };
-    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => read_err(
-            "no such file".into(),
-            "check the path; `mxer list` shows the shipped scenarios",
-        ),
-        std::io::ErrorKind::PermissionDenied => {
-            read_err("permission denied".into(), "check the file's permissions")
+    let text = crate::files::read_text(path, MAX_FILE_BYTES, "scenario files").map_err(|e| {
+        use crate::files::FileError;
+        let hint = match &e {
+            FileError::Missing { .. } => {
+                "check the path; `mxer list` shows the shipped scenarios".to_string()
+            }
+            FileError::NotRegular { kind, .. } if kind.contains("directory") => {
+                "pass a .ron file, e.g. scenarios/ahp_capture_trade_study.ron; `mxer list` shows \
+                 them all"
+                    .to_string()
+            }
+            FileError::TooLarge { .. } => {
+                "is this the right file? scenarios are small text files".into()
+            }
+            _ => e.hint(),
+        };
+        let problem = match &e {
+            FileError::NotRegular { kind, .. } if kind.contains("directory") => {
+                "is a directory, not a scenario file".to_string()
+            }
+            _ => e.problem(),
+        };
+        let problem = problem
+            .strip_prefix(&format!("{file}: "))
+            .unwrap_or(&problem)
+            .to_string();
+        LoadError::Read {
+            file: file.clone(),
+            problem,
+            hint,
         }
-        _ => read_err(format!("cannot read: {e}"), ""),
-    })?;
-    if meta.is_dir() {
-        return Err(read_err(
-            "is a directory, not a scenario file".into(),
-            "pass a .ron file, e.g. scenarios/ahp_capture_trade_study.ron; `mxer list` shows them all",
-        ));
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(read_err(
-            format!(
-                "is {} bytes; scenario files are limited to {} bytes",
-                meta.len(),
-                MAX_FILE_BYTES
-            ),
-            "is this the right file? scenarios are small text files",
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| read_err(format!("cannot read: {e}"), ""))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        read_err(
-            format!(
-                "is not UTF-8 text (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ),
-            "scenario files are RON text",
-        )
     })?;
     let mut s = parse(&text, &file)?;
     // Files a scenario names (a quad-trap capture study's window export), relative to the
     // scenario file's directory: read here, through the engine's hook, so `run` stays pure.
-    let dir = path.parent().unwrap_or(Path::new("."));
+    let dir = if stdin {
+        Path::new(".")
+    } else {
+        path.parent().unwrap_or(Path::new("."))
+    };
     s.resolve(dir).map_err(|e| LoadError::Invalid {
         file: file.clone(),
         violations: vec![(

@@ -42,7 +42,10 @@ pub fn resolve_window_export(
             },
         };
         let path = dir.join(&*file);
-        let e = crate::capture::export::read_window_export(&path)
+        // Through the capped reader: a FIFO or a device is refused, not read forever.
+        let text = crate::files::read_text(&path, crate::files::DATA_CAP_BYTES, "window exports")
+            .map_err(|e| invalid(format!("{field}.file"), e.problem(), &e.hint()))?;
+        let e = crate::capture::export::from_json(&text, &path.display().to_string())
             .map_err(|e| invalid(format!("{field}.file"), e.problem(), e.hint()))?;
         let win = e.window(definition, *variance_scale_pct).ok_or_else(|| {
             let def_ok = e.windows.iter().any(|w| &w.definition == definition);
