@@ -113,6 +113,17 @@ fn sample_indices(f: &ShardFile, text: &str, file: &str) -> Result<(), CaptureEr
     let camp = &f.campaign;
     let mut prev: Option<usize> = None;
     for s in &camp.samples {
+        if s.index >= camp.total {
+            return Err(bad(
+                file,
+                find(text, &format!("index: {},", s.index)),
+                format!(
+                    "sample {} is outside the campaign (samples 0..{})",
+                    s.index, camp.total
+                ),
+                EDITED,
+            ));
+        }
         if !camp.range.contains(&s.index) || prev.is_some_and(|p| p >= s.index) {
             return Err(bad(
                 file,
