@@ -473,8 +473,27 @@ fn fly_model<S: TetherSystem>(
     };
     let mut in_window = false;
     let mut hits: Vec<EventHit> = Vec::new();
+    // The adaptive methods' step budget (`budget.rs`): a clear stop, not a run without end.
+    let step_cap = plan
+        .integrator
+        .method
+        .is_adaptive()
+        .then(|| (super::budget::MAX_UNITS_PER_FLIGHT / plan.nodes.max(1) as f64) as u64);
     let mut obs = |st: &Step| -> ControlFlow<()> {
         steps += 1;
+        if step_cap.is_some_and(|cap| steps > cap) {
+            failure = Some(FlightError::Diverged {
+                t_s: st.t,
+                part: "step budget".into(),
+                cause: format!(
+                    "the adaptive integrator took {steps} steps × {} nodes, the work budget of \
+                     one flight ({:.0e} units); loosen rtol/atol or raise dt_min_s",
+                    plan.nodes,
+                    super::budget::MAX_UNITS_PER_FLIGHT
+                ),
+            });
+            return ControlFlow::Break(());
+        }
         if steps.is_multiple_of(512) && monitor.is_cancelled() {
             failure = Some(FlightError::Cancelled);
             return ControlFlow::Break(());

@@ -25,6 +25,7 @@
 //! - Mass moment of inertia: drawn but not felt (point-mass end bodies).
 
 mod bench;
+pub mod budget;
 pub mod ellipse;
 pub mod error;
 pub mod export;

@@ -682,6 +682,10 @@ pub fn study(
         );
         return r;
     }
+    if let Err(e) = super::budget::check_flight(sc) {
+        r.error = Some(e.to_string());
+        return r;
+    }
     match table2(sc) {
         Ok(t) => r.table2 = Some(t),
         Err(e) => r.warnings.push(format!("Table 2: {e}")),

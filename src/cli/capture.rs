@@ -33,6 +33,10 @@ impl Cli for CaptureBench {
                 .action(clap::ArgAction::Append)
                 .value_parser(clap::value_parser!(std::path::PathBuf))
                 .help("Capture campaigns: run only the samples the partial shard FILE (written on Ctrl-C) does not hold, and write them as a shard that `mxer merge FILE OUT` completes (repeat for several partial files of one block)"),
+            clap::Arg::new("long_run")
+                .long("long-run")
+                .action(clap::ArgAction::SetTrue)
+                .help("Capture campaigns: go on with a run estimated above 1e11 work units (about an hour of one core); without it such a run is refused with its estimate"),
         ]
     }
     fn before_run(s: &mut CaptureScenario, args: &clap::ArgMatches) -> Result<(), CliError> {
@@ -48,6 +52,7 @@ impl Cli for CaptureBench {
             s.shard = Some(sh);
         }
         resume(s, args)?;
+        work_limit(s, args.get_flag("long_run"))?;
         // Every output path is checked before the run, not after it.
         let partial = s.shard.is_some_and(|sh| sh.count > 1) || !s.done.is_empty();
         if partial && args.get_one::<std::path::PathBuf>("window_out").is_some() {
@@ -247,6 +252,30 @@ fn shard_out(s: &CaptureScenario, args: &clap::ArgMatches) -> Option<std::path::
 fn cancel_out(s: &CaptureScenario, args: &clap::ArgMatches) -> std::path::PathBuf {
     shard_out(s, args)
         .unwrap_or_else(|| std::path::PathBuf::from(format!("{}.partial.ron", s.name)))
+}
+
+/// The work limit (`capture::budget`): a fixed-step flight over the per-flight limit is
+/// refused; a run over [`crate::capture::budget::CONFIRM_UNITS`] goes on only with
+/// `--long-run`. Both say the estimate, and point to `--shard`.
+fn work_limit(s: &CaptureScenario, confirmed: bool) -> Result<(), CliError> {
+    use crate::capture::budget;
+    budget::check_flight(s).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let total = s.total_samples();
+    let block = s.shard.map_or(total, |sh| sh.range(total).len());
+    let samples = block.saturating_sub(s.done.len());
+    let e = budget::estimate(s, samples).map_err(|e| CliError::bad_input(e.to_string()))?;
+    // (an adaptive method is not counted up front: its step budget stops it in the run)
+    if e.steps_per_flight.is_some() && e.units > budget::CONFIRM_UNITS && !confirmed {
+        let shards = (e.units / budget::CONFIRM_UNITS).ceil() as usize;
+        return Err(CliError::bad_input(format!(
+            "this run of {samples} samples is estimated at {}\n  hint: confirm with \
+             --long-run, or split it: `--shard i/{shards}` with i = 0, 1, ..., {} (e.g. as a \
+             Slurm array, see README \"Campaigns on Slurm\"), then `mxer merge`",
+            e.text(),
+            shards - 1
+        )));
+    }
+    Ok(())
 }
 
 /// Read the partial shards of `--resume` (each checked as `mxer merge` checks it) and set
