@@ -359,3 +359,53 @@ fn a_killed_recording_leaves_no_temporary_file() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn capture_work_is_limited_up_front_or_during_the_run() {
+    let d = tmp("work");
+    let quick = std::fs::read_to_string(scenarios().join("capture_quick.ron")).unwrap();
+    let table2 = std::fs::read_to_string(scenarios().join("capture_table2.ron")).unwrap();
+    let case = |name: &str, text: String, extra: &[&str]| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        let mut c = mxer();
+        c.arg("run").arg(&p).args(extra);
+        let (o, dt) = run_limited(c, Duration::from_secs(60));
+        (o.status.code(), stderr(&o), dt)
+    };
+    // 100,000 samples of the report campaign: hours, refused without --long-run.
+    let (code, e, dt) = case(
+        "big.ron",
+        table2.replace("samples: 250", "samples: 100000"),
+        &[],
+    );
+    assert_eq!(code, Some(2), "{e}");
+    assert!(
+        e.contains("estimated at 3.4e12 work units") && e.contains("h of one core"),
+        "{e}"
+    );
+    assert!(e.contains("--long-run") && e.contains("--shard i/"), "{e}");
+    assert!(dt < Duration::from_secs(10));
+    // dt 1e-9 s: one flight is 1e13 steps; refused before the run with the estimate.
+    let (code, e, _) = case("dt.ron", quick.replace("dt_s: 0.5", "dt_s: 1e-9"), &[]);
+    assert_eq!(code, Some(2), "{e}");
+    assert!(
+        e.contains("`model.integrator.dt_s` is 1e-9 s: one flight is 1.1e13 steps"),
+        "{e}"
+    );
+    // RKF45 with rtol 1e-13: stopped at its step budget with a clear message.
+    let (code, e, _) = case(
+        "rkf.ron",
+        quick.replace(
+            "integrator: (method: Rk4, dt_s: 0.5)",
+            "integrator: (method: Rkf45, dt_s: 0.5, rtol: 1e-13, atol: 1e-13, dt_min_s: 1e-15)",
+        ),
+        &[],
+    );
+    assert_eq!(code, Some(1), "{e}");
+    assert!(
+        e.contains("reached its budget of 200000 steps per flight"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}

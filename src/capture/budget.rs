@@ -5,7 +5,8 @@
 //! - A fixed-step flight (RK4, RK6, ABM4) has `ceil((t_c + half window) / dt_s)` steps: one
 //!   over [`MAX_UNITS_PER_FLIGHT`] is refused before the run ([`check_flight`]).
 //! - An adaptive flight (RKF45, RK78, BDF) cannot be counted up front: it stops with a clear
-//!   message once it has taken [`max_adaptive_steps`] steps (`flight.rs`).
+//!   message once it has taken [`max_adaptive_steps`] steps (`flight.rs`); the nominal run
+//!   comes first, so a campaign whose tolerances are out of reach stops there.
 //! - A campaign over [`CONFIRM_UNITS`] goes on only when confirmed (`mxer run
 //!   --long-run`), or split with `--shard` ([`Estimate`]).
 //!
@@ -29,12 +30,12 @@ pub const MAX_UNITS_PER_FLIGHT: f64 = 1e10;
 /// 1e11, about an hour of one core (the report's 750-sample campaign is 8.6e9).
 pub const CONFIRM_UNITS: f64 = 1e11;
 
-/// Flights besides the samples, per campaign: the start-phase scan and refinement (about
-/// `phase_iterations` + 2), the tip-path survey (12) and the phase portraits (3); the
-/// convergence study adds 7 per sample (its validation hint's figure).
+/// Flights besides the samples, per campaign: the start-phase scan (24 coarse flights) and
+/// refinement (about `phase_iterations` + 6), the tip-path survey (12) and the phase
+/// portraits (3); the convergence study adds 7 per sample (its validation hint's figure).
 fn extra_flights(sc: &CaptureScenario) -> f64 {
     let conv = sc.convergence.as_ref().map_or(0, |k| 7 * k.samples);
-    (sc.search.phase_iterations + 2 + 12 + 3 + conv) as f64
+    (24 + sc.search.phase_iterations + 6 + 12 + 3 + conv) as f64
 }
 
 /// The up-front estimate of a run.
@@ -107,7 +108,22 @@ pub fn check_flight(sc: &CaptureScenario) -> Result<(), CaptureError> {
     Ok(())
 }
 
-/// The step cap of one adaptive flight: [`MAX_UNITS_PER_FLIGHT`] / nodes.
+/// The step cap of one adaptive flight: [`ADAPTIVE_MAX_STEPS`], or fewer so that it stays
+/// within [`MAX_UNITS_PER_FLIGHT`].
 pub fn max_adaptive_steps(sc: &CaptureScenario) -> u64 {
-    (MAX_UNITS_PER_FLIGHT / sc.model.nodes.max(1) as f64) as u64
+    adaptive_step_cap(sc.model.nodes)
+}
+
+/// Most steps of one adaptive flight: 200,000, 1.75 times the report's fixed-step grid
+/// (114,020 steps of 0.1 s at n = 100); an explicit method at a stable step needs fewer
+/// than that grid, so a flight that needs more is chasing a tolerance out of reach (RKF45 at
+/// rtol 1e-13 with dt_min 1e-15 on the quick campaign, issue 18 item 6: about 500,000 steps
+/// per flight, 5 min for the start-phase scan alone; now stopped at t = 4548 s in 1.2 s). Every flight of the start-phase scan counts, so a run is
+/// bounded by (flights × this cap × nodes) work units, which [`estimate`] counts.
+pub const ADAPTIVE_MAX_STEPS: u64 = 200_000;
+
+/// [`max_adaptive_steps`] for `nodes` nodes.
+pub fn adaptive_step_cap(nodes: usize) -> u64 {
+    let by_units = (MAX_UNITS_PER_FLIGHT / nodes.max(1) as f64) as u64;
+    ADAPTIVE_MAX_STEPS.min(by_units)
 }

@@ -478,7 +478,7 @@ fn fly_model<S: TetherSystem>(
         .integrator
         .method
         .is_adaptive()
-        .then(|| (super::budget::MAX_UNITS_PER_FLIGHT / plan.nodes.max(1) as f64) as u64);
+        .then(|| super::budget::adaptive_step_cap(plan.nodes));
     let mut obs = |st: &Step| -> ControlFlow<()> {
         steps += 1;
         if step_cap.is_some_and(|cap| steps > cap) {
@@ -486,10 +486,10 @@ fn fly_model<S: TetherSystem>(
                 t_s: st.t,
                 part: "step budget".into(),
                 cause: format!(
-                    "the adaptive integrator took {steps} steps × {} nodes, the work budget of \
-                     one flight ({:.0e} units); loosen rtol/atol or raise dt_min_s",
-                    plan.nodes,
-                    super::budget::MAX_UNITS_PER_FLIGHT
+                    "the adaptive integrator reached its budget of {} steps per flight \
+                     ({} nodes); loosen rtol/atol or raise dt_min_s",
+                    steps - 1,
+                    plan.nodes
                 ),
             });
             return ControlFlow::Break(());

@@ -264,8 +264,8 @@ fn work_limit(s: &CaptureScenario, confirmed: bool) -> Result<(), CliError> {
     let block = s.shard.map_or(total, |sh| sh.range(total).len());
     let samples = block.saturating_sub(s.done.len());
     let e = budget::estimate(s, samples).map_err(|e| CliError::bad_input(e.to_string()))?;
-    // (an adaptive method is not counted up front: its step budget stops it in the run)
-    if e.steps_per_flight.is_some() && e.units > budget::CONFIRM_UNITS && !confirmed {
+    // (an adaptive method is counted at its step cap: an upper bound)
+    if e.units > budget::CONFIRM_UNITS && !confirmed {
         let shards = (e.units / budget::CONFIRM_UNITS).ceil() as usize;
         return Err(CliError::bad_input(format!(
             "this run of {samples} samples is estimated at {}\n  hint: confirm with \
