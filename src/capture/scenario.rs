@@ -327,6 +327,19 @@ impl Validate for CaptureScenario {
                         "a few samples show one sample's numerical error, some 40 the window's; each costs about 7 runs",
                     );
                 }
+                // (issue 18 item 8: 100 with 12 samples was cut to 12 without a word)
+                else if k.samples > self.campaign.samples {
+                    c.fail(
+                        "samples",
+                        format!(
+                            "is {}, more than the campaign's {} samples per scaling",
+                            k.samples, self.campaign.samples
+                        ),
+                        format!("an integer in 1..={}", self.campaign.samples.min(500)),
+                        "the study re-runs the first samples of the first scaling; lower it or \
+                         raise campaign.samples",
+                    );
+                }
             });
         }
     }

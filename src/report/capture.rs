@@ -271,6 +271,19 @@ fn nominal(o: &mut String, n: &Nominal) {
     );
 }
 
+/// A window row without an ellipse, with the reason (issue 18 item 8: `samples: 1` printed
+/// empty tables).
+fn no_ellipse(o: &mut String, w: &Window) {
+    let _ = writeln!(
+        o,
+        "{:<4} {:>6.0} {:>4}  no ellipse: {} sample(s) in this window; an ellipse needs at least 3 (raise campaign.samples)",
+        w.definition.label(),
+        w.scaling_pct,
+        w.samples,
+        w.samples
+    );
+}
+
 /// Each window as the report's ellipse and as the covariance ellipse.
 fn windows(o: &mut String, windows: &[Window]) {
     report_ellipses(o, windows);
@@ -305,6 +318,8 @@ fn report_ellipses(o: &mut String, windows: &[Window]) {
                     e.sigma_a_m,
                     e.sigma_b_m
                 );
+        } else {
+            no_ellipse(o, w);
         }
     }
 }
@@ -343,6 +358,8 @@ fn covariance_ellipses(o: &mut String, windows: &[Window]) {
                 w.at_edge,
                 w.crossing_time_s.unwrap_or(f64::NAN)
             );
+        } else {
+            no_ellipse(o, w);
         }
     }
 }
@@ -372,6 +389,8 @@ fn fits(o: &mut String, windows: &[Window]) {
                 f.radius_cv,
                 f.verdict()
             );
+        } else {
+            no_ellipse(o, w);
         }
     }
 }

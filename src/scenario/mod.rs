@@ -185,15 +185,28 @@ pub fn parse(text: &str, file: &str) -> Result<Scenario, LoadError> {
     let scenario: Scenario = match serde_path_to_error::deserialize(&mut de) {
         Ok(s) => s,
         Err(e) => {
-            let field = clean_path(&e.path().to_string());
+            let mut field = clean_path(&e.path().to_string());
             let spanned = de.span_error(e.into_inner());
-            let problem = spanned.code.to_string();
+            let (line, col) = (spanned.position.line, spanned.position.col);
+            // ron writes "`lenght_m`in `TetherProperties`": the missing space
+            let mut problem = spanned.code.to_string().replace("`in `", "` in `");
+            let mut hint = hint_for(&problem);
+            // `nodes: 100.5` stops at the `.` with only "Expected comma": say why
+            if let Some(name) = integer_cut_short(text, line, col) {
+                field = if field.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{field}.{name}")
+                };
+                problem = format!("wants an integer (a whole number), not a decimal ({problem})");
+                hint = format!("write `{name}` as a whole number such as 100, without a decimal point or exponent");
+            }
             return Err(LoadError::Parse {
                 file: file.into(),
-                line: spanned.position.line,
-                col: spanned.position.col,
+                line,
+                col,
                 field,
-                hint: hint_for(&problem),
+                hint,
                 problem,
             });
         }
@@ -224,6 +237,28 @@ pub fn parse(text: &str, file: &str) -> Result<Scenario, LoadError> {
                 .collect(),
         })
     }
+}
+
+/// The field name when the parser stopped (at `line:col`, 1-based) just after the integer
+/// of `name: 100` on a `.`, `e` or `E` (`name: 100.5`, `name: 1e3`): an integer field
+/// given a decimal.
+fn integer_cut_short(text: &str, line: usize, col: usize) -> Option<String> {
+    let l = text.lines().nth(line.checked_sub(1)?)?;
+    let i = l.char_indices().nth(col.checked_sub(1)?).map(|(i, _)| i)?;
+    let (before, at) = l.split_at(i);
+    if !at.starts_with(['.', 'e', 'E']) {
+        return None;
+    }
+    let num = before.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_');
+    if num.len() == before.len() {
+        return None;
+    }
+    let name = num.trim_end().strip_suffix(':')?.trim_end();
+    let start = name
+        .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .map_or(0, |j| j + 1);
+    let name = &name[start..];
+    (!name.is_empty()).then(|| name.to_string())
 }
 
 /// serde_path_to_error writes `Ahp.alternatives.Ratings.concepts[2]` and `?` for unknown
