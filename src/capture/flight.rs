@@ -116,6 +116,7 @@ pub struct TrackSpec {
 
 /// The tether at one instant: tip and ballast (end 0) position and velocity, and the CM.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Snapshot {
     pub t_s: f64,
     pub tip_r_m: [f64; 3],
@@ -523,8 +524,27 @@ fn fly_model<S: TetherSystem>(
     };
     let mut in_window = false;
     let mut hits: Vec<EventHit> = Vec::new();
+    // The adaptive methods' step budget (`budget.rs`): a clear stop, not a run without end.
+    let step_cap = plan
+        .integrator
+        .method
+        .is_adaptive()
+        .then(|| super::budget::adaptive_step_cap(plan.nodes));
     let mut obs = |st: &Step| -> ControlFlow<()> {
         steps += 1;
+        if step_cap.is_some_and(|cap| steps > cap) {
+            failure = Some(FlightError::Diverged {
+                t_s: st.t,
+                part: "step budget".into(),
+                cause: format!(
+                    "the adaptive integrator reached its budget of {} steps per flight \
+                     ({} nodes); loosen rtol/atol or raise dt_min_s",
+                    steps - 1,
+                    plan.nodes
+                ),
+            });
+            return ControlFlow::Break(());
+        }
         if steps.is_multiple_of(512) && monitor.is_cancelled() {
             failure = Some(FlightError::Cancelled);
             return ControlFlow::Break(());

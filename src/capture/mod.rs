@@ -25,9 +25,11 @@
 //! - Mass moment of inertia: drawn but not felt (point-mass end bodies).
 
 mod bench;
+pub mod budget;
 pub mod ellipse;
 pub mod error;
 pub mod export;
+pub mod export_check;
 pub mod flight;
 pub mod kinematics;
 pub mod scenario;

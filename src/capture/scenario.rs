@@ -43,6 +43,10 @@ pub struct CaptureScenario {
     /// not part of the campaign hash). Default: none = every sample.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<crate::campaign::Shard>,
+    /// Sample indices already finished, ascending (`mxer run --resume FILE` sets them from
+    /// a partial shard): the run leaves them out. Not in the file; not hashed.
+    #[serde(skip)]
+    pub done: Vec<usize>,
 }
 
 impl CaptureScenario {
@@ -50,6 +54,7 @@ impl CaptureScenario {
     pub fn unsharded(&self) -> CaptureScenario {
         CaptureScenario {
             shard: None,
+            done: Vec::new(),
             ..self.clone()
         }
     }
@@ -320,6 +325,19 @@ impl Validate for CaptureScenario {
                         format!("is {}", k.samples),
                         "an integer in 1..=500",
                         "a few samples show one sample's numerical error, some 40 the window's; each costs about 7 runs",
+                    );
+                }
+                // (issue 18 item 8: 100 with 12 samples was cut to 12 without a word)
+                else if k.samples > self.campaign.samples {
+                    c.fail(
+                        "samples",
+                        format!(
+                            "is {}, more than the campaign's {} samples per scaling",
+                            k.samples, self.campaign.samples
+                        ),
+                        format!("an integer in 1..={}", self.campaign.samples.min(500)),
+                        "the study re-runs the first samples of the first scaling; lower it or \
+                         raise campaign.samples",
                     );
                 }
             });

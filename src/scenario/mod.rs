@@ -185,15 +185,28 @@ pub fn parse(text: &str, file: &str) -> Result<Scenario, LoadError> {
     let scenario: Scenario = match serde_path_to_error::deserialize(&mut de) {
         Ok(s) => s,
         Err(e) => {
-            let field = clean_path(&e.path().to_string());
+            let mut field = clean_path(&e.path().to_string());
             let spanned = de.span_error(e.into_inner());
-            let problem = spanned.code.to_string();
+            let (line, col) = (spanned.position.line, spanned.position.col);
+            // ron writes "`lenght_m`in `TetherProperties`": the missing space
+            let mut problem = spanned.code.to_string().replace("`in `", "` in `");
+            let mut hint = hint_for(&problem);
+            // `nodes: 100.5` stops at the `.` with only "Expected comma": say why
+            if let Some(name) = integer_cut_short(text, line, col) {
+                field = if field.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{field}.{name}")
+                };
+                problem = format!("wants an integer (a whole number), not a decimal ({problem})");
+                hint = format!("write `{name}` as a whole number such as 100, without a decimal point or exponent");
+            }
             return Err(LoadError::Parse {
                 file: file.into(),
-                line: spanned.position.line,
-                col: spanned.position.col,
+                line,
+                col,
                 field,
-                hint: hint_for(&problem),
+                hint,
                 problem,
             });
         }
@@ -226,6 +239,28 @@ pub fn parse(text: &str, file: &str) -> Result<Scenario, LoadError> {
     }
 }
 
+/// The field name when the parser stopped (at `line:col`, 1-based) just after the integer
+/// of `name: 100` on a `.`, `e` or `E` (`name: 100.5`, `name: 1e3`): an integer field
+/// given a decimal.
+fn integer_cut_short(text: &str, line: usize, col: usize) -> Option<String> {
+    let l = text.lines().nth(line.checked_sub(1)?)?;
+    let i = l.char_indices().nth(col.checked_sub(1)?).map(|(i, _)| i)?;
+    let (before, at) = l.split_at(i);
+    if !at.starts_with(['.', 'e', 'E']) {
+        return None;
+    }
+    let num = before.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_');
+    if num.len() == before.len() {
+        return None;
+    }
+    let name = num.trim_end().strip_suffix(':')?.trim_end();
+    let start = name
+        .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .map_or(0, |j| j + 1);
+    let name = &name[start..];
+    (!name.is_empty()).then(|| name.to_string())
+}
+
 /// serde_path_to_error writes `Ahp.alternatives.Ratings.concepts[2]` and `?` for unknown
 /// segments; drop the enum variant names (the user sees the workbench as the file's first
 /// word, and `Ratings(...)` as the value of `alternatives`).
@@ -238,54 +273,57 @@ fn clean_path(p: &str) -> String {
         .join(".")
 }
 
-/// Read, parse and validate a scenario file.
+/// Read, parse and validate a scenario file; `-` reads it from standard input (its side
+/// files, such as a quad-trap study's window export, then resolve against the current
+/// folder). The file is read through [`crate::files::read_text`] with the cap
+/// [`MAX_FILE_BYTES`]: a FIFO, a device or a folder is refused before it is opened.
 pub fn load(path: &Path) -> Result<Scenario, LoadError> {
-    let file = path.display().to_string();
-    let read_err = |problem: String, hint: &str| LoadError::Read {
-        file: file.clone(),
-        problem,
-        hint: hint.into(),
+    let stdin = crate::files::is_stdio(path);
+    let file = if stdin {
+        "standard input".to_string()
+    } else {
+        path.display().to_string()
     };
-    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => read_err(
-            "no such file".into(),
-            "check the path; `mxer list` shows the shipped scenarios",
-        ),
-        std::io::ErrorKind::PermissionDenied => {
-            read_err("permission denied".into(), "check the file's permissions")
+    let text = crate::files::read_text(path, MAX_FILE_BYTES, "scenario files").map_err(|e| {
+        use crate::files::FileError;
+        let hint = match &e {
+            FileError::Missing { .. } => {
+                "check the path; `mxer list` shows the shipped scenarios".to_string()
+            }
+            FileError::NotRegular { kind, .. } if kind.contains("directory") => {
+                "pass a .ron file, e.g. scenarios/ahp_capture_trade_study.ron; `mxer list` shows \
+                 them all"
+                    .to_string()
+            }
+            FileError::TooLarge { .. } => {
+                "is this the right file? scenarios are small text files".into()
+            }
+            _ => e.hint(),
+        };
+        let problem = match &e {
+            FileError::NotRegular { kind, .. } if kind.contains("directory") => {
+                "is a directory, not a scenario file".to_string()
+            }
+            _ => e.problem(),
+        };
+        let problem = problem
+            .strip_prefix(&format!("{file}: "))
+            .unwrap_or(&problem)
+            .to_string();
+        LoadError::Read {
+            file: file.clone(),
+            problem,
+            hint,
         }
-        _ => read_err(format!("cannot read: {e}"), ""),
-    })?;
-    if meta.is_dir() {
-        return Err(read_err(
-            "is a directory, not a scenario file".into(),
-            "pass a .ron file, e.g. scenarios/ahp_capture_trade_study.ron; `mxer list` shows them all",
-        ));
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(read_err(
-            format!(
-                "is {} bytes; scenario files are limited to {} bytes",
-                meta.len(),
-                MAX_FILE_BYTES
-            ),
-            "is this the right file? scenarios are small text files",
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| read_err(format!("cannot read: {e}"), ""))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        read_err(
-            format!(
-                "is not UTF-8 text (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ),
-            "scenario files are RON text",
-        )
     })?;
     let mut s = parse(&text, &file)?;
     // Files a scenario names (a quad-trap capture study's window export), relative to the
     // scenario file's directory: read here, through the engine's hook, so `run` stays pure.
-    let dir = path.parent().unwrap_or(Path::new("."));
+    let dir = if stdin {
+        Path::new(".")
+    } else {
+        path.parent().unwrap_or(Path::new("."))
+    };
     s.resolve(dir).map_err(|e| LoadError::Invalid {
         file: file.clone(),
         violations: vec![(
