@@ -59,6 +59,21 @@ impl Rng {
         Rng::seed(splitmix64(&mut j))
     }
 
+    /// The generator of error source `source` of sample `index` of a campaign seeded with
+    /// `master` (issue 16 item 2): its own stream, so switching one source on or off, or
+    /// changing its sigma, changes no other source's draws and none of the sample's own
+    /// stream ([`Rng::for_sample`], which the Table 1 parameters keep drawing on). The key is
+    /// the sample's key mixed once more with the source id through SplitMix64; source ids
+    /// are fixed forever (`capture::sources::SourceId`).
+    pub fn for_source(master: u64, index: u64, source: u64) -> Self {
+        let mut k = master ^ 0x5851_F42D_4C95_7F2D;
+        let a = splitmix64(&mut k);
+        let mut j = index.wrapping_mul(0xD134_2543_DE82_EF95) ^ a;
+        let b = splitmix64(&mut j);
+        let mut m = b ^ source.wrapping_add(1).wrapping_mul(0x9FB2_1C65_1E98_DF25);
+        Rng::seed(splitmix64(&mut m))
+    }
+
     /// A standard normal deviate N(0, 1), by Marsaglia's polar method (Marsaglia & Bray
     /// 1964): exact in distribution, two uniforms per try, acceptance π/4. The second
     /// deviate of each pair is discarded so that a draw never depends on an earlier call's

@@ -24,9 +24,9 @@ use crate::integrate::{
 };
 use crate::monitor::Monitor;
 use crate::tether::{
-    initial_state, BeadSpring, Continuum, EndBody, Environment, FastRk4, InitialShape,
-    InitialState, ModelConfig, OrbitSpec, Staggered, Stencil, TetherModel, TetherParams,
-    TetherProperties, TetherScenario, TetherSystem, DEFAULT_MAX_STEPS,
+    BeadSpring, Continuum, EndBody, Environment, FastRk4, InitialShape, InitialState, ModelConfig,
+    OrbitSpec, Staggered, Stencil, TetherModel, TetherParams, TetherProperties, TetherScenario,
+    TetherSystem, DEFAULT_MAX_STEPS,
 };
 
 /// Physical parameters of one sample (after the dispersions).
@@ -53,6 +53,19 @@ pub enum Payload {
         t_ref_s: f64,
         mean_motion_rad_s: f64,
     },
+    /// The circular payload delivered off its nominal state (`capture::sources`): the
+    /// circular orbit's state at `t - delay_s`, plus `dr_m + dv_m_s (t - t_ref_s)` (the
+    /// offset's straight-line drift over the +-226 s search; the gravity gradient bends it
+    /// by about n^2 |dr| t^2, under a millimetre for metre offsets).
+    CircularShifted {
+        radius_m: f64,
+        angle_at_ref_rad: f64,
+        t_ref_s: f64,
+        mean_motion_rad_s: f64,
+        dr_m: [f64; 3],
+        dv_m_s: [f64; 3],
+        delay_s: f64,
+    },
 }
 
 impl Payload {
@@ -70,6 +83,30 @@ impl Payload {
                 let (s, c) = a.sin_cos();
                 let v = radius_m * mean_motion_rad_s;
                 ([radius_m * c, radius_m * s, 0.0], [-v * s, v * c, 0.0])
+            }
+            Payload::CircularShifted {
+                radius_m,
+                angle_at_ref_rad,
+                t_ref_s,
+                mean_motion_rad_s,
+                dr_m,
+                dv_m_s,
+                delay_s,
+            } => {
+                let base = Payload::Circular {
+                    radius_m,
+                    angle_at_ref_rad,
+                    t_ref_s,
+                    mean_motion_rad_s,
+                };
+                let (r, v) = base.state(t - delay_s);
+                let dt = t - t_ref_s;
+                let mut out = (r, v);
+                for k in 0..3 {
+                    out.0[k] = r[k] + (dr_m[k] + dv_m_s[k] * dt);
+                    out.1[k] = v[k] + dv_m_s[k];
+                }
+                out
             }
         }
     }
@@ -102,6 +139,9 @@ pub struct FlightPlan {
     /// Fly the orbit before the search window on the tether engine's fused RK4 when the
     /// model allows it (staggered, RK4, no damping); false: the generic path throughout.
     pub fast: bool,
+    /// The start state (`capture::start`): which start, what is held fixed, the sample's
+    /// ring phase and spin knowledge errors. Default: the report's uniform strain.
+    pub start: super::start::StartSpec,
 }
 
 /// Instants `from_s + k every_s`, k = 0..count, at which a flight records a [`Snapshot`]
@@ -251,6 +291,7 @@ pub fn fly(
     p: &SampleParams,
     monitor: &dyn Monitor,
 ) -> Result<Flight, FlightError> {
+    let plan = &super::start::sample_plan(plan, p)?;
     let ts = tether_scenario(plan, p);
     let tp = TetherParams::from_scenario(&ts);
     let g = ts.environment.force();
@@ -284,9 +325,6 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 }
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn rot(a: [f64; 3], c: f64, s: f64) -> [f64; 3] {
-    [c * a[0] - s * a[1], s * a[0] + c * a[1], a[2]]
 }
 
 /// State indices and masses the observer needs (the model itself is borrowed by the
@@ -380,24 +418,14 @@ fn g_of(lay: &Layout, payload: &Payload, t: f64, y: &[f64]) -> f64 {
     dot(dr, dv)
 }
 
-/// The start state of `model`: the engine's uniform-strain layout (CM at perigee, rigid
-/// spin), turned by the plan's phase about the CM.
+/// The start state of `model` (`capture::start::start_state`: the plan's start, turned by
+/// the plan's phase about the CM).
 fn start_state<S: TetherSystem>(
     plan: &FlightPlan,
     ts: &TetherScenario,
     model: &S,
 ) -> Result<Vec<f64>, FlightError> {
-    let mut lay0 = initial_state(ts, model.node_masses())?;
-    let (s, c) = plan.phase_rad.sin_cos();
-    let (cm, vcm) = (lay0.cm, lay0.v_cm);
-    for i in 0..lay0.r.len() {
-        let dr = rot(sub(lay0.r[i], cm), c, s);
-        let dv = rot(sub(lay0.v[i], vcm), c, s);
-        lay0.r[i] = [cm[0] + dr[0], cm[1] + dr[1], cm[2] + dr[2]];
-        lay0.v[i] = [vcm[0] + dv[0], vcm[1] + dv[1], vcm[2] + dv[2]];
-        lay0.chi[i] = rot(lay0.chi[i], c, s);
-    }
-    Ok(model.state_from(&lay0))
+    super::start::start_state(plan, ts, model)
 }
 
 fn layout_of<S: TetherSystem>(model: &S) -> Layout {
@@ -668,6 +696,7 @@ pub fn portrait(
     after_s: f64,
     every_s: f64,
 ) -> Result<Portrait, FlightError> {
+    let plan = &super::start::sample_plan(plan, p)?;
     let ts = tether_scenario(plan, p);
     let mut heavy = ts.clone();
     heavy.end_1 = EndBody::Mass(p.capture_mass_kg + payload_mass_kg);

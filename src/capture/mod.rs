@@ -30,8 +30,12 @@ pub mod error;
 pub mod export;
 pub mod flight;
 pub mod kinematics;
+pub mod ring;
 pub mod scenario;
 pub mod shard;
+pub mod sobol;
+pub mod sources;
+pub mod start;
 pub mod window;
 
 pub use bench::{CaptureBench, CaptureLive};

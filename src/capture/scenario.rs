@@ -26,6 +26,17 @@ pub struct CaptureScenario {
     pub dispersions: Dispersions,
     /// Discretisation and integrator of every sample.
     pub model: CaptureModel,
+    /// How each sample's tether starts and what is held fixed across samples
+    /// (`capture::start`; issue 16 item 1). Default: section C's uniform strain at the
+    /// nominal spin rate (reproduces the report's campaigns bit for bit). Left out of the
+    /// serialised form (and so of the campaign hash) when default, so the hashes of
+    /// campaigns from before this field stay.
+    #[serde(default, skip_serializing_if = "super::start::is_default")]
+    pub start: super::start::StartConfig,
+    /// Error sources beyond the Table 1 parameters (`capture::sources`; issue 16 item 2),
+    /// each off by default (the report models none); left out of the hash when all off.
+    #[serde(default, skip_serializing_if = "super::sources::ErrorSources::all_off")]
+    pub errors: super::sources::ErrorSources,
     /// How capture is searched for.
     #[serde(default)]
     pub search: SearchConfig,
@@ -277,6 +288,8 @@ impl Validate for CaptureScenario {
         c.at("system", |c| self.system.validate(c));
         c.at("dispersions", |c| self.dispersions.validate(c));
         c.at("model", |c| self.model.validate(c));
+        c.at("start", |c| self.start.validate(c));
+        c.at("errors", |c| self.errors.validate(c));
         c.at("search", |c| {
             if let Some(w) = self.search.half_window_s {
                 c.finite_in("half_window_s", w, 1.0, 5000.0, "s");

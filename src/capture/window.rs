@@ -305,6 +305,11 @@ pub fn base_plan(sc: &CaptureScenario) -> Result<FlightPlan, CaptureError> {
         series_every_s: 0.0,
         track: None,
         fast: true,
+        start: super::start::StartSpec {
+            config: sc.start.clone(),
+            reference: Some(nominal_params(sc)),
+            ..Default::default()
+        },
     })
 }
 
@@ -464,7 +469,7 @@ pub fn nominal(sc: &CaptureScenario, monitor: &dyn Monitor) -> Result<Nominal, C
             mean_motion_rad_s,
             ..
         } => (radius_m, radius_m * mean_motion_rad_s),
-        Payload::Fixed { .. } => (f64::NAN, f64::NAN),
+        _ => (f64::NAN, f64::NAN),
     };
     let rel = tip_error(&f0.eop, f0.eop.tip_r_m, pv, false);
     Ok(Nominal {
@@ -532,12 +537,27 @@ pub fn run_sample(
     let scaling = sc.campaign.variance_scalings_pct[index / n];
     let dev = deviations(sc, index % n, scaling);
     let p = perturbed(sc, &dev);
-    let f = fly(plan, &p, monitor)?;
-    let pay = payloads(sc, zero);
+    // Error sources (`sources`): their own streams, the same draws at every scaling.
+    let draws = sc.errors.draw(sc.campaign.seed, index % n);
+    let pay = draws.payloads(payloads(sc, zero));
+    let f = fly(&draws.plan(plan, &pay), &p, monitor)?;
+    let zero_moved = match (draws.payload_on, pay[1]) {
+        (true, pp) => {
+            let (shifted, _) = pp.state(zero.t_s);
+            let (base, _) = payloads(sc, zero)[1].state(zero.t_s);
+            let mut z = zero.clone();
+            for k in 0..3 {
+                z.tip_r_m[k] += shifted[k] - base[k];
+            }
+            z
+        }
+        (false, _) => zero.clone(),
+    };
+    let errs = errors(&f.eop, &f.approaches, &pay, &zero_moved);
     Ok(SampleOutcome {
         scaling_pct: scaling,
         deviations: dev,
-        errors: errors(&f.eop, &f.approaches, &pay, zero),
+        errors: errs.map(|e| draws.timed(e)),
         steps: f.steps,
     })
 }

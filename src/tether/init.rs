@@ -64,7 +64,27 @@ pub fn steady_rotation_profile(
     m1: f64,
     w: f64,
 ) -> Result<SteadyProfile, TetherError> {
-    let w2 = w * w;
+    steady_rotation_profile_tidal(length, rho_a, ea, m0, m1, w, 0.0)
+}
+
+/// The steady rotation of [`steady_rotation_profile`] with the gravity-gradient term at
+/// the start radius (issue 16 item 1): a straight tether at angle phi from the local
+/// vertical at orbit radius R feels the tidal axial load rho A (mu / R^3)(3 cos^2 phi - 1) x
+/// per length (linearised about the CM; Hill's equations), which adds to the centripetal
+/// rho A w^2 x, so the same closed form holds with w^2 -> w^2 + `tidal_rate2_per_s2`
+/// (end bodies likewise). `tidal_rate2_per_s2` = 0 is the section 5.0 profile, bit for bit.
+/// For Table 2 at perigee along the radial, 2 mu / R^3 = 2.56e-6 s^-2 against w^2 =
+/// 1.93e-4 s^-2: the strain grows by 1.3 % (about 4 m of tip position).
+pub fn steady_rotation_profile_tidal(
+    length: f64,
+    rho_a: f64,
+    ea: f64,
+    m0: f64,
+    m1: f64,
+    w: f64,
+    tidal_rate2_per_s2: f64,
+) -> Result<SteadyProfile, TetherError> {
+    let w2 = w * w + tidal_rate2_per_s2;
     let beta = (rho_a * w2 / ea).sqrt();
     if beta.is_nan() || beta <= 0.0 || !beta.is_finite() {
         return Err(TetherError::Unsupported {

@@ -93,7 +93,10 @@ pub use force::{
     point_gravity, point_gravity_difference, Carrier, EnvironmentForce, ForceModel, ForcePoint,
     NoForce, Parts, PointGravity, StateView, Sum, EARTH_RADIUS_M,
 };
-pub use init::{initial_state, steady_rotation_profile, InitialLayout, SteadyProfile};
+pub use init::{
+    initial_state, steady_rotation_profile, steady_rotation_profile_tidal, InitialLayout,
+    SteadyProfile,
+};
 pub use kepler::{
     circular_speed_and_period, payload_radius_for_rate, KeplerOrbit, MU_EARTH_REPORT,
     MU_EARTH_TABLES,
