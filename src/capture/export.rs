@@ -2,17 +2,39 @@
 //! the variance scaling and the campaign hash) as a documented JSON file, which the
 //! quad-trap workbench reads for P(capture) (issue 9 "Export"; README "Capture windows").
 //!
-//! Format `mxer-capture-window`, version 1 (field names carry their units):
+//! Format `mxer-capture-window`, version 2 (field names carry their units; version 1, the
+//! same without the fields marked v2, is still read):
 //!
 //! ```json
-//! { "format": "mxer-capture-window", "version": 1,
+//! { "format": "mxer-capture-window", "version": 2,
 //!   "campaign_hash": "9f3c0a1b2c3d4e5f", "scenario_name": "capture_quick",
 //!   "frame": "...", "nominal_relative_speed_m_s": 123.25, "tip_acceleration_m_s2": 15.9,
+//!   "provenance": { "engine_version": "0.1.0", "scenario_hash": "9f3c0a1b2c3d4e5f",
+//!       "start": "uniform strain (report, section C); spin rate held fixed",
+//!       "error_model": "Table 1 parameters only" },                            (v2)
+//!   "samples_hash": "0123456789abcdef",                                        (v2)
 //!   "windows": [ { "definition": "CAP", "variance_scale_pct": 100.0,
-//!       "samples": [ {"index": 0, "x_axial_m": 1.2, "y_transverse_m": -0.3, "time_s": 11176.1} ],
+//!       "samples": [ {"index": 0, "x_axial_m": 1.2, "y_transverse_m": -0.3, "time_s": 11176.1,
+//!                     "vx_axial_m_s": -2.1, "vy_transverse_m_s": 115.9} ],    (v2: v*)
 //!       "failed": [ {"index": 7, "reason": "..."} ],
 //!       "report_ellipse": {...}, "covariance_ellipse": {...} } ] }
 //! ```
+//!
+//! - The frame (both versions): x along the sample's chord from ballast to tip, y = ẑ × x
+//!   in the orbit plane (ẑ the orbit normal). At capture the tip is at its lowest point, x
+//!   points down (towards the Earth), so **y points against the direction of flight**: the
+//!   facility and the payload move along −y. Version 2 keeps this axis (flipping it would
+//!   silently mirror every reader of version 1) and says so in its `frame` text.
+//! - `vx_axial_m_s`, `vy_transverse_m_s` (v2): the tip's velocity relative to the payload
+//!   at the sample's capture instant, in the same frame (EOP: relative to the ORB payload's
+//!   velocity), m/s. A window made by an oscillation carries a velocity error too.
+//! - `provenance.scenario_hash` is the campaign hash (`campaign::hash_of` of the unsharded
+//!   scenario's JSON form), `engine_version` the crate version that wrote the file;
+//!   `start` and `error_model` say which start (`capture::start`) and which error sources
+//!   (`capture::sources`) made the samples.
+//! - `samples_hash` (v2): 64-bit FNV-1a of every window's samples in file order, each
+//!   sample as its index (u64) and x, y, t, vx, vy (f64 bits), little-endian; a reader
+//!   recomputes it and refuses a file whose samples were edited.
 //!
 //! Building the export is pure ([`WindowExport::of`]); reading and writing files is the
 //! adapters' part ([`read_window_export`], the CLI's `--window-out`).
@@ -24,10 +46,14 @@ use super::scenario::CaptureScenario;
 use super::window::{CaptureResults, Definition};
 
 pub const FORMAT: &str = "mxer-capture-window";
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
+/// Versions a reader accepts.
+pub const READ_VERSIONS: [u32; 2] = [1, 2];
 pub const FRAME: &str = "tip frame of the sample at its capture instant: x along the tether \
 chord from ballast to tip (axial), y = z cross x in the orbit plane (transverse); the error is \
-the vector from the payload to the tip, m; zero error is the nominal tip at capture";
+the vector from the payload to the tip, m; zero error is the nominal tip at capture; at capture \
+x points down, so y points against the direction of flight; v: tip velocity relative to the \
+payload, m/s";
 
 /// One sample's error in a window.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,6 +65,26 @@ pub struct ExportedSample {
     pub y_transverse_m: f64,
     /// The sample's capture instant, s from the start of the flight.
     pub time_s: f64,
+    /// Tip velocity relative to the payload at the capture instant, axial, m/s (v2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vx_axial_m_s: Option<f64>,
+    /// The same, transverse, m/s (v2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vy_transverse_m_s: Option<f64>,
+}
+
+/// Where an export came from (v2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Provenance {
+    /// The crate version that wrote it.
+    pub engine_version: String,
+    /// The campaign hash of the scenario (16 hex digits).
+    pub scenario_hash: String,
+    /// The start state (`StartConfig::label`).
+    pub start: String,
+    /// The error sources beyond Table 1 (`ErrorSources`), or "Table 1 parameters only".
+    pub error_model: String,
 }
 
 /// A sample that failed, with its reason (kept, not dropped).
@@ -104,6 +150,12 @@ pub struct WindowExport {
     /// The nominal tip's acceleration relative to the CM at capture, ω²·|r_tip − r_cm|
     /// with the scenario's spin rate, m/s².
     pub tip_acceleration_m_s2: f64,
+    /// v2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
+    /// v2: FNV-1a of the samples (module docs), 16 hex digits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples_hash: Option<String>,
     pub windows: Vec<ExportedWindow>,
 }
 
@@ -134,6 +186,8 @@ impl WindowExport {
                         x_axial_m: o.errors[k].x_m,
                         y_transverse_m: o.errors[k].y_m,
                         time_s: o.errors[k].t_s,
+                        vx_axial_m_s: Some(o.errors[k].vx_m_s),
+                        vy_transverse_m_s: Some(o.errors[k].vy_m_s),
                     })
                     .collect();
                 let failed = camp
@@ -173,7 +227,7 @@ impl WindowExport {
                 }
             })
             .collect();
-        Some(WindowExport {
+        let mut e = WindowExport {
             format: FORMAT.to_string(),
             version: VERSION,
             campaign_hash: format!("{:016x}", camp.hash),
@@ -181,8 +235,37 @@ impl WindowExport {
             frame: FRAME.to_string(),
             nominal_relative_speed_m_s: nom.relative_speed_m_s,
             tip_acceleration_m_s2: spin_rate_rad_s * spin_rate_rad_s * arm,
+            provenance: Some(Provenance {
+                engine_version: env!("CARGO_PKG_VERSION").to_string(),
+                scenario_hash: format!("{:016x}", camp.hash),
+                start: sc.start.label(),
+                error_model: error_model(sc),
+            }),
+            samples_hash: None,
             windows,
-        })
+        };
+        e.samples_hash = Some(e.hash_of_samples());
+        Some(e)
+    }
+
+    /// FNV-1a of the samples (module docs), 16 hex digits.
+    pub fn hash_of_samples(&self) -> String {
+        let mut bytes = Vec::new();
+        for w in &self.windows {
+            for p in &w.samples {
+                bytes.extend_from_slice(&(p.index as u64).to_le_bytes());
+                for v in [
+                    p.x_axial_m,
+                    p.y_transverse_m,
+                    p.time_s,
+                    p.vx_axial_m_s.unwrap_or(f64::NAN),
+                    p.vy_transverse_m_s.unwrap_or(f64::NAN),
+                ] {
+                    bytes.extend_from_slice(&v.to_bits().to_le_bytes());
+                }
+            }
+        }
+        format!("{:016x}", crate::campaign::fnv1a(&bytes))
     }
 
     /// The window of `definition` ("EOP", "CAP", "ORB", any case) at a variance scaling
@@ -201,6 +284,27 @@ impl WindowExport {
             .map(|w| format!("{} at {} %", w.definition, w.variance_scale_pct))
             .collect::<Vec<_>>()
             .join(", ")
+    }
+}
+
+/// The error model of a campaign in words (the export's `provenance.error_model`).
+fn error_model(sc: &CaptureScenario) -> String {
+    if sc.errors.all_off() {
+        "Table 1 parameters only".into()
+    } else {
+        format!("Table 1 parameters and {:?}", sc.errors)
+    }
+}
+
+/// A version 2 export's samples must hash to its `samples_hash`.
+fn check_samples_hash(e: &WindowExport) -> Result<(), String> {
+    match (&e.samples_hash, e.version) {
+        (Some(h), _) if *h != e.hash_of_samples() => Err(format!(
+            "samples_hash {h} but the samples hash to {}: the samples were changed after export",
+            e.hash_of_samples()
+        )),
+        (None, 2) => Err("a version 2 export without samples_hash".into()),
+        _ => Ok(()),
     }
 }
 
@@ -236,16 +340,17 @@ pub fn from_json(text: &str, file: &str) -> Result<WindowExport, CaptureError> {
             "write one with `mxer run scenarios/capture_quick.ron --window-out FILE.json`",
         )
     })?;
-    if e.format != FORMAT || e.version != VERSION {
+    if e.format != FORMAT || !READ_VERSIONS.contains(&e.version) {
         return Err(bad(
             None,
             format!(
-                "format {:?} version {}, expected {FORMAT:?} version {VERSION}",
+                "format {:?} version {}, expected {FORMAT:?} version {VERSION} (or 1)",
                 e.format, e.version
             ),
             "re-export the window with this build",
         ));
     }
+    check_samples_hash(&e).map_err(|r| bad(None, r, "re-export the window with this build"))?;
     for w in &e.windows {
         if !["EOP", "CAP", "ORB"].contains(&w.definition.as_str()) {
             return Err(bad(

@@ -25,6 +25,7 @@
 //! - Mass moment of inertia: drawn but not felt (point-mass end bodies).
 
 mod bench;
+pub mod decomposition;
 pub mod ellipse;
 pub mod error;
 pub mod export;

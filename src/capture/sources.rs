@@ -199,12 +199,35 @@ impl ErrorSources {
         *self == ErrorSources::default()
     }
 
+    /// The sources switched on, in [`SourceId`] order.
+    pub fn enabled(&self) -> Vec<SourceId> {
+        let mut v = Vec::new();
+        if self.facility_orbit.is_some() {
+            v.push(SourceId::FacilityOrbit);
+        }
+        if self.spin_knowledge.is_some() {
+            v.push(SourceId::SpinKnowledge);
+        }
+        if self.payload_delivery.is_some() {
+            v.push(SourceId::PayloadDelivery);
+        }
+        if self.capture_timing.is_some() {
+            v.push(SourceId::CaptureTiming);
+        }
+        v
+    }
+
     /// The draws of sample `index` (its stream index: `index % samples`) of a campaign
     /// seeded `seed`; the ring phase is drawn for every sample (used only by a residual
     /// ring start).
     pub fn draw(&self, seed: u64, index: usize) -> Draws {
-        let i = index as u64;
-        let stream = |id: SourceId| Rng::for_source(seed, i, id as u64);
+        self.draw_with(seed, |_| index)
+    }
+
+    /// The draws with each source's stream index chosen by `index_of` (the variance
+    /// decomposition's mixed rows take one source from another row).
+    pub fn draw_with(&self, seed: u64, index_of: impl Fn(SourceId) -> usize) -> Draws {
+        let stream = |id: SourceId| Rng::for_source(seed, index_of(id) as u64, id as u64);
         let mut d = Draws {
             ring_phase_rad: 2.0 * std::f64::consts::PI * stream(SourceId::RingPhase).uniform(),
             ..Draws::default()

@@ -500,7 +500,7 @@ fn with_model<R>(
 
 /// Angular momentum about the CM (z) of the start layout of `p` at spin rate `w`, N m s
 /// (phase and knowledge errors left out: H is what the campaign holds fixed).
-fn angular_momentum(plan: &FlightPlan, p: &SampleParams, w: f64) -> Result<f64, FlightError> {
+pub fn angular_momentum(plan: &FlightPlan, p: &SampleParams, w: f64) -> Result<f64, FlightError> {
     let mut q = plan.clone();
     q.spin_rate_rad_s = w;
     q.start.phase_error_rad = 0.0;
@@ -546,16 +546,20 @@ fn angular_momentum(plan: &FlightPlan, p: &SampleParams, w: f64) -> Result<f64, 
 
 /// The spin rate sample `p` starts at: the plan's (`SpinRate`), or the rate whose start
 /// layout has the reference's angular momentum (`AngularMomentum`: fixed point
-/// ω ← ω H_ref / H(ω), four rounds; the strain's dependence on ω is weak, so each round
-/// gains about two digits), plus the rate knowledge error.
+/// ω ← ω H_ref / H(ω) until H is within 1e-14 of H_ref, at most twelve rounds; the
+/// strain's dependence on ω is weak, so each round gains about two digits), plus the rate knowledge error.
 pub fn spin_rate(plan: &FlightPlan, p: &SampleParams) -> Result<f64, FlightError> {
     let w0 = plan.spin_rate_rad_s;
     let w = match (&plan.start.config.held_fixed, &plan.start.reference) {
         (HeldFixed::AngularMomentum, Some(reference)) if reference != p => {
             let h_ref = angular_momentum(plan, reference, w0)?;
             let mut w = w0;
-            for _ in 0..4 {
-                w *= h_ref / angular_momentum(plan, p, w)?;
+            for _ in 0..12 {
+                let ratio = h_ref / angular_momentum(plan, p, w)?;
+                w *= ratio;
+                if (ratio - 1.0).abs() < 1e-14 {
+                    break;
+                }
             }
             w
         }

@@ -536,9 +536,23 @@ pub fn run_sample(
     let n = sc.campaign.samples;
     let scaling = sc.campaign.variance_scalings_pct[index / n];
     let dev = deviations(sc, index % n, scaling);
-    let p = perturbed(sc, &dev);
     // Error sources (`sources`): their own streams, the same draws at every scaling.
     let draws = sc.errors.draw(sc.campaign.seed, index % n);
+    outcome_of(sc, plan, zero, scaling, dev, &draws, monitor)
+}
+
+/// The outcome of one set of Table 1 deviations and source draws (a campaign sample, or a
+/// row of the variance decomposition's designs).
+pub fn outcome_of(
+    sc: &CaptureScenario,
+    plan: &FlightPlan,
+    zero: &Snapshot,
+    scaling: f64,
+    dev: [f64; 7],
+    draws: &super::sources::Draws,
+    monitor: &dyn Monitor,
+) -> Result<SampleOutcome, CaptureError> {
+    let p = perturbed(sc, &dev);
     let pay = draws.payloads(payloads(sc, zero));
     let f = fly(&draws.plan(plan, &pay), &p, monitor)?;
     let zero_moved = match (draws.payload_on, pay[1]) {

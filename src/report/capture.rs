@@ -509,6 +509,57 @@ fn tip_paths(o: &mut String, paths: &[TipPath]) {
     }
 }
 
+/// The variance decomposition (`capture::decomposition`) as text: per definition and axis,
+/// first-order and total-effect Sobol indices (with standard errors) and the
+/// one-at-a-time share of each input group, and the sums (the remainder 1 - sum S is the
+/// interaction share).
+pub fn decomposition_table(d: &crate::capture::decomposition::Decomposition) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "== Variance decomposition: {} of {} rows ({} flights per row) ==",
+        d.rows,
+        d.rows_asked,
+        2 + 2 * d.groups.len()
+    );
+    for out in &d.outputs {
+        let _ = writeln!(o, "\n{} {}", out.definition.label(), out.axis);
+        let Some(s) = &out.sobol else {
+            let _ = writeln!(o, "  (no variance)");
+            continue;
+        };
+        let _ = writeln!(
+            o,
+            "  {:<22} {:>16} {:>16} {:>8}",
+            "input", "S_i (se)", "S_Ti (se)", "OAT"
+        );
+        for (g, name) in d.groups.iter().enumerate() {
+            let oat = out
+                .one_at_a_time
+                .as_ref()
+                .map_or("-".to_string(), |v| format!("{:.3}", v[g]));
+            let _ = writeln!(
+                o,
+                "  {:<22} {:>7.3} ({:.3}) {:>7.3} ({:.3}) {:>8}",
+                name,
+                s.first_order[g],
+                s.first_order_se[g],
+                s.total_effect[g],
+                s.total_effect_se[g],
+                oat
+            );
+        }
+        let ((s1, e1), (t1, e2)) = (s.first_order_sum(), s.total_effect_sum());
+        let _ = writeln!(
+            o,
+            "  sum S = {s1:.3} +- {e1:.3}, sum S_T = {t1:.3} +- {e2:.3}, interaction 1 - sum S = {:.3}, sd {:.3} m",
+            1.0 - s1,
+            s.variance.sqrt()
+        );
+    }
+    o
+}
+
 impl super::Table for crate::capture::CaptureBench {
     fn table(r: &crate::capture::CaptureResults) -> String {
         capture_table(r)
