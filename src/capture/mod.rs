@@ -26,14 +26,19 @@
 
 mod bench;
 pub mod budget;
+pub mod decomposition;
 pub mod ellipse;
 pub mod error;
 pub mod export;
 pub mod export_check;
 pub mod flight;
 pub mod kinematics;
+pub mod ring;
 pub mod scenario;
 pub mod shard;
+pub mod sobol;
+pub mod sources;
+pub mod start;
 pub mod window;
 
 pub use bench::{CaptureBench, CaptureLive};
