@@ -25,7 +25,7 @@ use crate::integrate::{
 use crate::monitor::Monitor;
 use crate::simd::Isa;
 use crate::tether::{
-    initial_state, BeadSpring, Continuum, EndBody, Environment, FastRk4, ForceModel, InitialShape,
+    BeadSpring, Continuum, EndBody, Environment, FastRk4, ForceModel, InitialShape,
     InitialState, ModelConfig, NotFast, OrbitSpec, Staggered, Stencil, TetherModel, TetherParams,
     TetherProperties, TetherScenario, TetherSystem, DEFAULT_MAX_STEPS,
 };

@@ -32,10 +32,10 @@ pub const RING_Q: f64 = 1.0;
 /// Zero-phase band-pass of `x` (sampled every `dt_s`) around `period_s` (module docs).
 pub fn band_pass(x: &[f64], dt_s: f64, period_s: f64) -> Vec<f64> {
     let w0 = 2.0 * std::f64::consts::PI * dt_s / period_s;
-    let alpha = w0.sin() / (2.0 * RING_Q);
+    let alpha = libm::sin(w0) / (2.0 * RING_Q);
     let a0 = 1.0 + alpha;
     let (b0, b2) = (alpha / a0, -alpha / a0);
-    let (a1, a2) = (-2.0 * w0.cos() / a0, (1.0 - alpha) / a0);
+    let (a1, a2) = (-2.0 * libm::cos(w0) / a0, (1.0 - alpha) / a0);
     let pass = |v: &[f64]| -> Vec<f64> {
         let (mut x1, mut x2, mut y1, mut y2) = (0.0, 0.0, 0.0, 0.0);
         v.iter()

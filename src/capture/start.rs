@@ -188,7 +188,7 @@ pub fn start_state<S: TetherSystem>(
 
 /// `lay` turned by `phase` about its CM (+z).
 fn turned(mut lay: InitialLayout, phase: f64) -> InitialLayout {
-    let (s, c) = phase.sin_cos();
+    let (s, c) = libm::sincos(phase);
     let (cm, vcm) = (lay.cm, lay.v_cm);
     for i in 0..lay.r.len() {
         let dr = rot(sub(lay.r[i], cm), c, s);
@@ -207,7 +207,7 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 /// A straight radial layout turned by `phase`: node i at `d[i]` along e (from the CM at
 /// `base.cm`), stretch `eta[i]`, rigid rotation at `w`.
 fn straight(base: &InitialLayout, d: &[f64], eta: &[f64], w: f64, phase: f64) -> InitialLayout {
-    let (s, c) = phase.sin_cos();
+    let (s, c) = libm::sincos(phase);
     let e = rot([-1.0, 0.0, 0.0], c, s);
     let (cm, vcm) = (base.cm, base.v_cm);
     let mut lay = base.clone();
@@ -224,7 +224,7 @@ fn straight(base: &InitialLayout, d: &[f64], eta: &[f64], w: f64, phase: f64) ->
 /// vertical at radius r: μ/r³ (3 cos² φ − 1) (the gravity-gradient term, linearised; 2 μ/r³
 /// along the radial, 1.3 % of ω² for Table 2 at perigee).
 pub fn tidal_rate2(mu: f64, r: f64, phase: f64) -> f64 {
-    let c = phase.cos();
+    let c = libm::cos(phase);
     mu / (r * r * r) * (3.0 * c * c - 1.0)
 }
 
@@ -295,7 +295,7 @@ fn residual<S: TetherSystem>(
     let y = model.state_from(&lay);
     let mut dy = vec![0.0; y.len()];
     model.rhs(0.0, &y, &mut dy);
-    let (s, c) = phase.sin_cos();
+    let (s, c) = libm::sincos(phase);
     let e = rot([-1.0, 0.0, 0.0], c, s);
     let dof = model.dof_per_node();
     let masses = model.node_masses();
@@ -421,7 +421,7 @@ fn add_ring<S: TetherSystem>(
     let u: Vec<f64> = lay
         .s
         .iter()
-        .map(|&s| (k * s).cos() - mu0 * (k * s).sin())
+        .map(|&s| libm::cos(k * s) - mu0 * libm::sin(k * s))
         .collect();
     let uc = u.iter().zip(masses).map(|(a, m)| a * m).sum::<f64>() / mt;
     let n = u.len();
@@ -431,7 +431,7 @@ fn add_ring<S: TetherSystem>(
         let l = (c[0] * c[0] + c[1] * c[1]).sqrt();
         [c[0] / l, c[1] / l]
     };
-    let (cp, sp) = (psi.cos(), psi.sin());
+    let (cp, sp) = (libm::cos(psi), libm::sin(psi));
     for i in 0..n {
         let q = (u[i] - uc) / tip * amplitude_m;
         lay.r[i][0] += q * cp * e[0];
