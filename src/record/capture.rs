@@ -457,3 +457,44 @@ impl Record for CaptureBench {
         Ok(Box::new(CaptureRecording::create(out, s)?))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 18 item 16: the windows were drawn as 15:1 slivers. Drawn with the stated
+    /// stretch, every window of the quick campaign is at most 4:1 (the 1-2-5 steps leave up
+    /// to 1.5 × 2.5), and a window that is not elongated keeps equal metres.
+    #[test]
+    fn windows_are_drawn_wide_enough_to_read() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let s = crate::scenario::load(&root.join("scenarios/capture_quick.ron")).unwrap();
+        let crate::catalogue::Results::Capture(r) =
+            crate::catalogue::run(&s, &crate::monitor::NoMonitor)
+        else {
+            panic!("not a capture result");
+        };
+        let mut stretched = 0;
+        for (k, d) in Definition::ALL.iter().enumerate() {
+            let f = window_stretch(&r, k);
+            assert!(
+                f[0] == 1.0 || f[1] == 1.0,
+                "{d:?}: one axis keeps its metres"
+            );
+            let mut ext = [0.0f64; 2];
+            for w in r.windows.iter().filter(|w| w.definition == *d) {
+                if let Some(e) = &w.covariance {
+                    for p in outline(e.mean_m, e.a_m, e.b_m, e.theta_deg, 48) {
+                        for i in 0..2 {
+                            ext[i] = ext[i].max((p[i] * f[i]).abs());
+                        }
+                    }
+                }
+            }
+            let aspect = ext[0].max(ext[1]) / ext[0].min(ext[1]);
+            assert!(aspect <= 4.0, "{d:?}: drawn {aspect:.1}:1 with {f:?}");
+            stretched += (f != [1.0, 1.0]) as usize;
+        }
+        assert!(stretched >= 1, "the quick campaign's windows are elongated");
+    }
+}

@@ -995,7 +995,9 @@ fn live(f: &mut Frame, area: Rect, app: &Screen) {
                 let mut two: Vec<(usize, &SeriesRow)> = lo.into_iter().chain(hi).collect();
                 two.sort_by_key(|p| p.0);
                 two.dedup_by_key(|p| p.0);
-                two.into_iter().map(|(_, r)| (r.t_s, fx(r))).collect::<Vec<_>>()
+                two.into_iter()
+                    .map(|(_, r)| (r.t_s, fx(r)))
+                    .collect::<Vec<_>>()
             })
             .collect::<Vec<_>>()
     };
