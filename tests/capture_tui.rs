@@ -34,10 +34,10 @@ fn tui_capture_views_after_a_campaign() {
     }
     // Issue 18 item 13: at 80×24 every number is the 160-column one rounded, none cut (the
     // event table's "15." for 15.14 s).
-    for k in 0..CAPTURE_VIEWS.len() {
+    for (k, view) in CAPTURE_VIEWS.iter().enumerate() {
         app.view_mut().view = k;
         let bad = numbers_uncut(&screen(&app, 80, 24), &screen(&app, 160, 24));
-        assert!(bad.is_empty(), "{}: {bad:#?}", CAPTURE_VIEWS[k]);
+        assert!(bad.is_empty(), "{view}: {bad:#?}");
     }
     // Item 12: Ellipses (view 2) and Set-up (view 6) scroll with j/k, PgUp/PgDn, g/G and
     // say so; G reaches the last line (the goodness-of-fit rows, the warnings).

@@ -65,10 +65,10 @@ fn tui_quadtrap_shot_views() {
         }
     }
     // Issue 18 item 13: the numbers at 80×24 are the 160-column ones rounded, none cut.
-    for k in 0..QUADTRAP_VIEWS.len() {
+    for (k, view) in QUADTRAP_VIEWS.iter().enumerate() {
         app.view_mut().view = k;
         let bad = numbers_uncut(&screen(&app, 80, 24), &screen(&app, 160, 24));
-        assert!(bad.is_empty(), "{}: {bad:#?}", QUADTRAP_VIEWS[k]);
+        assert!(bad.is_empty(), "{view}: {bad:#?}");
     }
     // The tab's keys: step, play (ticks advance the frame), zoom.
     app.view_mut().view = 1;

@@ -539,16 +539,15 @@ impl App {
                     None => 0,
                 };
             }
-            KeyCode::Enter => match self.picker_entries(&p.filter).get(p.sel) {
-                Some(&i) => {
+            KeyCode::Enter => {
+                if let Some(&i) = self.picker_entries(&p.filter).get(p.sel) {
                     self.select(i);
                     if self.entries[i].loaded.is_ok() {
                         self.start_run();
                     }
                     return;
                 }
-                None => {}
-            },
+            }
             KeyCode::Char('?') => self.help = true,
             KeyCode::Char(ch) if !ctrl => {
                 p.filter.push(ch);
