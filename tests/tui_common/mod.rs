@@ -140,8 +140,9 @@ pub fn numbers_uncut(narrow: &str, wide: &str) -> Vec<String> {
         if label == "\u{2800}" {
             continue;
         }
-        // The scroll position tag depends on the height shown, not on the data.
-        if label == "rows" || label.ends_with("rows of") {
+        // The scroll position tag and a canvas's stretch ("not to scale: y ×8.45") depend on
+        // the room shown, not on the data.
+        if label == "rows" || label.ends_with("rows of") || label.ends_with("to scale") {
             continue;
         }
         // A number with no label (a wrapped row's continuation) may be any of the wide's.
