@@ -432,12 +432,12 @@ fn add_ring<S: TetherSystem>(
         [c[0] / l, c[1] / l]
     };
     let (cp, sp) = (psi.cos(), psi.sin());
-    for i in 0..n {
-        let q = (u[i] - uc) / tip * amplitude_m;
-        lay.r[i][0] += q * cp * e[0];
-        lay.r[i][1] += q * cp * e[1];
-        lay.v[i][0] -= q * w1 * sp * e[0];
-        lay.v[i][1] -= q * w1 * sp * e[1];
+    for ((ui, r), v) in u.iter().zip(lay.r.iter_mut()).zip(lay.v.iter_mut()) {
+        let q = (ui - uc) / tip * amplitude_m;
+        r[0] += q * cp * e[0];
+        r[1] += q * cp * e[1];
+        v[0] -= q * w1 * sp * e[0];
+        v[1] -= q * w1 * sp * e[1];
     }
 }
 
