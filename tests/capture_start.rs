@@ -404,7 +404,11 @@ fn windows_from_each_start_quick() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(40);
+    let only = std::env::var("MXER_QUICK_ONLY").unwrap_or_default();
     for (state, held) in starts {
+        if !format!("{state:?}").contains(&only) {
+            continue;
+        }
         let mut s = ring_scenario(state);
         s.start.held_fixed = held;
         s.campaign.samples = n;

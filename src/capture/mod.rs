@@ -3,8 +3,11 @@
 //!
 //! Each sample is a run of the tether engine (`crate::tether`): the section C system of
 //! Table 2 with the Table 1 parameters dispersed (normal, sigma = 1/3 of the maximum
-//! variation, read as percent), started one facility orbit before capture in uniform 0.4 %
-//! strain with the CM at perigee, and flown to the end of the closest-approach search.
+//! variation, read as percent), started one facility orbit before capture with the CM at
+//! perigee (by default in the report's uniform 0.4 % strain; the quasi-static, settled and
+//! residual-ring starts and the spin-rate or angular-momentum convention are in `start`),
+//! and flown to the end of the closest-approach search. Error sources beyond Table 1 are in
+//! `sources`, the ring's definition in `ring`, the Sobol decomposition in `decomposition`.
 //! Samples go through the shared campaign runner (`crate::campaign`: per-index streams,
 //! index order, failures kept, shards). The three capture definitions (EOP, CAP, ORB) come
 //! from one flight per sample, located on the integrator's dense output

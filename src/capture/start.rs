@@ -402,7 +402,8 @@ fn solve_dense(a: &mut [f64], b: &mut [f64], k: usize) -> Option<Vec<f64>> {
 /// The first axial mode of a bar with end masses (`closed_form::longitudinal_period`'s
 /// u = cos ks − μ0 sin ks, μ0 = m0 k / ρA), its mass-weighted mean removed (the CM stays),
 /// scaled so the tip moves `amplitude_m` from the CM, at phase `psi`: δd = A cos ψ u,
-/// δv = −A ω1 sin ψ u along the tether.
+/// δv = −A ω1 sin ψ u along the tether; the rigid rotation then re-set to the rate that
+/// keeps the quasi-static layout's angular momentum.
 fn add_ring<S: TetherSystem>(
     ts: &TetherScenario,
     model: &S,
@@ -432,13 +433,42 @@ fn add_ring<S: TetherSystem>(
         [c[0] / l, c[1] / l]
     };
     let (cp, sp) = (psi.cos(), psi.sin());
-    for ((ui, r), v) in u.iter().zip(lay.r.iter_mut()).zip(lay.v.iter_mut()) {
+    // The angular momentum about the CM before the ring: the ring keeps it (a stretched
+    // tether spins slower), so the mean spin rate over a ring cycle stays the quasi-static
+    // one to first order in the amplitude, whatever the phase.
+    let (cm, vcm) = (lay.cm, lay.v_cm);
+    let h = |lay: &InitialLayout| -> f64 {
+        masses
+            .iter()
+            .zip(lay.r.iter().zip(&lay.v))
+            .map(|(m, (r, v))| {
+                let (p, q) = (sub(*r, cm), sub(*v, vcm));
+                m * (p[0] * q[1] - p[1] * q[0])
+            })
+            .sum()
+    };
+    let h0 = h(lay);
+    for (ui, r) in u.iter().zip(lay.r.iter_mut()) {
         let q = (ui - uc) / tip * amplitude_m;
         r[0] += q * cp * e[0];
         r[1] += q * cp * e[1];
-        v[0] -= q * w1 * sp * e[0];
-        v[1] -= q * w1 * sp * e[1];
     }
+    let inertia: f64 = masses
+        .iter()
+        .zip(&lay.r)
+        .map(|(m, r)| {
+            let p = sub(*r, cm);
+            m * (p[0] * p[0] + p[1] * p[1])
+        })
+        .sum();
+    let w = h0 / inertia;
+    for ((ui, r), v) in u.iter().zip(&lay.r).zip(lay.v.iter_mut()) {
+        let q = (ui - uc) / tip * amplitude_m;
+        let p = sub(*r, cm);
+        v[0] = vcm[0] - w * p[1] - q * w1 * sp * e[0];
+        v[1] = vcm[1] + w * p[0] - q * w1 * sp * e[1];
+    }
+    debug_assert!((h(lay) - h0).abs() <= 1e-9 * h0.abs());
 }
 
 /// The settled start (module docs): the uniform layout at −`settle_s` on the CM's Kepler
