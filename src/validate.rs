@@ -21,6 +21,18 @@ pub struct Violation {
     pub hint: String,
 }
 
+/// A number as a message shows it: Rust's shortest form that parses back, in scientific
+/// notation when that is shorter (1e300 is `1e300`, not 301 digits; 0.5 stays `0.5`).
+pub fn shown(x: f64) -> String {
+    let plain = format!("{x}");
+    let sci = format!("{x:e}");
+    if sci.len() < plain.len() {
+        sci
+    } else {
+        plain
+    }
+}
+
 impl fmt::Display for Violation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
@@ -97,18 +109,23 @@ impl Checker {
     /// (e.g. `"m"`, `"s"`, `""`). Returns whether it passed.
     pub fn finite_in(&mut self, field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> bool {
         let range = if unit.is_empty() {
-            format!("a finite number in [{lo}, {hi}]")
+            format!("a finite number in [{}, {}]", shown(lo), shown(hi))
         } else {
-            format!("a finite number in [{lo}, {hi}] {unit}")
+            format!("a finite number in [{}, {}] {unit}", shown(lo), shown(hi))
         };
         if value.is_nan() {
             self.fail(field, "is NaN", range, "write a number");
             false
         } else if !value.is_finite() {
-            self.fail(field, format!("is {value}"), range, "write a finite number");
+            self.fail(
+                field,
+                format!("is {}", shown(value)),
+                range,
+                "write a finite number",
+            );
             false
         } else if value < lo || value > hi {
-            self.fail(field, format!("is {value}"), range, "");
+            self.fail(field, format!("is {}", shown(value)), range, "");
             false
         } else {
             true
@@ -126,7 +143,7 @@ impl Checker {
             let problem = if value.is_nan() {
                 "is NaN".to_string()
             } else {
-                format!("is {value}")
+                format!("is {}", shown(value))
             };
             self.fail(field, problem, expected, "");
             false

@@ -2,9 +2,30 @@
 
 use crate::check::{CheckLine, Rule};
 
-/// `Some(x)` to `decimals`, `None` as "-".
+/// `Some(x)` to `decimals`, `None` as "-"; a number of 1e9 or more in scientific notation
+/// (1e300 to 3 decimals was 304 characters).
 pub fn fmt_opt(v: Option<f64>, decimals: usize) -> String {
-    v.map_or("-".to_string(), |x| format!("{x:.decimals$}"))
+    v.map_or("-".to_string(), |x| {
+        if x.abs() >= 1e9 {
+            format!("{x:.decimals$e}")
+        } else {
+            format!("{x:.decimals$}")
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn large_numbers_stay_short() {
+        assert_eq!(super::fmt_opt(Some(1e300), 3), "1.000e300");
+        assert_eq!(super::fmt_opt(Some(0.1234), 3), "0.123");
+        assert_eq!(super::sig(1e300), "1.00000e300");
+        assert_eq!(crate::validate::shown(1e300), "1e300");
+        assert_eq!(crate::validate::shown(0.5), "0.5");
+        assert_eq!(crate::validate::shown(1e12), "1e12");
+        assert_eq!(crate::validate::shown(12.0), "12");
+    }
 }
 
 /// Significant-figure formatting for engineering numbers (6 significant digits).

@@ -124,6 +124,19 @@ fn orbit_setup(o: &mut String, g: &crate::tether::OrbitSetup) {
         "  payload orbit for the run's rate: radius {:.3} m, speed {:.6} m/s",
         g.payload_radius_m, g.payload_speed_m_s
     );
+    // The claims are the report's MXER facility's (Table 3 / section C Table 2: its orbit
+    // and payload); a tether on another orbit has no payload to meet (issue 18 item 8: case
+    // 6 printed "tip radius − payload radius 132,168 m").
+    let k = &g.mu_printed.orbit;
+    if k.perigee_radius_m != p.perigee_radius_m || k.apogee_radius_m != p.apogee_radius_m {
+        let _ = writeln!(
+            o,
+            "report's rendezvous claims: not shown (they are about the report's facility orbit, \
+             perigee {:.0} m, apogee {:.0} m, and its payload; this scenario's orbit is another)",
+            p.perigee_radius_m, p.apogee_radius_m
+        );
+        return;
+    }
     let _ = writeln!(o, "report's claims (checked, not gating):");
     for ch in &g.claims {
         let _ = writeln!(
