@@ -409,3 +409,75 @@ fn capture_work_is_limited_up_front_or_during_the_run() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `mxer check` of `text` written to a file in `d`: (exit code, stderr).
+fn check_text(d: &Path, name: &str, text: &str) -> (Option<i32>, String) {
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    let o = mxer().arg("check").arg(&p).output().unwrap();
+    (o.status.code(), stderr(&o))
+}
+
+#[test]
+fn messages_say_what_is_wrong() {
+    let d = tmp("messages");
+    let quick = std::fs::read_to_string(scenarios().join("capture_quick.ron")).unwrap();
+    // `nodes: 100.5` said only "Expected comma".
+    let (code, e) = check_text(&d, "n.ron", &quick.replace("nodes: 13", "nodes: 100.5"));
+    assert_eq!(code, Some(2));
+    assert!(
+        e.contains(":48:19: field `model.nodes`: wants an integer (a whole number)"),
+        "{e}"
+    );
+    // "`lenght_m`in": the missing space.
+    let case6 = std::fs::read_to_string(scenarios().join("case6.ron")).unwrap();
+    let (code, e) = check_text(&d, "l.ron", &case6.replace("length_m:", "lenght_m:"));
+    assert_eq!(code, Some(2));
+    assert!(e.contains("`lenght_m` in `TetherProperties`"), "{e}");
+    // `convergence: 100` with 12 samples was cut to 12 without a word.
+    let (code, e) = check_text(
+        &d,
+        "c.ron",
+        &quick.replace(
+            "convergence: Some((samples: 3))",
+            "convergence: Some((samples: 100))",
+        ),
+    );
+    assert_eq!(code, Some(2));
+    assert!(
+        e.contains("`convergence.samples` is 100, more than the campaign's 12 samples"),
+        "{e}"
+    );
+    // 1e300 printed as 301 digits.
+    let (code, e) = check_text(
+        &d,
+        "big.ron",
+        &case6.replace("length_m: 10000.0", "length_m: -1e300"),
+    );
+    assert_eq!(code, Some(2));
+    assert!(e.contains("is -1e300") && e.len() < 2000, "{e}");
+    // `samples: 1`: the ellipse tables say why they are empty.
+    let one = quick
+        .replace("samples: 12,", "samples: 1,")
+        .replace("convergence: Some((samples: 3))", "convergence: None");
+    std::fs::write(d.join("one.ron"), one).unwrap();
+    let o = mxer().arg("run").arg(d.join("one.ron")).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("no ellipse: 1 sample(s) in this window; an ellipse needs at least 3"),
+        "{out}"
+    );
+    // Case 6 (no payload) does not get the rendezvous claim lines.
+    let o = mxer()
+        .arg("run")
+        .arg(scenarios().join("case6.ron"))
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!out.contains("tip radius − payload radius"), "{out}");
+    assert!(
+        out.contains("report's rendezvous claims: not shown"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}

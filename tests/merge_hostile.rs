@@ -252,3 +252,57 @@ fn an_interrupted_run_resumed_merges_to_the_bits_of_one_uninterrupted_run() {
         "{e}"
     );
 }
+
+#[test]
+fn shipped_campaigns_fit_the_work_limit_and_the_report_scale_does_not() {
+    use mxer::capture::budget;
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if !p
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .starts_with("capture")
+        {
+            continue;
+        }
+        let Ok(Scenario::Capture(s)) = mxer::scenario::load(&p) else {
+            continue;
+        };
+        budget::check_flight(&s).unwrap();
+        let e = budget::estimate(&s, s.total_samples()).unwrap();
+        assert!(
+            e.units < budget::CONFIRM_UNITS,
+            "{}: {}",
+            p.display(),
+            e.text()
+        );
+        n += 1;
+    }
+    assert!(n >= 3, "{n} capture scenarios");
+    // The report campaign at 100,000 samples per scaling: steps x nodes x flights, counted
+    // independently: ceil((T + pi/omega) / dt) steps of 100 nodes, 300,000 samples + extras.
+    let mut s = match mxer::scenario::load(&dir.join("capture_table2.ron")).unwrap() {
+        Scenario::Capture(s) => *s,
+        _ => unreachable!(),
+    };
+    s.campaign.samples = 100_000;
+    let (tc, w) = mxer::capture::window::timing(&s).unwrap();
+    let steps = ((tc + w) / s.model.integrator.dt_s).ceil();
+    let e = budget::estimate(&s, s.total_samples()).unwrap();
+    assert_eq!(e.steps_per_flight, Some(steps));
+    assert!(
+        e.flights > 300_000.0 && e.flights < 300_100.0,
+        "{}",
+        e.flights
+    );
+    assert!((e.units / (steps * 100.0 * e.flights) - 1.0).abs() < 1e-12);
+    let hours = e.core_seconds() / 3600.0;
+    assert!(
+        hours > 10.0 && e.units > budget::CONFIRM_UNITS,
+        "{}",
+        e.text()
+    );
+}
