@@ -22,11 +22,12 @@ pub struct Violation {
 }
 
 /// A number as a message shows it: Rust's shortest form that parses back, in scientific
-/// notation when that is shorter (1e300 is `1e300`, not 301 digits; 0.5 stays `0.5`).
+/// notation when that is over 12 characters and the scientific form shorter (1e300 is
+/// `1e300`, not 301 digits; -10000 and 0.5 stay as they are).
 pub fn shown(x: f64) -> String {
     let plain = format!("{x}");
     let sci = format!("{x:e}");
-    if sci.len() < plain.len() {
+    if plain.len() > 12 && sci.len() < plain.len() {
         sci
     } else {
         plain

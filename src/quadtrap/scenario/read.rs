@@ -44,7 +44,19 @@ pub fn resolve_window_export(
         let path = dir.join(&*file);
         // Through the capped reader: a FIFO or a device is refused, not read forever.
         let text = crate::files::read_text(&path, crate::files::DATA_CAP_BYTES, "window exports")
-            .map_err(|e| invalid(format!("{field}.file"), e.problem(), &e.hint()))?;
+            .map_err(|e| {
+            let problem = e.problem();
+            let why = problem
+                .strip_prefix(&format!("{}: ", path.display()))
+                .unwrap_or(&problem);
+            let problem = format!("{}: cannot read the window export ({why})", path.display());
+            match e {
+                crate::files::FileError::Missing { .. } => {
+                    invalid(format!("{field}.file"), problem, "")
+                }
+                _ => invalid(format!("{field}.file"), problem, &e.hint()),
+            }
+        })?;
         let e = crate::capture::export::from_json(&text, &path.display().to_string())
             .map_err(|e| invalid(format!("{field}.file"), e.problem(), e.hint()))?;
         let win = e.window(definition, *variance_scale_pct).ok_or_else(|| {
