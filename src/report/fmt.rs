@@ -14,20 +14,6 @@ pub fn fmt_opt(v: Option<f64>, decimals: usize) -> String {
     })
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn large_numbers_stay_short() {
-        assert_eq!(super::fmt_opt(Some(1e300), 3), "1.000e300");
-        assert_eq!(super::fmt_opt(Some(0.1234), 3), "0.123");
-        assert_eq!(super::sig(1e300), "1.00000e300");
-        assert_eq!(crate::validate::shown(1e300), "1e300");
-        assert_eq!(crate::validate::shown(0.5), "0.5");
-        assert_eq!(crate::validate::shown(1e12), "1e12");
-        assert_eq!(crate::validate::shown(12.0), "12");
-    }
-}
-
 /// Significant-figure formatting for engineering numbers (6 significant digits).
 pub fn sig(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
@@ -61,4 +47,18 @@ pub fn check_line(k: &CheckLine) -> String {
         format!(" — {}", k.basis)
     };
     format!("{tag}  {}: {}{u} ({bound}){basis}", k.name, sig(k.measured))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn large_numbers_stay_short() {
+        assert_eq!(super::fmt_opt(Some(1e300), 3), "1.000e300");
+        assert_eq!(super::fmt_opt(Some(0.1234), 3), "0.123");
+        assert_eq!(super::sig(1e300), "1.00000e300");
+        assert_eq!(crate::validate::shown(1e300), "1e300");
+        assert_eq!(crate::validate::shown(0.5), "0.5");
+        assert_eq!(crate::validate::shown(1e12), "1e12");
+        assert_eq!(crate::validate::shown(12.0), "12");
+    }
 }
