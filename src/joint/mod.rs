@@ -85,6 +85,26 @@ pub struct JointResults {
     pub cancelled: bool,
 }
 
+impl JointResults {
+    /// The title: "Spatial joint: <name>", without doubling a name that already starts with
+    /// the workbench's title.
+    pub fn title(&self) -> String {
+        let name = self.name.trim();
+        let head = "spatial joint";
+        let stripped = match name.get(..head.len()) {
+            Some(h) if h.eq_ignore_ascii_case(head) => name[head.len()..]
+                .trim_start_matches([':', ' ', '-', '—'])
+                .trim(),
+            _ => name,
+        };
+        if stripped.is_empty() {
+            "Spatial joint".to_string()
+        } else {
+            format!("Spatial joint: {stripped}")
+        }
+    }
+}
+
 fn v(x: &kinematics::V3) -> [f64; 3] {
     [x.x, x.y, x.z]
 }

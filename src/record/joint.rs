@@ -125,7 +125,7 @@ pub fn layout(r: &JointResults) -> Node {
         let mut plots: Vec<Node> = vec![
             plot_view(
                 &format!(
-                    "worst actuator torque (lbf·in) vs azimuth (deg), {:.0} lbf·ft ⊥ pointing, tilt {}°",
+                    "worst actuator torque (lbf·in) vs azimuth (deg), {:.0} lbf·ft ⊥ pointing, tilt {}°; {LEGS}",
                     l.moment_lbf_in / 12.0,
                     l.tilt_deg
                 ),
@@ -133,7 +133,7 @@ pub fn layout(r: &JointResults) -> Node {
             )
             .into(),
             plot_view(
-                "worst joint force per leg (lbf) vs azimuth (deg)",
+                &format!("worst joint force per leg (lbf) vs azimuth (deg); {LEGS}"),
                 "/loads/force_plot",
             )
             .into(),
@@ -141,7 +141,10 @@ pub fn layout(r: &JointResults) -> Node {
         if l.map.is_some() {
             plots.push(
                 plot_view(
-                    "workspace map: worst torque over azimuth (lbf·in) vs tilt (deg), singularity-free",
+                    &format!(
+                        "workspace map: worst torque over azimuth (lbf·in) vs tilt (deg), singularity-free, plunge {:.3}",
+                        l.map.as_ref().map_or(0.0, |m| m.levels[m.sweep_level].plunge)
+                    ),
                     "/loads/tilt_plot",
                 )
                 .into(),
@@ -153,7 +156,7 @@ pub fn layout(r: &JointResults) -> Node {
     if r.thrust.is_some() {
         last.push(
             plot_view(
-                "thrust from torques: amplification k (thrust error per torque error) vs tilt (deg), worst and best azimuth",
+                "thrust from torques: amplification k (thrust error per torque error) vs tilt (deg); red worst azimuth, green best",
                 "/thrust/plot",
             )
             .into(),
@@ -169,7 +172,10 @@ pub fn layout(r: &JointResults) -> Node {
     Node::horizontal([left, Node::vertical(rows)]).with_shares([1.0, 1.6])
 }
 
-/// A 2D view of a [`Plot`]: its frame, the tick labels left and below, the legend right.
+/// The legs' colours, for the plots' titles (the plots carry no legend labels).
+const LEGS: &str = "red leg 1, green leg 2, blue leg 3";
+
+/// A 2D view of a [`Plot`]: its frame and the tick labels left and below.
 fn plot_view(name: &str, origin: &str) -> View {
     View::spatial2d(name, origin).with_bounds2d([-80.0, W + 120.0], [-H - 25.0, 35.0])
 }
@@ -202,9 +208,10 @@ impl Plot {
             (-(y - self.y[0]) / (self.y[1] - self.y[0]) * H) as f32,
         ]
     }
-    /// Round tick values covering [lo, hi], about five of them.
+    /// Round tick values covering [lo, hi], at most four of them (labels stay apart at the
+    /// default view size: ≥ H/4 plot units).
     fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-        let raw = (hi - lo) / 5.0;
+        let raw = (hi - lo) / 3.0;
         let mag = 10f64.powf(raw.log10().floor());
         let step = [1.0, 2.0, 2.5, 5.0, 10.0]
             .iter()
@@ -281,7 +288,7 @@ impl Plot {
                 .with_colors([grey])
                 .with_radii([rerun::Radius::new_ui_points(0.5)]),
         )?;
-        for (k, (name, col, pts)) in series.iter().enumerate() {
+        for (k, (_, col, pts)) in series.iter().enumerate() {
             let strip: Vec<[f32; 2]> = pts
                 .iter()
                 .filter(|p| p.1.is_finite())
@@ -293,15 +300,8 @@ impl Plot {
                     .with_colors([*col])
                     .with_radii([rerun::Radius::new_ui_points(1.5)]),
             )?;
-            // The legend: a labelled dot per series, stacked right of the frame.
-            let p = self.at(self.x[1], self.y[1]);
-            r.log_static(
-                &format!("{root}/legend{k}"),
-                &rerun::Points2D::new([[p[0] + 30.0, p[1] + 12.0 + 28.0 * k as f32]])
-                    .with_labels([name.clone()])
-                    .with_colors([*col])
-                    .with_radii([rerun::Radius::new_ui_points(4.0)]),
-            )?;
+            // No legend labels in the plot (they overlapped each other and the curves at
+            // the default view size): the view's title names each colour.
         }
         Ok(())
     }
@@ -609,7 +609,7 @@ fn log_load_plots(r: &mut Recorder, g: &Geometry, l: &LoadsResult) -> Result<(),
             .flat_map(|x| x.2.iter().map(|p| p.1))
             .fold(0.0_f64, f64::max)
     };
-    let az_ticks = [0.0, 90.0, 180.0, 270.0, 360.0];
+    let az_ticks = [0.0, 120.0, 240.0, 360.0];
     let tq = pick(|s| s.torque_lbf_in);
     Plot::new([0.0, 360.0], [0.0, top(&tq)]).draw(r, "loads/torque_plot", &az_ticks, "°", &tq)?;
     let fo = pick(|s| s.joint_force_lbf);
@@ -622,8 +622,8 @@ fn log_load_plots(r: &mut Recorder, g: &Geometry, l: &LoadsResult) -> Result<(),
             .collect();
         let tmax = pts.last().map_or(90.0, |p| p.0).max(1.0);
         let hi = pts.iter().fold(0.0_f64, |a, p| a.max(p.1));
-        let xt: Vec<f64> = (0..=6)
-            .map(|k| 15.0 * k as f64)
+        let xt: Vec<f64> = (0..=3)
+            .map(|k| 30.0 * k as f64)
             .filter(|t| *t <= tmax + 1e-9)
             .collect();
         Plot::new([0.0, tmax], [0.0, hi]).draw(
@@ -666,8 +666,8 @@ fn log_thrust_plot(r: &mut Recorder, t: &ThrustResult) -> Result<(), super::LogE
     let best: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
     let tmax = worst.last().map_or(90.0, |p| p.0).max(1.0);
     let hi = worst.iter().fold(1.0_f64, |a, p| a.max(p.1));
-    let xt: Vec<f64> = (0..=8)
-        .map(|k| 15.0 * k as f64)
+    let xt: Vec<f64> = (0..=4)
+        .map(|k| 30.0 * k as f64)
         .filter(|x| *x <= tmax + 1e-9)
         .collect();
     Plot::new([0.0, tmax], [0.0, hi.ceil()]).draw(

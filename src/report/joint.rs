@@ -515,7 +515,7 @@ fn thrust(o: &mut String, t: &ThrustResult) {
 fn design(o: &mut String, r: &JointResults) {
     let d = &r.design;
     let u = &d.length_unit;
-    let _ = writeln!(o, "Spatial joint: {}", r.name);
+    let _ = writeln!(o, "{}", r.title());
     if !r.source.is_empty() {
         let _ = writeln!(o, "source: {}", r.source);
     }

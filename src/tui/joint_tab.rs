@@ -40,9 +40,10 @@ pub mod key {
     pub const PLUNGE_IN: u16 = 6;
     pub const STOP: u16 = 7;
     pub const HOME: u16 = 8;
+    pub const TARGET: u16 = 9;
 }
 
-const KEYS: [TabKey; 8] = [
+const KEYS: [TabKey; 9] = [
     TabKey::new(
         KeyCode::Char('w'),
         "w",
@@ -66,6 +67,12 @@ const KEYS: [TabKey; 8] = [
         "stop: all rates to zero",
     ),
     TabKey::new(KeyCode::Char('b'), "b", key::HOME, "back to the home pose"),
+    TabKey::new(
+        KeyCode::Char('t'),
+        "t",
+        key::TARGET,
+        "fly to the pose selected in the Poses view",
+    ),
 ];
 
 /// The joint tab.
@@ -119,7 +126,7 @@ impl Tab for JointTab {
         &KEYS
     }
     fn hint(&self) -> &'static str {
-        "w/s a/d e/c:joystick Space:stop b:home"
+        "w/s a/d e/c:joystick Space:stop b:home t:fly to pose"
     }
     fn on_select(&mut self, entry: usize, _v: &mut TabView, ctx: &Ctx) {
         self.results = None;
@@ -159,7 +166,7 @@ impl Tab for JointTab {
             key::YAW_RIGHT => op.nudge(JAxis::Yaw, 1.0),
             key::PLUNGE_OUT => op.nudge(JAxis::Plunge, 1.0),
             key::PLUNGE_IN => op.nudge(JAxis::Plunge, -1.0),
-            key::STOP => op.stop(),
+            key::STOP => op.halt(),
             key::HOME => {
                 let (g, s, m, p) = (op.geometry.clone(), op.spec.clone(), op.margin, op.plunge);
                 if let Some(h) = Operator::new(g, s, m, p) {
@@ -169,18 +176,32 @@ impl Tab for JointTab {
                     op.theta = theta;
                 }
             }
+            key::TARGET => {
+                let target = self.results.as_ref().and_then(|r| r.poses.get(v.sel(1)));
+                let msg = match target {
+                    None => "t flies to a pose of the Poses view: run the scenario, pick a row (view 2, j/k)".to_string(),
+                    Some(p) => match (p.tilt_deg, p.azimuth_deg, p.plunge) {
+                        (Some(t), Some(a), Some(pl)) => match self.operator.as_mut().map(|op| op.fly_to(t, a, pl)) {
+                            Some(Ok(())) => format!("flying to tilt {t:.2}° az {a:.2}° plunge {pl:.4} ({})", p.input),
+                            Some(Err(why)) => format!("cannot fly to {}: {why}", p.input),
+                            None => String::new(),
+                        },
+                        _ => format!("cannot fly to {}: out of reach", p.input),
+                    },
+                };
+                v.view = 0;
+                self.last_tick = None;
+                return Cmd::Status(msg);
+            }
             _ => return Cmd::None,
         }
         // Keys act on the Joint view: show it.
         v.view = 0;
         self.last_tick = None;
-        let op = self.operator.as_ref().expect("set above");
-        Cmd::Status(format!(
-            "rates: pitch {:+.1}°/s yaw {:+.1}°/s plunge {:+.4}/s",
-            op.rates[0].to_degrees(),
-            op.rates[1].to_degrees(),
-            op.rates[2]
-        ))
+        // The live rates and any stop are on the Joint view's operator panel (redrawn on
+        // every tick); the status line only echoes the key, so it never goes stale.
+        let k = KEYS.iter().find(|k| k.id == id).map_or("", |k| k.describe);
+        Cmd::Status(format!("{k}: live rates and stops in the operator panel"))
     }
     fn on_done(&mut self, out: JobOut, entry: Option<usize>, v: &TabView) -> String {
         let status = done_status(out.results.as_ref(), out.recorded.as_ref());
@@ -196,6 +217,8 @@ impl Tab for JointTab {
         match view {
             1 => r.poses.len(),
             2 => r.workspace.as_ref().map_or(0, |w| w.levels.len()),
+            // The Thrust view scrolls its tilt rows (the selection is the top row shown).
+            5 => r.thrust.as_ref().map_or(0, |t| t.cells.len()),
             _ => 0,
         }
     }
@@ -206,7 +229,7 @@ impl Tab for JointTab {
             2 => draw_workspace(f, area, self, v.sel(2), ctx),
             3 => draw_tracking(f, area, self, ctx),
             4 => draw_loads(f, area, self, ctx),
-            _ => draw_thrust(f, area, self, ctx),
+            _ => draw_thrust(f, area, self, v.sel(5), ctx),
         }
     }
     fn tick_interval(&self) -> Option<Duration> {
@@ -265,7 +288,10 @@ fn draw_joint(f: &mut Frame, area: Rect, tab: &JointTab) {
         );
         return;
     };
-    let [pics, info] = Layout::vertical([Constraint::Min(6), Constraint::Length(6)]).areas(area);
+    // Six lines of state, framed.
+    let info_h = 8;
+    let [pics, info] =
+        Layout::vertical([Constraint::Min(6), Constraint::Length(info_h)]).areas(area);
     let [left, right] =
         Layout::horizontal([Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)]).areas(pics);
     let g = &op.geometry;
@@ -336,19 +362,44 @@ fn draw_joint(f: &mut Frame, area: Rect, tab: &JointTab) {
         .map(|p| crate::joint::kinematics::measures(g, &op.theta, &p));
     let deg = |x: f64| x.to_degrees();
     let readings = g.readings(&op.theta).map(deg);
+    let state = match (&op.stop, &op.target) {
+        (_, Some(t)) => Line::from(format!(
+            "flying to tilt {:.2}° az {:.2}° plunge {:.4}",
+            deg(t.tilt),
+            deg(t.azimuth),
+            t.plunge
+        ))
+        .fg(Color::Cyan),
+        (Some(st), None) => Line::from(format!(
+            "[workspace edge] {} stopped: {}",
+            match st.axis {
+                Some(JAxis::Pitch) => "pitch",
+                Some(JAxis::Yaw) => "yaw",
+                Some(JAxis::Plunge) => "plunge",
+                None => "flight",
+            },
+            st.limit
+        ))
+        .fg(Color::Yellow),
+        (None, None) if op.moving() => Line::from("moving"),
+        (None, None) => Line::from("still"),
+    };
     let text = vec![
         Line::from(format!(
-            "command: tilt {:6.2}° az {:6.2}° plunge {:.4}   rates: pitch {:+.1}°/s yaw {:+.1}°/s plunge {:+.4}/s{}",
+            "command: tilt {:.2}° az {:.2}° plunge {:.4}",
             deg(op.tilt),
             deg(op.azimuth),
-            op.plunge,
-            deg(op.rates[0]),
-            deg(op.rates[1]),
-            op.rates[2],
-            if op.at_edge { "  [workspace edge]" } else { "" }
+            op.plunge
         )),
         Line::from(format!(
-            "actuators: {:8.3}° {:8.3}° {:8.3}°   lag behind command {:.3}°   limit {}°/s",
+            "rates: pitch {:+.1}°/s yaw {:+.1}°/s plunge {:+.4}/s",
+            deg(op.rates[0]),
+            deg(op.rates[1]),
+            op.rates[2]
+        )),
+        state,
+        Line::from(format!(
+            "actuators: {:.3}° {:.3}° {:.3}°; lag {:.3}°, limit {}°/s",
             readings[0],
             readings[1],
             readings[2],
@@ -357,23 +408,52 @@ fn draw_joint(f: &mut Frame, area: Rect, tab: &JointTab) {
         )),
         Line::from(match m {
             Some(m) => format!(
-                "dexterity {:.3}  leg {:.3}  midplane {:.3}  constraint {:.3}  (margin {})",
+                "dexterity {:.3} leg {:.3} midplane {:.3} constraint {:.3} (margin {})",
                 m.dexterity, m.leg, m.midplane, m.constraint, op.margin
             ),
             None => "no distal pose".into(),
         }),
-        Line::from("w/s pitch  a/d yaw  e/c plunge  Space stop  b home  (a press nudges a rate)"),
+        Line::from("w/s pitch a/d yaw e/c plunge Space stop b home t fly to a Poses row"),
     ];
     f.render_widget(
-        Paragraph::new(text).block(Block::bordered().title(" operator tracking ")),
+        Paragraph::new(text)
+            .wrap(Wrap { trim: false })
+            .block(Block::bordered().title(" operator tracking ")),
         info,
     );
+}
+
+/// Word-wrap `text` into lines of at most `width` characters (a word longer than the width
+/// is split: never happens for the numbers shown, whose words are short).
+pub fn wrap_words(text: &str, width: usize) -> Vec<String> {
+    let width = width.max(8);
+    let mut lines = vec![String::new()];
+    for word in text.split_whitespace() {
+        let cur = lines.last_mut().expect("a line");
+        let need = cur.chars().count() + usize::from(!cur.is_empty()) + word.chars().count();
+        if need <= width || cur.is_empty() {
+            if !cur.is_empty() {
+                cur.push(' ');
+            }
+            cur.push_str(word);
+        } else {
+            lines.push(word.to_string());
+        }
+    }
+    lines
 }
 
 fn draw_poses(f: &mut Frame, area: Rect, tab: &JointTab, sel: usize, ctx: &Ctx) {
     let Some(r) = &tab.results else {
         return placeholder(f, area, "poses", ctx);
     };
+    // Fixed columns but the second, which takes the rest (and wraps an out-of-reach reason).
+    let inner = area.width.saturating_sub(2);
+    let fixed = [27u16, 0, 11, 5, 10];
+    let spacing = 4u16;
+    let second = inner
+        .saturating_sub(fixed.iter().sum::<u16>() + spacing)
+        .max(12);
     let rows: Vec<Row> = r
         .poses
         .iter()
@@ -384,46 +464,63 @@ fn draw_poses(f: &mut Frame, area: Rect, tab: &JointTab, sel: usize, ctx: &Ctx) 
             } else {
                 Style::new()
             };
-            let cells = match (&p.actuator_deg, &p.measures) {
-                (Some(a), Some(m)) => vec![
-                    Cell::from(p.input.clone()),
-                    Cell::from(format!("{:.2} {:.2} {:.2}", a[0], a[1], a[2])),
-                    Cell::from(format!(
-                        "{:.1}/{:.1}",
-                        p.tilt_deg.unwrap_or(f64::NAN),
-                        p.azimuth_deg.unwrap_or(f64::NAN)
-                    )),
-                    Cell::from(format!("{:.3}", m.dexterity)),
-                    Cell::from(if p.singularity_free {
-                        "free"
-                    } else {
-                        "NEAR SING."
-                    }),
-                ],
-                _ => vec![
-                    Cell::from(p.input.clone()),
-                    Cell::from(p.why.clone().unwrap_or_default()),
-                    Cell::from(""),
-                    Cell::from(""),
-                    Cell::from("OUT"),
-                ],
+            let input = wrap_words(&p.input, fixed[0] as usize);
+            let (cells, lines) = match (&p.actuator_deg, &p.measures) {
+                (Some(a), Some(m)) => (
+                    vec![
+                        Cell::from(input.join("\n")),
+                        Cell::from(format!("{:.2} {:.2} {:.2}", a[0], a[1], a[2])),
+                        Cell::from(format!(
+                            "{:.1}/{:.1}",
+                            p.tilt_deg.unwrap_or(f64::NAN),
+                            p.azimuth_deg.unwrap_or(f64::NAN)
+                        )),
+                        Cell::from(format!("{:.3}", m.dexterity)),
+                        Cell::from(if p.singularity_free {
+                            "free"
+                        } else {
+                            "NEAR SING."
+                        }),
+                    ],
+                    input.len(),
+                ),
+                _ => {
+                    let why = wrap_words(p.why.as_deref().unwrap_or(""), second as usize);
+                    let n = why.len().max(input.len());
+                    (
+                        vec![
+                            Cell::from(input.join("\n")),
+                            Cell::from(why.join("\n")),
+                            Cell::from(""),
+                            Cell::from(""),
+                            Cell::from("OUT"),
+                        ],
+                        n,
+                    )
+                }
             };
-            Row::new(cells).style(style)
+            Row::new(cells).style(style).height(lines as u16)
         })
         .collect();
     let t = Table::new(
         rows,
         [
-            Constraint::Percentage(32),
-            Constraint::Percentage(34),
-            Constraint::Percentage(12),
-            Constraint::Percentage(8),
-            Constraint::Percentage(14),
+            Constraint::Length(fixed[0]),
+            Constraint::Length(second),
+            Constraint::Length(fixed[2]),
+            Constraint::Length(fixed[3]),
+            Constraint::Length(fixed[4]),
         ],
     )
+    .column_spacing(1)
     .header(Row::new(["pose", "actuators (deg)", "tilt/az", "dex", ""]).style(Style::new().bold()))
-    .block(Block::bordered().title(format!(" poses of {} ", r.name)));
-    f.render_widget(t, area);
+    .block(Block::bordered().title(format!(
+        " pose {} of {} (j/k PgUp/PgDn g/G) ",
+        sel + 1,
+        r.poses.len()
+    )));
+    let mut state = ratatui::widgets::TableState::default().with_selected(Some(sel));
+    f.render_stateful_widget(t, area, &mut state);
 }
 
 /// Shade of a measure: ' ' out of reach, then ·:-=+*#% by value.
@@ -617,10 +714,14 @@ fn draw_tracking(f: &mut Frame, area: Rect, tab: &JointTab, ctx: &Ctx) {
     f.render_widget(
         chart(
             format!(
-                " actuator angles (deg) over one orbit: β {:.1}°, tilt {:.1}°, wraps: {} ",
+                " actuator angles (deg), one orbit: β {:.1}°, tilt {:.1}°: {} ",
                 t.beta_deg,
                 t.tilt_deg,
-                if t.wraps { "YES" } else { "no" }
+                match t.motion {
+                    crate::joint::tracking::Motion::Returns => "each returns",
+                    crate::joint::tracking::Motion::Wraps => "WRAPS",
+                    crate::joint::tracking::Motion::Interrupted => "OUT OF REACH in part",
+                }
             ),
             [0.0, tmax],
             xl.clone(),
@@ -634,7 +735,7 @@ fn draw_tracking(f: &mut Frame, area: Rect, tab: &JointTab, ctx: &Ctx) {
     f.render_widget(
         chart(
             format!(
-                " actuator rates (deg/s); eclipse {:.1}% of the orbit; max follower error {:.3}° ",
+                " actuator rates (deg/s); eclipse {:.1}%; follower error ≤ {:.3}° ",
                 100.0 * t.eclipse_fraction,
                 t.max_pointing_error_deg
             ),
@@ -688,10 +789,8 @@ fn draw_loads(f: &mut Frame, area: Rect, tab: &JointTab, ctx: &Ctx) {
     f.render_widget(
         chart(
             format!(
-                " worst torque (lbf·in), {:.0} lbf·ft ⊥ p, tilt {}°: peak {:.0} ",
-                l.moment_lbf_in / 12.0,
-                l.tilt_deg,
-                l.peak_torque_lbf_in
+                " τ (lbf·in) ⊥p, tilt {}°: peak {:.0} ",
+                l.tilt_deg, l.peak_torque_lbf_in
             ),
             [0.0, 360.0],
             xl.clone(),
@@ -704,10 +803,7 @@ fn draw_loads(f: &mut Frame, area: Rect, tab: &JointTab, ctx: &Ctx) {
     let (_, hi) = range(&fo);
     f.render_widget(
         chart(
-            format!(
-                " worst joint force per leg (lbf): peak {:.0} ",
-                l.peak_force_lbf
-            ),
+            format!(" joint force (lbf): peak {:.0} ", l.peak_force_lbf),
             [0.0, 360.0],
             xl,
             datasets(&fo),
@@ -721,6 +817,15 @@ fn draw_loads(f: &mut Frame, area: Rect, tab: &JointTab, ctx: &Ctx) {
 /// Beside the sweep: the actuator's verdict and the same load over the workspace.
 fn draw_load_side(f: &mut Frame, area: Rect, l: &crate::joint::loads::LoadsResult) {
     let mut lines: Vec<Line> = Vec::new();
+    let any = &l.any_direction;
+    lines.push(Line::from(format!(
+        "{:.0} lbf·ft: ⊥p {:.0}, any direction {:.0} lbf·in (×{:.2}); about p alone {:.0}",
+        l.moment_lbf_in / 12.0,
+        l.peak_torque_lbf_in,
+        any.peak_torque_lbf_in,
+        any.peak_torque_lbf_in / l.peak_torque_lbf_in,
+        any.peak_roll_torque_lbf_in
+    )));
     if let Some(a) = &l.actuator {
         lines.push(Line::from(a.name.clone()).bold());
         lines.push(Line::from(format!(
@@ -758,7 +863,15 @@ fn draw_load_side(f: &mut Frame, area: Rect, l: &crate::joint::loads::LoadsResul
             lines.push(Line::from("ratings are assumptions (see the scenario)").italic());
         }
     }
-    let n = lines.len() as u16;
+    // Rows after wrapping (a word never splits: round up per line, plus one for slack).
+    let w = area.width.saturating_sub(2).max(1) as usize;
+    let n = lines
+        .iter()
+        .map(|l| {
+            let t: String = l.spans.iter().map(|s| s.content.as_ref()).collect();
+            wrap_words(&t, w).len() as u16
+        })
+        .sum::<u16>();
     let [top, bottom] = Layout::vertical([
         Constraint::Length(if n > 0 { n + 2 } else { 0 }),
         Constraint::Min(3),
@@ -796,7 +909,7 @@ fn draw_load_side(f: &mut Frame, area: Rect, l: &crate::joint::loads::LoadsResul
         f.render_widget(
             chart(
                 format!(
-                    " worst τ over azimuth vs tilt, plunge {:.3} (lbf·in) ",
+                    " worst τ vs tilt, plunge {:.3} ",
                     m.levels[m.sweep_level].plunge
                 ),
                 [0.0, tmax],
@@ -808,6 +921,15 @@ fn draw_load_side(f: &mut Frame, area: Rect, l: &crate::joint::loads::LoadsResul
             curve,
         );
     }
+    // Where each worst sits (@tilt/azimuth) only when the columns fit (46 columns).
+    let wide = table.width >= 48;
+    let at = |p: &crate::joint::loads::Peak| {
+        if wide {
+            format!("{:.0} @{:.0}/{:.0}", p.value, p.tilt_deg, p.azimuth_deg)
+        } else {
+            format!("{:.0}", p.value)
+        }
+    };
     let rows: Vec<Row> = m
         .levels
         .iter()
@@ -820,42 +942,96 @@ fn draw_load_side(f: &mut Frame, area: Rect, l: &crate::joint::loads::LoadsResul
             };
             Row::new(vec![
                 Cell::from(format!("{:.3}", v.plunge)),
-                Cell::from(format!(
-                    "{:.0} @{:.0}/{:.0}",
-                    v.hemisphere_torque.value,
-                    v.hemisphere_torque.tilt_deg,
-                    v.hemisphere_torque.azimuth_deg
-                )),
-                Cell::from(format!(
-                    "{:.0} @{:.0}/{:.0}",
-                    v.torque.value, v.torque.tilt_deg, v.torque.azimuth_deg
-                )),
+                Cell::from(at(&v.hemisphere_torque)),
+                Cell::from(at(&v.torque)),
                 Cell::from(format!("{:.0}", v.force.value)),
             ])
             .style(style)
         })
         .collect();
+    let wv = if wide { 15 } else { 6 };
     let t = Table::new(
         rows,
         [
-            Constraint::Length(7),
-            Constraint::Length(15),
-            Constraint::Length(15),
             Constraint::Length(6),
+            Constraint::Length(wv),
+            Constraint::Length(wv),
+            Constraint::Length(5),
         ],
     )
     .header(
-        Row::new(["plunge", "τ tilt≤90 @t/az", "τ all @t/az", "force"]).style(Style::new().bold()),
+        Row::new(if wide {
+            ["plunge", "τ tilt≤90 @t/az", "τ all @t/az", "F"]
+        } else {
+            ["plunge", "τ≤90°", "τ all", "F"]
+        })
+        .style(Style::new().bold()),
     )
     .block(Block::bordered().title(format!(
-        " workspace worst (free poses): τ {:.0}, force {:.0} ",
+        " worst (free): τ {:.0}, F {:.0} ",
         m.torque.value, m.force.value
     )));
     f.render_widget(t, table);
 }
 
-/// Thrust from torques: the amplification over tilt × azimuth, and the summary.
-fn draw_thrust(f: &mut Frame, area: Rect, tab: &JointTab, ctx: &Ctx) {
+/// The visible window of `n` rows for `height` lines, starting at the scroll offset `sel`
+/// (clamped so the last page is full): (first, count).
+pub fn window(n: usize, height: usize, sel: usize) -> (usize, usize) {
+    let count = n.min(height);
+    (sel.min(n - count), count)
+}
+
+/// A table of the thrust cells, rows `first..first + count`, with the value `f` of each cell.
+fn thrust_table<'a>(
+    t: &'a crate::joint::thrust::ThrustResult,
+    first: usize,
+    count: usize,
+    f: &dyn Fn(&crate::joint::thrust::Conditioning, bool) -> (String, Color),
+    title: String,
+) -> Table<'a> {
+    let na = t.cells.first().map_or(0, Vec::len);
+    let mut header = vec![Cell::from("tilt")];
+    if let Some(row) = t.cells.first() {
+        header.extend(
+            row.iter()
+                .map(|c| Cell::from(format!("{:>5}", format!("{:.0}°", c.azimuth_deg)))),
+        );
+    }
+    let rows: Vec<Row> = t.cells[first..first + count]
+        .iter()
+        .map(|row| {
+            let mut cells = vec![Cell::from(format!(
+                "{:.0}°",
+                row.first().map_or(0.0, |c| c.tilt_deg)
+            ))];
+            cells.extend(row.iter().map(|c| match c.conditioning {
+                None => Cell::from(format!("{:>5}", "-")),
+                Some(k) => {
+                    let (txt, col) = f(&k, c.singularity_free);
+                    Cell::from(format!(
+                        "{txt:>5}{}",
+                        if c.singularity_free { "" } else { "!" }
+                    ))
+                    .style(Style::new().fg(col))
+                }
+            }));
+            Row::new(cells)
+        })
+        .collect();
+    // 5 for the tilt, 6 per azimuth (5 digits and the '!' flag), no spacing: 77 columns for
+    // 12 azimuths, inside an 80-column frame.
+    let mut widths = vec![Constraint::Length(5)];
+    widths.extend(std::iter::repeat_n(Constraint::Length(6), na));
+    Table::new(rows, widths)
+        .column_spacing(0)
+        .header(Row::new(header).style(Style::new().bold()))
+        .block(Block::bordered().title(title))
+}
+
+/// Thrust from torques: the amplification and the inverse condition number over tilt ×
+/// azimuth (both scroll together with j/k, PgUp/PgDn, g/G: `sel` is the top row), and the
+/// summary.
+fn draw_thrust(f: &mut Frame, area: Rect, tab: &JointTab, sel: usize, ctx: &Ctx) {
     let Some(t) = tab.results.as_ref().and_then(|r| r.thrust.as_ref()) else {
         if tab.results.is_some() {
             f.render_widget(
@@ -866,99 +1042,79 @@ fn draw_thrust(f: &mut Frame, area: Rect, tab: &JointTab, ctx: &Ctx) {
         }
         return placeholder(f, area, "thrust from torques", ctx);
     };
+    let summary_h = 6;
     let [top, mid, bottom] = Layout::vertical([
-        Constraint::Length(t.cells.len() as u16 + 3),
-        Constraint::Length(t.cells.len() as u16 + 3),
-        Constraint::Min(3),
+        Constraint::Fill(1),
+        Constraint::Fill(1),
+        Constraint::Length(summary_h),
     ])
     .areas(area);
-    let na = t.cells.first().map_or(0, Vec::len);
-    let mut header = vec![Cell::from("tilt\\az")];
-    if let Some(row) = t.cells.first() {
-        header.extend(
-            row.iter()
-                .map(|c| Cell::from(format!("{:.0}°", c.azimuth_deg))),
-        );
-    }
-    let rows: Vec<Row> = t
-        .cells
-        .iter()
-        .map(|row| {
-            let mut cells = vec![Cell::from(format!(
-                "{:.0}°",
-                row.first().map_or(0.0, |c| c.tilt_deg)
-            ))];
-            cells.extend(row.iter().map(|c| match c.conditioning {
-                None => Cell::from("-"),
-                Some(k) => {
-                    let col = if !c.singularity_free {
-                        Color::Red
-                    } else if k.amplification < 1.5 {
-                        Color::Green
-                    } else if k.amplification < 2.5 {
-                        Color::Yellow
-                    } else {
-                        Color::Magenta
-                    };
-                    Cell::from(format!(
-                        "{:.2}{}",
-                        k.amplification,
-                        if c.singularity_free { "" } else { "!" }
-                    ))
-                    .style(Style::new().fg(col))
-                }
-            }));
-            Row::new(cells)
-        })
-        .collect();
-    let mut widths = vec![Constraint::Length(8)];
-    widths.extend(std::iter::repeat_n(Constraint::Length(6), na));
-    let icn: Vec<Row> = t
-        .cells
-        .iter()
-        .map(|row| {
-            let mut cells = vec![Cell::from(format!(
-                "{:.0}°",
-                row.first().map_or(0.0, |c| c.tilt_deg)
-            ))];
-            cells.extend(row.iter().map(|c| {
-                match c.conditioning {
-                    None => Cell::from("-"),
-                    Some(k) => Cell::from(format!(
-                        "{:.3}{}",
-                        k.inverse_condition,
-                        if c.singularity_free { "" } else { "!" }
-                    ))
-                    .style(Style::new().fg(if c.singularity_free {
-                        Color::Reset
-                    } else {
-                        Color::Red
-                    })),
-                }
-            }));
-            Row::new(cells)
-        })
-        .collect();
+    let n = t.cells.len();
+    let h = top.height.min(mid.height).saturating_sub(3) as usize;
+    let (first, count) = window(n, h.max(1), sel);
+    let tilt = |k: usize| t.cells[k].first().map_or(0.0, |c| c.tilt_deg);
+    let span = if count == 0 {
+        String::new()
+    } else if count < n {
+        format!(
+            "tilt {:.0}-{:.0}° of {:.0}-{:.0}° (j/k PgUp/PgDn g/G)",
+            tilt(first),
+            tilt(first + count - 1),
+            tilt(0),
+            tilt(n - 1)
+        )
+    } else {
+        format!("tilt {:.0}-{:.0}°, all rows", tilt(0), tilt(n - 1))
+    };
+    let k_col = |k: &crate::joint::thrust::Conditioning, free: bool| {
+        let col = if !free {
+            Color::Red
+        } else if k.amplification < 1.5 {
+            Color::Green
+        } else if k.amplification < 2.5 {
+            Color::Yellow
+        } else {
+            Color::Magenta
+        };
+        (format!("{:.2}", k.amplification), col)
+    };
+    let icn = |k: &crate::joint::thrust::Conditioning, free: bool| {
+        (
+            format!("{:.3}", k.inverse_condition),
+            if free { Color::Reset } else { Color::Red },
+        )
+    };
     f.render_widget(
-        Table::new(icn, widths.clone())
-            .header(Row::new(header.clone()).style(Style::new().bold()))
-            .block(Block::bordered().title(
-                " inverse condition number of the map [F·L, M1, M2] → torques (1 = isotropic) ",
-            )),
-        mid,
-    );
-    f.render_widget(
-        Table::new(rows, widths)
-            .header(Row::new(header).style(Style::new().bold()))
-            .block(Block::bordered().title(format!(
-                " thrust error per torque error (k): {} % torque error → k·{} % thrust error, plunge {:.3}; ! near a singularity ",
-                t.torque_error_pct, t.torque_error_pct, t.plunge
-            ))),
+        thrust_table(
+            t,
+            first,
+            count,
+            &k_col,
+            format!(" k (thrust error per torque error); {span} "),
+        ),
         top,
     );
+    f.render_widget(
+        thrust_table(
+            t,
+            first,
+            count,
+            &icn,
+            format!(
+                " inverse condition [F·L, M1, M2] → τ; {} ",
+                span.split(" (").next().unwrap_or("")
+            ),
+        ),
+        mid,
+    );
+    // Four lines of at most 76 columns (an 80-column frame shows them whole).
     let text = vec![
         Line::from(format!(
-            "singularity-free: worst k {:.2} at tilt {:.0}° az {:.0}° → {:.2} lbf thrust error, {:.1} lbf·in spurious moment ({} lbf, {} %)",
+            "{} % torque error → k·{} % thrust error; plunge {:.3}; ! = a measure < {}",
+            t.torque_error_pct, t.torque_error_pct, t.plunge, t.margin
+        )),
+        Line::from(format!(
+            "worst k {:.2} (tilt {:.0}° az {:.0}°): {:.2} lbf, {:.1} lbf·in for {} lbf at {} %",
             t.worst_amplification.value,
             t.worst_amplification.tilt_deg,
             t.worst_amplification.azimuth_deg,
@@ -968,13 +1124,13 @@ fn draw_thrust(f: &mut Frame, area: Rect, tab: &JointTab, ctx: &Ctx) {
             t.torque_error_pct
         )),
         Line::from(format!(
-            "tilt ≤ 90°: worst k {:.2}; inverse condition number ≥ {:.3} (≥ {:.3} anywhere free)",
+            "tilt ≤ 90°: worst k {:.2}, inverse condition ≥ {:.3} (≥ {:.3} anywhere free)",
             t.hemisphere_worst_amplification.value,
             t.hemisphere_worst_inverse_condition.value,
             t.worst_inverse_condition.value
         )),
         Line::from(format!(
-            "torques → [F, M1, M2] → torques round trip {:.1e}; largest torque for the thrust {:.0} lbf·in",
+            "round trip τ → [F, M1, M2] → τ {:.1e}; largest τ for the thrust {:.0} lbf·in",
             t.round_trip, t.max_torque_lbf_in.value
         )),
     ];
