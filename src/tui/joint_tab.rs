@@ -103,6 +103,43 @@ fn operator_for(s: &JointScenario) -> Option<Operator> {
 }
 
 impl JointTab {
+    /// A typed target pose, "tilt azimuth [plunge]" (degrees, degrees, length; the plunge
+    /// defaults to the command's), separated by spaces or commas: the command flies there,
+    /// or the status says why not (a parse error, or the limit the target crosses). For a
+    /// text prompt; the app routes no free text to a tab yet (digits are view keys), so the
+    /// TUI offers `t` (fly to the selected Poses row) meanwhile.
+    pub fn type_target(&mut self, text: &str) -> Cmd {
+        let Some(op) = &mut self.operator else {
+            return Cmd::Status("pick a joint scenario first (o)".into());
+        };
+        let parts: Vec<&str> = text
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|p| !p.is_empty())
+            .collect();
+        let nums: Result<Vec<f64>, _> = parts.iter().map(|p| p.parse::<f64>()).collect();
+        let nums = match nums {
+            Ok(v) if (2..=3).contains(&v.len()) && v.iter().all(|x| x.is_finite()) => v,
+            _ => {
+                return Cmd::Status(format!(
+                    "target \"{text}\": type tilt and azimuth in degrees, and a plunge (optional), e.g. \"90 45 {:.3}\"",
+                    op.plunge
+                ))
+            }
+        };
+        let plunge = nums.get(2).copied().unwrap_or(op.plunge);
+        self.last_tick = None;
+        Cmd::Status(match op.fly_to(nums[0], nums[1], plunge) {
+            Ok(()) => format!(
+                "flying to tilt {:.2}° az {:.2}° plunge {plunge:.4}",
+                nums[0], nums[1]
+            ),
+            Err(why) => format!(
+                "cannot fly to tilt {}° az {}° plunge {plunge:.4}: {why}",
+                nums[0], nums[1]
+            ),
+        })
+    }
+
     /// Advance the follower by `dt` seconds (the tick's measured interval).
     pub fn advance(&mut self, dt: f64) -> bool {
         match &mut self.operator {
