@@ -177,7 +177,7 @@ const LEGS: &str = "red leg 1, green leg 2, blue leg 3";
 
 /// A 2D view of a [`Plot`]: its frame and the tick labels left and below.
 fn plot_view(name: &str, origin: &str) -> View {
-    View::spatial2d(name, origin).with_bounds2d([-80.0, W + 120.0], [-H - 25.0, 35.0])
+    View::spatial2d(name, origin).with_bounds2d([-90.0, W + 30.0], [-H - 25.0, 45.0])
 }
 
 /// A static 2-D plot at `root`: a frame of `W` × `H` plot units with grid lines and labelled
@@ -264,7 +264,7 @@ impl Plot {
             .iter()
             .map(|x| {
                 let p = self.at(*x, self.y[0]);
-                [p[0], p[1] + 8.0]
+                [p[0], p[1] + 24.0]
             })
             .collect();
         r.log_static(
@@ -278,7 +278,7 @@ impl Plot {
             .iter()
             .map(|y| {
                 let p = self.at(self.x[0], *y);
-                [p[0] - 30.0, p[1]]
+                [p[0] - 48.0, p[1]]
             })
             .collect();
         r.log_static(
