@@ -245,6 +245,9 @@ impl Operator {
     /// plunge) scaled so the faster of the angular and plunge rates is at its cap.
     fn fly(&mut self, dt: f64) {
         let Some(tg) = self.target else { return };
+        if dt <= 0.0 || dt.is_nan() {
+            return;
+        }
         let d = [
             tg.tilt - self.tilt,
             kinematics::wrap_pi(tg.azimuth - self.azimuth),

@@ -177,7 +177,7 @@ const LEGS: &str = "red leg 1, green leg 2, blue leg 3";
 
 /// A 2D view of a [`Plot`]: its frame and the tick labels left and below.
 fn plot_view(name: &str, origin: &str) -> View {
-    View::spatial2d(name, origin).with_bounds2d([-90.0, W + 30.0], [-H - 25.0, 45.0])
+    View::spatial2d(name, origin).with_bounds2d([-90.0, W + 50.0], [-H - 25.0, 45.0])
 }
 
 /// A static 2-D plot at `root`: a frame of `W` × `H` plot units with grid lines and labelled
