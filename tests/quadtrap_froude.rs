@@ -126,7 +126,7 @@ fn full_scale_its_froude_copy_and_the_events_everywhere_reference_agree() {
                 ));
             }
             let dc = (x.closure_s - r.closure_s).abs();
-            if !(dc <= CLOSURE_TOL * r.closure_s) {
+            if dc.is_nan() || dc > CLOSURE_TOL * r.closure_s {
                 failures.push(format!(
                     "{offset} m: {name} closure {} vs ref {} s",
                     x.closure_s, r.closure_s

@@ -61,8 +61,8 @@ impl TrapScale {
     pub fn state_units(&self) -> [f64; N_STATE] {
         let mut u = [1.0; N_STATE];
         let v = self.speed();
-        for i in O..O + 3 {
-            u[i] = self.len;
+        for x in &mut u[O..O + 3] {
+            *x = self.len;
         }
         for x in &mut u[Q..Q + 4] {
             *x = 1.0;
