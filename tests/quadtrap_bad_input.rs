@@ -51,3 +51,42 @@ fn unknown_fields_and_wrong_types_are_parse_errors() {
     );
     assert!(e.to_lowercase().contains("expected"), "{e}");
 }
+
+/// Issue 18 item 8: static friction below dynamic was accepted.
+#[test]
+fn static_friction_below_dynamic_is_refused() {
+    let e = bad(
+        "quadtrap_qt1.ron",
+        "static_coefficient: 0.35, dynamic_coefficient: 0.3,",
+        "static_coefficient: 0.2, dynamic_coefficient: 0.3,",
+    );
+    assert!(
+        e.contains("`contact.friction.static_coefficient` is 0.2, below dynamic_coefficient = 0.3"),
+        "{e}"
+    );
+}
+
+/// Issue 18 item 8: a shot the integrator cannot finish says so in the quad trap's own
+/// fields, not the shared integrator's (`dt_s`, `method Bdf`, `bandwidth()`).
+#[test]
+fn a_failed_shot_names_the_quad_traps_own_fields() {
+    use mxer::monitor::NoMonitor;
+    use mxer::quadtrap::shot::{ideal_release, run_shot, ShotDraw, ShotOptions};
+    let mut s = quadtrap_common::load("quadtrap_case1.ron");
+    // A smallest step the contacts cannot live with: the shot fails at the first stiff spot.
+    s.integrator.dt_min_s = 1e-3;
+    let mxer::quadtrap::Study::Shot(e) = &s.study else {
+        unreachable!()
+    };
+    let draw = ShotDraw::from_errors(&s, e);
+    let opts = ShotOptions {
+        ideal_release_s: Some(ideal_release(&s).expect("the closure uses its own steps").0),
+        ..Default::default()
+    };
+    let r = run_shot(&s, &draw, &opts, &NoMonitor, &mut |_| {});
+    let f = r.failure.expect("a failed shot");
+    assert!(f.cause.contains("integrator.dt_min_s"), "{}", f.cause);
+    for foreign in ["dt_s ", "method Bdf", "bandwidth()"] {
+        assert!(!f.cause.contains(foreign), "`{foreign}` in: {}", f.cause);
+    }
+}
