@@ -460,7 +460,9 @@ pub struct ShotIntegrator {
     /// Relative tolerance. Default 1e-7.
     #[serde(default = "default_rtol")]
     pub rtol: f64,
-    /// Absolute tolerance (m, rad, m/s, rad/s). Default 1e-7.
+    /// Absolute tolerance, in the trap's own units (`quadtrap::scaling`: positions in L =
+    /// bar length / 1 m, velocities in L/T with T = sqrt(L g0 / g), angles in rad, rates in
+    /// 1/T; for the prototype's 1 m bars in the lab, m, m/s, rad, rad/s). Default 1e-7.
     #[serde(default = "default_atol")]
     pub atol: f64,
     /// Smallest step before the shot is reported as failed (step collapse), s. Default 1e-9.
