@@ -25,8 +25,8 @@ use crate::integrate::{
 use crate::monitor::Monitor;
 use crate::simd::Isa;
 use crate::tether::{
-    BeadSpring, Continuum, EndBody, Environment, FastRk4, ForceModel, InitialShape,
-    InitialState, ModelConfig, NotFast, OrbitSpec, Staggered, Stencil, TetherModel, TetherParams,
+    BeadSpring, Continuum, EndBody, Environment, FastRk4, ForceModel, InitialShape, InitialState,
+    ModelConfig, NotFast, OrbitSpec, Staggered, Stencil, TetherModel, TetherParams,
     TetherProperties, TetherScenario, TetherSystem, DEFAULT_MAX_STEPS,
 };
 
