@@ -314,6 +314,45 @@ fn the_operator_flies_to_a_target_pose() {
         panic!()
     };
     assert!(msg.contains("plunge 99.0000 outside its range"), "{msg}");
+    // The same through the keys: `T` opens a prompt on the status line, digits are text
+    // there (not view keys), Backspace edits, Enter flies.
+    a.view_mut().view = 0;
+    key(&mut a, KeyCode::Char('T'));
+    assert!(a.prompt.is_some(), "{}", a.status);
+    for c in "30 6x".chars() {
+        key(&mut a, KeyCode::Char(c));
+    }
+    key(&mut a, KeyCode::Backspace);
+    key(&mut a, KeyCode::Char('0'));
+    assert_eq!(a.view().view, 0, "digits in the prompt switched the view");
+    let s = screen(&a, 80, 24);
+    assert!(
+        s.contains("target pose: tilt° az° [plunge") && s.contains("30 60_"),
+        "{s}"
+    );
+    key(&mut a, KeyCode::Enter);
+    assert!(a.prompt.is_none());
+    assert!(
+        a.status.starts_with("flying to tilt 30.00° az 60.00°"),
+        "{}",
+        a.status
+    );
+    while a.tick_interval().is_some() {
+        tab(&mut a).advance(0.05);
+    }
+    let op = tab(&mut a).operator.clone().unwrap();
+    assert!(
+        (op.tilt.to_degrees() - 30.0).abs() < 1e-9 && (op.azimuth.to_degrees() - 60.0).abs() < 1e-9
+    );
+    // Esc drops a prompt without flying.
+    key(&mut a, KeyCode::Char('T'));
+    key(&mut a, KeyCode::Char('9'));
+    key(&mut a, KeyCode::Esc);
+    assert!(
+        a.prompt.is_none() && a.status == "prompt dropped",
+        "{}",
+        a.status
+    );
 }
 
 /// Items 12/13: the Thrust view's worst rows (105-120°) are reachable by scrolling (G, then g

@@ -79,11 +79,30 @@ pub struct App {
     /// The user asked to quit while results would be lost: the status line asks, and the
     /// next key answers (y, q or Enter quits; anything else stays).
     pub confirm_quit: bool,
+    /// A line of text a tab asked for ([`Cmd::Prompt`]): it takes every key until Enter or
+    /// Esc.
+    pub prompt: Option<Prompt>,
     /// Set when a worker panicked: the panic hook restored the terminal, so the event loop
     /// must take it back (raw mode, alternate screen) before the next frame.
     pub worker_panicked: bool,
     /// Called whenever a worker has news (the event loop's wake-up); tests use a no-op.
     wake: Arc<dyn Fn() + Send + Sync>,
+}
+
+/// A text prompt on the status line: the tab that asked, its id for the answer, the label
+/// and the text typed so far.
+pub struct Prompt {
+    pub tab: usize,
+    pub id: u16,
+    pub label: String,
+    pub text: String,
+}
+
+impl Prompt {
+    /// What the status line shows: `label: text_`.
+    pub fn line(&self) -> String {
+        format!("{}: {}_  (Enter: go · Esc: drop)", self.label, self.text)
+    }
 }
 
 impl App {
@@ -138,6 +157,7 @@ impl App {
             status,
             quit: false,
             confirm_quit: false,
+            prompt: None,
             worker_panicked: false,
             wake: Arc::new(|| {}),
         };
@@ -614,6 +634,10 @@ impl App {
             }
             return;
         }
+        if self.prompt.is_some() {
+            self.prompt_key(&ev);
+            return;
+        }
         if self.help {
             // Any key closes help; q still quits.
             self.help = false;
@@ -751,6 +775,43 @@ impl App {
                 self.start_run();
             }
             Cmd::Job(spec) => self.start_job(self.active, spec, true),
+            Cmd::Prompt { id, label } => {
+                self.prompt = Some(Prompt {
+                    tab: self.active,
+                    id,
+                    label,
+                    text: String::new(),
+                });
+            }
+        }
+    }
+
+    /// A key while a prompt is open: text, Backspace, Enter (hand it to the tab that asked)
+    /// or Esc (drop it).
+    fn prompt_key(&mut self, ev: &KeyEvent) {
+        let Some(p) = &mut self.prompt else {
+            return;
+        };
+        match ev.code {
+            KeyCode::Char(c) if !ev.modifiers.contains(KeyModifiers::CONTROL) => p.text.push(c),
+            KeyCode::Backspace => {
+                p.text.pop();
+            }
+            KeyCode::Esc => {
+                self.prompt = None;
+                self.status = "prompt dropped".into();
+            }
+            KeyCode::Enter => {
+                let Some(p) = self.prompt.take() else {
+                    return;
+                };
+                if p.tab != self.active {
+                    return;
+                }
+                let cmd = self.with_tab(|tab, v, ctx| tab.on_text(p.id, &p.text, v, ctx));
+                self.apply(cmd);
+            }
+            _ => {}
         }
     }
 }

@@ -37,7 +37,12 @@ pub fn draw(f: &mut Frame, app: &App) {
 
     // Status line: a question to answer, the progress gauge while running, else the last
     // message.
-    if app.confirm_quit {
+    if let Some(p) = &app.prompt {
+        f.render_widget(
+            Paragraph::new(p.line()).style(Style::new().fg(Color::Cyan).bold()),
+            status,
+        );
+    } else if app.confirm_quit {
         f.render_widget(
             Paragraph::new(app.status.clone()).style(Style::new().fg(Color::Yellow).bold()),
             status,

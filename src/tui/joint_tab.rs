@@ -41,9 +41,10 @@ pub mod key {
     pub const STOP: u16 = 7;
     pub const HOME: u16 = 8;
     pub const TARGET: u16 = 9;
+    pub const TYPE_TARGET: u16 = 10;
 }
 
-const KEYS: [TabKey; 9] = [
+const KEYS: [TabKey; 10] = [
     TabKey::new(
         KeyCode::Char('w'),
         "w",
@@ -72,6 +73,12 @@ const KEYS: [TabKey; 9] = [
         "t",
         key::TARGET,
         "fly to the pose selected in the Poses view",
+    ),
+    TabKey::new(
+        KeyCode::Char('T'),
+        "T",
+        key::TYPE_TARGET,
+        "type a target pose: tilt az [plunge]",
     ),
 ];
 
@@ -106,8 +113,8 @@ impl JointTab {
     /// A typed target pose, "tilt azimuth [plunge]" (degrees, degrees, length; the plunge
     /// defaults to the command's), separated by spaces or commas: the command flies there,
     /// or the status says why not (a parse error, or the limit the target crosses). For a
-    /// text prompt; the app routes no free text to a tab yet (digits are view keys), so the
-    /// TUI offers `t` (fly to the selected Poses row) meanwhile.
+    /// text prompt: `T` opens one on the status line ([`Cmd::Prompt`]; its Enter comes back
+    /// through [`Tab::on_text`]), and `t` flies to the selected Poses row.
     pub fn type_target(&mut self, text: &str) -> Cmd {
         let Some(op) = &mut self.operator else {
             return Cmd::Status("pick a joint scenario first (o)".into());
@@ -186,6 +193,13 @@ impl Tab for JointTab {
             |_, _| {},
         ))
     }
+    fn on_text(&mut self, id: u16, text: &str, _v: &mut TabView, _ctx: &Ctx) -> Cmd {
+        match id {
+            key::TYPE_TARGET => self.type_target(text),
+            _ => Cmd::None,
+        }
+    }
+
     fn on_key(&mut self, id: u16, v: &mut TabView, ctx: &Ctx) -> Cmd {
         if self.operator.is_none() {
             self.operator = ctx
@@ -211,6 +225,12 @@ impl Tab for JointTab {
                     let theta = op.theta;
                     *op = h;
                     op.theta = theta;
+                }
+            }
+            key::TYPE_TARGET => {
+                return Cmd::Prompt {
+                    id: key::TYPE_TARGET,
+                    label: format!("target pose: tilt° az° [plunge, now {:.3}]", op.plunge),
                 }
             }
             key::TARGET => {

@@ -155,6 +155,13 @@ pub enum Cmd {
     RunEntry(usize),
     /// Start a tab-defined job (replacing any running one).
     Job(JobSpec),
+    /// Ask the user for a line of text (the status line becomes `label: text`): every key
+    /// goes to the prompt until Enter hands the text to [`Tab::on_text`] with `id`, or Esc
+    /// drops it. Digits and letters are text there, not view or tab keys.
+    Prompt {
+        id: u16,
+        label: String,
+    },
 }
 
 /// One workbench tab.
@@ -178,6 +185,10 @@ pub trait Tab: Any {
     fn run_job(&mut self, s: &Scenario, entry: usize, ctx: &Ctx) -> Result<JobSpec, JobRefused>;
     /// A tab-local key was pressed.
     fn on_key(&mut self, _id: u16, _v: &mut TabView, _ctx: &Ctx) -> Cmd {
+        Cmd::None
+    }
+    /// The text of a [`Cmd::Prompt`] the tab asked for, after Enter.
+    fn on_text(&mut self, _id: u16, _text: &str, _v: &mut TabView, _ctx: &Ctx) -> Cmd {
         Cmd::None
     }
     /// Enter: by default, run the current entry.
