@@ -436,3 +436,77 @@ impl mxer::simd::Kernel for Nop {
     type Output = ();
     fn run(self) {}
 }
+
+/// Solo fused integrators and start states of `count` dispersed samples of a capture
+/// campaign (stream i at 333 % variance scaling: lengths, masses, modulus, area and mass
+/// per length differ per lane, and so do the start states).
+fn capture_lanes(
+    name: &str,
+    count: usize,
+) -> (mxer::capture::flight::FlightPlan, Vec<(FastRk4, Vec<f64>)>) {
+    use mxer::capture::window::{base_plan, deviations, perturbed};
+    let sc = capture_scenario(name);
+    let plan = base_plan(&sc).expect("plan");
+    let solo = (0..count)
+        .map(|i| {
+            let p = perturbed(&sc, &deviations(&sc, i, 333.0));
+            let s = mxer::capture::flight::tether_scenario(&plan, &p);
+            let m = Staggered::new(
+                &TetherParams::from_scenario(&s),
+                PointGravity {
+                    mu: mu_of(&s).expect("orbit"),
+                },
+            );
+            let lay = initial_state(&s, m.node_masses()).expect("layout");
+            (FastRk4::new(&m).expect("fused"), m.state_from(&lay))
+        })
+        .collect();
+    (plan, solo)
+}
+
+/// Every lane of `LanesRk4::<W>` over `solo` (in groups of W, the last one short) against
+/// its solo fused run to `t_end`: max |Δ| = 0 (each lane performs the solo operations, see
+/// `mxer::tether::LanesRk4`).
+fn lanes_match_solo<const W: usize>(solo: &[(FastRk4, Vec<f64>)], dt: f64, t_end: f64) {
+    let cfg = IntegratorConfig::new(Method::Rk4, dt);
+    for (g, group) in solo.chunks(W).enumerate() {
+        let fast: Vec<FastRk4> = group.iter().map(|(f, _)| f.clone()).collect();
+        let mut lanes = LanesRk4::<W>::new(&fast).expect("one ensemble");
+        let mut ys: Vec<Vec<f64>> = group.iter().map(|(_, y)| y.clone()).collect();
+        let mut refs: Vec<&mut [f64]> = ys.iter_mut().map(|y| y.as_mut_slice()).collect();
+        let res = lanes.integrate(&cfg, &mut refs, t_end, &mut || {
+            std::ops::ControlFlow::Continue(())
+        });
+        for (l, ((f, y0), y)) in group.iter().zip(&ys).enumerate() {
+            let mut yref = y0.clone();
+            let (st, t) = f.clone().propagate(&mut yref, dt, t_end).expect("solo");
+            let (sl, tl) = res[l].as_ref().expect("lane");
+            assert_eq!((sl.steps, sl.path), (st.steps, KernelPath::Ensemble));
+            assert_eq!(tl.to_bits(), t.to_bits());
+            assert_same_bits(y, &yref, &format!("W = {W}, group {g}, lane {l}"));
+        }
+    }
+}
+
+/// Issue 17 item 2: ensemble lanes give every sample its solo fused bits, at W = 1, 4, 8
+/// and with a remainder (5 samples at W = 4), over the whole pre-window orbit of the quick
+/// campaign (n = 13, the `fly_fast` step count) and 1000 s of the Table 2 campaign's tether
+/// (n = 100).
+#[test]
+fn ensemble_lanes_give_each_sample_its_solo_bits() {
+    let (plan, solo) = capture_lanes("capture_quick.ron", 8);
+    let dt = plan.integrator.dt_s;
+    let lo = plan.t_capture_s - plan.half_window_s;
+    let t_switch = ((lo - dt) / dt).floor() * dt;
+    assert!(t_switch > 1000.0, "a whole pre-window orbit: {t_switch} s");
+    lanes_match_solo::<1>(&solo[..3], dt, t_switch);
+    lanes_match_solo::<4>(&solo, dt, t_switch);
+    lanes_match_solo::<8>(&solo, dt, t_switch);
+    lanes_match_solo::<4>(&solo[..5], dt, t_switch);
+    let (plan, solo) = capture_lanes("capture_table2.ron", 5);
+    lanes_match_solo::<4>(&solo, plan.integrator.dt_s, 1000.0);
+    assert_eq!(
+        LanesRk4::<4>::new(&[]).map(|_| ()),
+        Err(LanesError::Count { w: 4, got: 0 })
+    );
+}

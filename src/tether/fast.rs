@@ -49,6 +49,9 @@
 
 use std::ops::ControlFlow;
 
+mod lanes;
+pub use lanes::{LanesError, LanesRk4};
+
 use super::force::{point_gravity, ForceModel};
 use crate::integrate::{
     check_inputs, fixed_step_count, fixed_step_time, IntegrateError, IntegratorConfig, KernelPath,

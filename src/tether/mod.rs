@@ -90,7 +90,7 @@ pub use bench::TetherBench;
 pub use cases::{validate_case, CaseReport};
 pub use continuum::{Continuum, TetherParams};
 pub use error::TetherError;
-pub use fast::{FastRk4, NotFast};
+pub use fast::{FastRk4, LanesError, LanesRk4, NotFast};
 pub use force::{
     point_gravity, point_gravity_difference, Carrier, EnvironmentForce, ForceModel, ForcePoint,
     NoForce, Parts, PointGravity, StateView, Sum, EARTH_RADIUS_M,
