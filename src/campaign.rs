@@ -236,6 +236,94 @@ where
     }
 }
 
+/// As [`run`], with the samples in groups: `range` split into consecutive blocks of
+/// `group` indices (the last one shorter), each block run by one call `f(block)` that
+/// returns one outcome per index of the block, in order (the ensemble lanes of a capture
+/// campaign). For outcomes that do not depend on the grouping (each sample a pure function
+/// of its index) the campaign is [`run`]'s bit for bit. A panic fails every sample of its
+/// block.
+#[allow(clippy::too_many_arguments)]
+pub fn run_grouped<T, E, F>(
+    hash: u64,
+    seed: u64,
+    total: usize,
+    range: Range<usize>,
+    group: usize,
+    monitor: &dyn Monitor,
+    on_done: &(dyn Fn(&Sample<T>) + Sync),
+    f: F,
+) -> Campaign<T>
+where
+    T: Send,
+    E: SampleError,
+    F: Fn(Range<usize>) -> Vec<Result<T, E>> + Sync,
+{
+    let range = range.start.min(total)..range.end.min(total);
+    let n = range.len();
+    let group = group.max(1);
+    let done = AtomicUsize::new(0);
+    let report_every = (n / 200).max(1);
+    let blocks: Vec<Range<usize>> = range
+        .clone()
+        .step_by(group)
+        .map(|s| s..(s + group).min(range.end))
+        .collect();
+    let results: Vec<Vec<Sample<T>>> = blocks
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|block| {
+            if monitor.is_cancelled() {
+                return Vec::new();
+            }
+            let outcomes =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(block.clone())));
+            let outcomes: Vec<Option<Result<T, SampleFailure>>> = match outcomes {
+                Ok(v) => v
+                    .into_iter()
+                    .map(|r| match r {
+                        Ok(v) => Some(Ok(v)),
+                        Err(e) if e.is_cancelled() => None,
+                        Err(e) => Some(Err(SampleFailure {
+                            message: e.to_string(),
+                        })),
+                    })
+                    .collect(),
+                Err(p) => block
+                    .clone()
+                    .map(|index| {
+                        Some(Err(SampleFailure {
+                            message: format!("sample {index} panicked: {}", panic_text(&p)),
+                        }))
+                    })
+                    .collect(),
+            };
+            assert_eq!(outcomes.len(), block.len(), "one outcome per index");
+            block
+                .zip(outcomes)
+                .filter_map(|(index, o)| {
+                    let s = Sample { index, outcome: o? };
+                    on_done(&s);
+                    let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if k.is_multiple_of(report_every) || k == n {
+                        monitor.report(k as f64 / n.max(1) as f64, &format!("{k} of {n} samples"));
+                    }
+                    Some(s)
+                })
+                .collect()
+        })
+        .collect();
+    let samples: Vec<Sample<T>> = results.into_iter().flatten().collect();
+    let complete = samples.len() == n;
+    Campaign {
+        hash,
+        seed,
+        total,
+        range,
+        samples,
+        complete,
+    }
+}
+
 fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())

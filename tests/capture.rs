@@ -574,3 +574,37 @@ fn fast_path_flight_matches_the_generic_one() {
         );
     }
 }
+
+/// Issue 17 item 2: the quick campaign flown in ensembles (4, 5 and 8 lanes, so short last
+/// groups too; 1 and 2 threads; across a shard split that cuts a group) gives exactly the
+/// samples of the solo flights, and the results say the ensemble path ran.
+#[test]
+fn ensemble_lanes_give_the_solo_samples() {
+    use mxer::capture::window::{nominal, run_campaign_lanes};
+    use mxer::integrate::KernelPath;
+    let s = quick();
+    let nom = nominal(&s, &NoMonitor).expect("nominal");
+    let total = s.total_samples();
+    let camp = |threads: usize, lanes: usize, range: std::ops::Range<usize>| {
+        mxer::campaign::on_threads(threads, || {
+            run_campaign_lanes(&s, &nom, range, lanes, &NoMonitor, &|_| {}).expect("campaign")
+        })
+    };
+    let solo = camp(1, 1, 0..total);
+    assert!(solo.complete && solo.failed().count() == 0);
+    for (threads, lanes) in [(1, 4), (2, 4), (2, 5), (1, 8), (2, 8)] {
+        let c = camp(threads, lanes, 0..total);
+        assert_eq!(c, solo, "{threads} threads, {lanes} lanes");
+    }
+    let parts = vec![camp(2, 8, 0..13), camp(1, 4, 13..total)];
+    assert_eq!(mxer::campaign::merge(parts).expect("merge"), solo);
+    let r = on(1, &tiny());
+    let k = r.kernel.expect("kernel");
+    assert_eq!(
+        (k.orbit, k.lanes),
+        (
+            KernelPath::Ensemble,
+            mxer::capture::ensemble::default_lanes()
+        )
+    );
+}

@@ -233,7 +233,7 @@ pub enum FlightError {
 }
 
 impl FlightError {
-    fn of(e: IntegrateError) -> Self {
+    pub(super) fn of(e: IntegrateError) -> Self {
         match e {
             IntegrateError::NonFinite { t } => FlightError::Diverged {
                 t_s: t,
@@ -276,7 +276,10 @@ pub fn fly(
 
 /// The fused RK4 for the orbit of a plan on `m`, or why not (the one rule [`fly`] and
 /// [`kernel_of`] share).
-fn fused<F: ForceModel>(plan: &FlightPlan, m: &Staggered<F>) -> Result<FastRk4, NotFast> {
+pub(super) fn fused<F: ForceModel>(
+    plan: &FlightPlan,
+    m: &Staggered<F>,
+) -> Result<FastRk4, NotFast> {
     if !plan.fast {
         return Err(NotFast::Requested);
     }
@@ -302,6 +305,8 @@ pub struct FlightKernel {
     pub not_fast: Option<NotFast>,
     /// The search window (dense output and the event locator).
     pub window: KernelPath,
+    /// Samples per ensemble on the orbit (1: solo; see `capture::ensemble`).
+    pub lanes: usize,
 }
 
 /// [`FlightKernel`] of `plan` flying sample `p` (the rule [`fly`] applies).
@@ -320,12 +325,14 @@ pub fn kernel_of(plan: &FlightPlan, p: &SampleParams) -> FlightKernel {
             isa: f.isa(),
             not_fast: None,
             window: KernelPath::Generic,
+            lanes: 1,
         },
         Err(w) => FlightKernel {
             orbit: KernelPath::Generic,
             isa: Isa::baseline(),
             not_fast: Some(w),
             window: KernelPath::Generic,
+            lanes: 1,
         },
     }
 }
@@ -433,7 +440,7 @@ fn g_of(lay: &Layout, payload: &Payload, t: f64, y: &[f64]) -> f64 {
 
 /// The start state of `model`: the engine's uniform-strain layout (CM at perigee, rigid
 /// spin), turned by the plan's phase about the CM.
-fn start_state<S: TetherSystem>(
+pub(super) fn start_state<S: TetherSystem>(
     plan: &FlightPlan,
     ts: &TetherScenario,
     model: &S,
@@ -485,20 +492,35 @@ impl Search {
 fn fly_model<S: TetherSystem>(
     plan: &FlightPlan,
     ts: &TetherScenario,
-    mut model: S,
+    model: S,
     fast: Option<FastRk4>,
     monitor: &dyn Monitor,
 ) -> Result<Flight, FlightError> {
     let mut y = start_state(plan, ts, &model)?;
+    let (fast_steps, t_start) = match fast {
+        Some(f) => fly_fast(plan, f, &mut y, monitor)?,
+        None => (0, 0.0),
+    };
+    fly_window(plan, ts, model, y, fast_steps, t_start, monitor)
+}
+
+/// The flight on from state `y` at `t_start` (after `fast_steps` fused steps) on the
+/// generic path, through the search window: what [`fly_model`] does after [`fly_fast`]
+/// (the ensemble lanes continue here too, `capture::ensemble`).
+pub(super) fn fly_window<S: TetherSystem>(
+    plan: &FlightPlan,
+    ts: &TetherScenario,
+    mut model: S,
+    mut y: Vec<f64>,
+    fast_steps: u64,
+    t_start: f64,
+    monitor: &dyn Monitor,
+) -> Result<Flight, FlightError> {
     let lay = layout_of(&model);
     let tc = plan.t_capture_s;
     let w = plan.half_window_s;
     let (lo, hi) = (tc - w, tc + w);
     let t_end = tc + w;
-    let (fast_steps, t_start) = match fast {
-        Some(f) => fly_fast(plan, f, &mut y, lo, monitor)?,
-        None => (0, 0.0),
-    };
     let mut eop: Option<Snapshot> = None;
     let mut searches = Search::per_payload(plan);
     let mut buf = vec![0.0; y.len()];
@@ -634,15 +656,11 @@ fn fly_fast(
     plan: &FlightPlan,
     mut f: FastRk4,
     y: &mut [f64],
-    lo: f64,
     monitor: &dyn Monitor,
 ) -> Result<(u64, f64), FlightError> {
-    let dt = plan.integrator.dt_s;
-    let k_switch = ((lo - dt) / dt).floor();
-    if k_switch < 1.0 {
+    let Some(t_switch) = switch_time(plan) else {
         return Ok((0, 0.0));
-    }
-    let t_switch = k_switch * dt;
+    };
     let mut polls = 0u64;
     let mut cancelled = false;
     let r = f.integrate::<()>(&plan.integrator, 0.0, y, t_switch, &mut |_, _| {
@@ -658,6 +676,15 @@ fn fly_fast(
     }
     let (st, t) = r.map_err(FlightError::of)?;
     Ok((st.steps, t))
+}
+
+/// The last grid point a step before the search window, where the fused orbit hands over
+/// to the window's generic path; `None` when the window starts within two steps.
+pub(super) fn switch_time(plan: &FlightPlan) -> Option<f64> {
+    let dt = plan.integrator.dt_s;
+    let lo = plan.t_capture_s - plan.half_window_s;
+    let k_switch = ((lo - dt) / dt).floor();
+    (k_switch >= 1.0).then_some(k_switch * dt)
 }
 
 /// Per payload, the smallest distance among the interior minima and the window's ends (an

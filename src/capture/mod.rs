@@ -26,6 +26,7 @@
 
 mod bench;
 pub mod ellipse;
+pub mod ensemble;
 pub mod error;
 pub mod export;
 pub mod flight;

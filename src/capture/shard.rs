@@ -140,9 +140,10 @@ pub fn merge_files(parts: Vec<(String, ShardFile)>) -> Result<CaptureResults, Ca
         kinematics: None,
         tip_paths: Vec::new(),
         warnings: Vec::new(),
-        kernel: super::window::base_plan(&sc)
-            .ok()
-            .map(|p| super::flight::kernel_of(&p, &super::window::nominal_params(&sc))),
+        kernel: super::window::base_plan(&sc).ok().map(|p| {
+            super::flight::kernel_of(&p, &super::window::nominal_params(&sc))
+                .in_ensembles(super::ensemble::default_lanes())
+        }),
         error: None,
     };
     finish(

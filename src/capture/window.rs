@@ -544,11 +544,59 @@ pub fn run_sample(
     })
 }
 
-/// Run samples `range` of the campaign (all scalings: `samples x scalings` indices).
+/// Samples `range` of the campaign in ensembles of `lanes` (see [`run_sample`]; the same
+/// bits whatever `lanes`, `capture::ensemble`).
+pub fn run_group(
+    sc: &CaptureScenario,
+    plan: &FlightPlan,
+    zero: &Snapshot,
+    range: std::ops::Range<usize>,
+    lanes: usize,
+    monitor: &dyn Monitor,
+) -> Vec<Result<SampleOutcome, CaptureError>> {
+    let n = sc.campaign.samples;
+    let draws: Vec<(f64, [f64; 7])> = range
+        .map(|index| {
+            let scaling = sc.campaign.variance_scalings_pct[index / n];
+            (scaling, deviations(sc, index % n, scaling))
+        })
+        .collect();
+    let ps: Vec<SampleParams> = draws.iter().map(|(_, d)| perturbed(sc, d)).collect();
+    let pay = payloads(sc, zero);
+    crate::capture::ensemble::fly_ensemble(plan, &ps, lanes, monitor)
+        .into_iter()
+        .zip(draws)
+        .map(|(f, (scaling, dev))| {
+            let f = f?;
+            Ok(SampleOutcome {
+                scaling_pct: scaling,
+                deviations: dev,
+                errors: errors(&f.eop, &f.approaches, &pay, zero),
+                steps: f.steps,
+            })
+        })
+        .collect()
+}
+
+/// Run samples `range` of the campaign (all scalings: `samples x scalings` indices), in
+/// ensembles of [`default_lanes`](crate::capture::ensemble::default_lanes).
 pub fn run_campaign(
     sc: &CaptureScenario,
     nom: &Nominal,
     range: std::ops::Range<usize>,
+    monitor: &dyn Monitor,
+    on_done: &(dyn Fn(&Sample<SampleOutcome>) + Sync),
+) -> Result<Campaign<SampleOutcome>, CaptureError> {
+    let lanes = crate::capture::ensemble::default_lanes();
+    run_campaign_lanes(sc, nom, range, lanes, monitor, on_done)
+}
+
+/// [`run_campaign`] in ensembles of `lanes` samples (1: each sample alone on [`fly`]).
+pub fn run_campaign_lanes(
+    sc: &CaptureScenario,
+    nom: &Nominal,
+    range: std::ops::Range<usize>,
+    lanes: usize,
     monitor: &dyn Monitor,
     on_done: &(dyn Fn(&Sample<SampleOutcome>) + Sync),
 ) -> Result<Campaign<SampleOutcome>, CaptureError> {
@@ -559,14 +607,27 @@ pub fn run_campaign(
     let zero = nom.at_capture.clone();
     // Samples stopped mid-flight by a cancel are unfinished, not failed: the runner drops
     // them (`CaptureError::Cancelled`) and the campaign is not complete.
-    Ok(campaign::run(
-        campaign::hash_of(&sc.unsharded())?,
+    let hash = campaign::hash_of(&sc.unsharded())?;
+    if lanes <= 1 {
+        return Ok(campaign::run(
+            hash,
+            sc.campaign.seed,
+            total,
+            range,
+            monitor,
+            on_done,
+            |i, _rng| run_sample(sc, &plan, &zero, i, monitor),
+        ));
+    }
+    Ok(campaign::run_grouped(
+        hash,
         sc.campaign.seed,
         total,
         range,
+        lanes,
         monitor,
         on_done,
-        |i, _rng| run_sample(sc, &plan, &zero, i, monitor),
+        |block| run_group(sc, &plan, &zero, block, lanes, monitor),
     ))
 }
 
@@ -676,9 +737,10 @@ pub fn study(
         );
         return r;
     }
-    r.kernel = base_plan(sc)
-        .ok()
-        .map(|p| crate::capture::flight::kernel_of(&p, &nominal_params(sc)));
+    r.kernel = base_plan(sc).ok().map(|p| {
+        crate::capture::flight::kernel_of(&p, &nominal_params(sc))
+            .in_ensembles(crate::capture::ensemble::default_lanes())
+    });
     match table2(sc) {
         Ok(t) => r.table2 = Some(t),
         Err(e) => r.warnings.push(format!("Table 2: {e}")),

@@ -38,9 +38,14 @@ pub fn capture_table(r: &CaptureResults) -> String {
     if let Some(k) = &r.kernel {
         let _ = writeln!(
             o,
-            "flights: orbit on the {} path on {}{}, search window on the {} path",
+            "flights: orbit on the {} path on {}{}{}, search window on the {} path",
             k.orbit,
             k.isa,
+            if k.lanes > 1 {
+                format!(" ({} samples per ensemble)", k.lanes)
+            } else {
+                String::new()
+            },
             match &k.not_fast {
                 Some(w) => format!(" (fused RK4 not taken: {w})"),
                 None => String::new(),
