@@ -12,7 +12,7 @@
 
 use std::time::Instant;
 
-use mxer::capture::window::{nominal, run_campaign};
+use mxer::capture::window::{nominal, run_campaign_lanes};
 use mxer::capture::CaptureScenario;
 use mxer::catalogue::Scenario;
 use mxer::monitor::NoMonitor;
@@ -47,13 +47,18 @@ fn process_cpu_s() -> f64 {
 
 /// Seconds per sample on `threads` threads (wall), CPU seconds per sample, the steps per
 /// sample and the bits.
-fn campaign(s: &CaptureScenario, threads: usize, k: usize) -> (f64, f64, u64, Vec<u64>) {
+fn campaign(
+    s: &CaptureScenario,
+    threads: usize,
+    lanes: usize,
+    k: usize,
+) -> (f64, f64, u64, Vec<u64>) {
     let nom = nominal(s, &NoMonitor).expect("nominal");
     let pool = mxer::campaign::thread_pool(threads);
     let t0 = Instant::now();
     let c0 = process_cpu_s();
     let c = pool
-        .install(|| run_campaign(s, &nom, 0..k, &NoMonitor, &|_| {}))
+        .install(|| run_campaign_lanes(s, &nom, 0..k, lanes, &NoMonitor, &|_| {}))
         .expect("campaign");
     let wall = t0.elapsed().as_secs_f64();
     let cpu = process_cpu_s() - c0;
@@ -71,7 +76,7 @@ fn main() {
         "# capture-window benchmarks (load average {})",
         load_average()
     );
-    for (name, k) in [("capture_table2.ron", 8usize), ("capture_quick.ron", 16)] {
+    for (name, k) in [("capture_table2.ron", 16usize), ("capture_quick.ron", 32)] {
         let mut s = load(name);
         s.campaign.variance_scalings_pct.truncate(1);
         s.campaign.samples = s.campaign.samples.max(k);
@@ -80,9 +85,22 @@ fn main() {
         let t0 = Instant::now();
         nominal(&s, &NoMonitor).expect("nominal");
         let nominal_s = t0.elapsed().as_secs_f64();
-        let (one, cpu1, steps, b1) = campaign(&s, 1, k);
-        let (two, cpu2, _, b2) = campaign(&s, 2, k);
+        let w = mxer::capture::ensemble::default_lanes();
+        let (one_s, cpu1_s, _, b1s) = campaign(&s, 1, 1, k);
+        let (two_s, cpu2_s, _, b2s) = campaign(&s, 2, 1, k);
+        let (one, cpu1, steps, b1) = campaign(&s, 1, w, k);
+        let (two, cpu2, _, b2) = campaign(&s, 2, w, k);
         assert_eq!(b1, b2, "1 and 2 threads must give the same bits");
+        assert_eq!(b1, b1s, "ensembles must give the solo bits");
+        assert_eq!(b1, b2s, "ensembles must give the solo bits");
+        println!(
+            "  side by side, {k} samples, s per sample (wall / CPU): solo flights {one_s:.3} / {cpu1_s:.3} (1 thread), \
+             {two_s:.3} / {cpu2_s:.3} (2 threads); ensembles of {w} {one:.3} / {cpu1:.3} (1 thread), {two:.3} / {cpu2:.3} \
+             (2 threads); ensemble speed-up {:.2}x (1 thread wall), {:.2}x (2 threads wall), {:.2}x (CPU); the same bits",
+            one_s / one,
+            two_s / two,
+            cpu2_s / cpu2
+        );
         let n = s.model.nodes as f64;
         let ns_node_rhs = one * 1e9 / (steps as f64 * 4.0 * n);
         let ns_cpu = cpu1 * 1e9 / (steps as f64 * 4.0 * n);
@@ -100,10 +118,11 @@ fn main() {
             250.0 * cpu2 / 2.0
         );
         let plan = mxer::capture::window::base_plan(&s).expect("plan");
-        let k = mxer::capture::flight::kernel_of(&plan, &mxer::capture::window::nominal_params(&s));
+        let k = mxer::capture::flight::kernel_of(&plan, &mxer::capture::window::nominal_params(&s))
+            .in_ensembles(w);
         println!(
-            "  flights: orbit on the {} path on {}, search window on the {} path",
-            k.orbit, k.isa, k.window
+            "  flights: orbit on the {} path on {} ({} lanes), search window on the {} path",
+            k.orbit, k.isa, k.lanes, k.window
         );
         println!("  | work | ISA | 1 thread s | 2 threads s | ns/node-RHS (1 thread) | goal (2 cores) | met |");
         println!("  |---|---|---|---|---|---|---|");

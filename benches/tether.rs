@@ -408,6 +408,10 @@ fn fast_table(rma: &TetherScenario) {
                 rows.push((format!("{scheme}: fused fast path (FastRk4) on {isa}"), t));
             }
         }
+        if scheme == "staggered" {
+            rows.push(lanes_row::<4>(&fast, &y0, &cfg, part));
+            rows.push(lanes_row::<8>(&fast, &y0, &cfg, part));
+        }
         let (_, ro, yg) = time_rk4(sys.as_mut(), &y0, &cfg, s.duration_s, 1);
         r_orbit = ro;
         let mut yf = y0.clone();
@@ -458,6 +462,32 @@ fn fast_table(rma: &TetherScenario) {
             if same { "the same bits" } else { "DIFFERENT" },
         );
     }
+}
+
+/// Ensemble lanes (issue 17 item 2): W copies of the staggered RMA tether in lockstep on
+/// `LanesRk4::<W>`, timed like the fused rows; the times are per sample (divided by W).
+fn lanes_row<const W: usize>(
+    fast: &FastRk4,
+    y0: &[f64],
+    cfg: &IntegratorConfig,
+    part: f64,
+) -> (String, (f64, f64, u64)) {
+    let solo = vec![fast.clone(); W];
+    let mut lanes = mxer::tether::LanesRk4::<W>::new(&solo).expect("one ensemble");
+    let (w, c, r) = min_times(15, || {
+        let mut ys = vec![y0.to_vec(); W];
+        let mut refs: Vec<&mut [f64]> = ys.iter_mut().map(|y| y.as_mut_slice()).collect();
+        let res = lanes.integrate(cfg, &mut refs, part, &mut || ControlFlow::Continue(()));
+        std::hint::black_box(&ys);
+        res[0].as_ref().map(|(st, _)| st.rhs_evals).unwrap_or(0)
+    });
+    (
+        format!(
+            "staggered: ensemble lanes (LanesRk4, W = {W}) on {}, per sample",
+            lanes.isa()
+        ),
+        (w / W as f64, c / W as f64, r),
+    )
 }
 
 /// The throughput of this core for the fused kernel's costly operations, on the

@@ -1,10 +1,13 @@
 //! Ensemble lanes (issue 17 item 2): the fused RK4 of [`FastRk4`] on W samples in
 //! lockstep, one sample per SIMD lane.
 //!
-//! - Layout: samples innermost. Every entry of the single-sample block layout (`rx | ry |
-//!   rz | vx | vy | vz | cx | cy | cz`, n each) becomes a `[f64; W]`, lane l holding sample
-//!   l's value; the per-sample constants (1/ds, EA, the node masses' inverses) are `[f64;
-//!   W]` too. n, dt, the step grid, the force (point gravity or none) and which ends are
+//! - Layout: samples innermost. Each block of the single-sample layout (`rx | ry | rz | vx
+//!   | vy | vz | cx | cy | cz`, n each) holds n W entries, node i of lane l at i W + l; the
+//!   per-sample constants (1/ds, EA, the node masses' inverses) are stored per entry too.
+//!   So the kernel is the solo kernel's loops over n W entries with the neighbour W
+//!   entries away instead of 1: plain loops over contiguous slices that LLVM vectorises
+//!   as it does the solo ones (a first version with `[f64; W]` entries and inner lane
+//!   loops was left scalar by LLVM, 2.6 times slower per sample than the solo path). n, dt, the step grid, the force (point gravity or none) and which ends are
 //!   fixed are shared by the lanes; lengths, masses, modulus, area, mass per length and the
 //!   start states are each lane's own.
 //! - Same bits as the solo fused run of each lane, whatever W: every lane performs exactly
@@ -22,7 +25,7 @@
 
 use std::ops::ControlFlow;
 
-use super::{load, store, FastParams, FastRk4, C, MAG, R, RK4_A, RK4_B, V};
+use super::{axpy, combine4, load, store, FastParams, FastRk4, C, R, RK4_A, RK4_B, V};
 use crate::integrate::{
     check_inputs, fixed_step_count, fixed_step_time, IntegrateError, IntegratorConfig, KernelPath,
     Stats,
@@ -40,8 +43,6 @@ pub enum LanesError {
     Shared { lane: usize, what: &'static str },
 }
 
-type L<const W: usize> = [f64; W];
-
 /// The fused RK4 on W lanes (see the module docs).
 #[derive(Clone, Debug)]
 pub struct LanesRk4<const W: usize> {
@@ -50,19 +51,16 @@ pub struct LanesRk4<const W: usize> {
     used: usize,
     mu: Option<f64>,
     fixed: [bool; 2],
-    inv_ds: L<W>,
-    ea: L<W>,
-    /// Per node, per lane.
-    inv_m: Vec<L<W>>,
-    y: Vec<L<W>>,
-    st: [Vec<L<W>>; 3],
-    kd: [Vec<L<W>>; 4],
-    pf: Vec<L<W>>,
+    /// Per segment and lane: 1/ds and EA ((n - 1) W each).
+    inv_ds: Vec<f64>,
+    ea: Vec<f64>,
+    /// Per node and lane (n W).
+    inv_m: Vec<f64>,
+    y: Vec<f64>,
+    st: [Vec<f64>; 3],
+    kd: [Vec<f64>; 4],
+    pf: Vec<f64>,
     isa: Isa,
-}
-
-fn lanes<const W: usize>(f: impl Fn(usize) -> f64) -> L<W> {
-    std::array::from_fn(f)
 }
 
 impl<const W: usize> LanesRk4<W> {
@@ -97,19 +95,22 @@ impl<const W: usize> LanesRk4<W> {
         let ps: Vec<&FastParams> = (0..W)
             .map(|l| &solo[if l < solo.len() { l } else { 0 }].p)
             .collect();
-        let z = [0.0; W];
+        let per = |count: usize, f: &dyn Fn(&FastParams, usize) -> f64| -> Vec<f64> {
+            (0..count * W).map(|k| f(ps[k % W], k / W)).collect()
+        };
+        let nw = n * W;
         Ok(Self {
             n,
             used: solo.len(),
             mu: p0.mu,
             fixed: p0.fixed,
-            inv_ds: lanes(|l| ps[l].inv_ds),
-            ea: lanes(|l| ps[l].ea),
-            inv_m: (0..n).map(|i| lanes(|l| ps[l].inv_m[i])).collect(),
-            y: vec![z; 9 * n],
-            st: std::array::from_fn(|_| vec![z; 9 * n]),
-            kd: std::array::from_fn(|_| vec![z; 6 * n]),
-            pf: vec![z; 3 * n],
+            inv_ds: per(n - 1, &|p, _| p.inv_ds),
+            ea: per(n - 1, &|p, _| p.ea),
+            inv_m: per(n, &|p, i| p.inv_m[i]),
+            y: vec![0.0; 9 * nw],
+            st: std::array::from_fn(|_| vec![0.0; 9 * nw]),
+            kd: std::array::from_fn(|_| vec![0.0; 6 * nw]),
+            pf: vec![0.0; 3 * nw],
             isa: solo[0].isa(),
         })
     }
@@ -167,11 +168,13 @@ impl<const W: usize> LanesRk4<W> {
                 None => LaneStep::<W, false>(self, h, 0.0).on(isa),
             };
             stats.rhs_evals += 4;
-            for l in 0..self.used {
-                if bad[l] != 0 && out[l].is_none() {
-                    // The solo run stops here with its last good state.
-                    self.store_lane(l, &self.y, ys[l]);
-                    out[l] = Some(Err(IntegrateError::NonFinite { t }));
+            if bad {
+                for l in 0..self.used {
+                    if out[l].is_none() && !self.lane_finite(l, &self.st[0]) {
+                        // The solo run stops here with its last good state.
+                        self.store_lane(l, &self.y, ys[l]);
+                        out[l] = Some(Err(IntegrateError::NonFinite { t }));
+                    }
                 }
             }
             std::mem::swap(&mut self.y, &mut self.st[0]);
@@ -194,21 +197,30 @@ impl<const W: usize> LanesRk4<W> {
         let mut x = vec![0.0; 9 * n];
         for l in 0..W {
             load(n, ys[if l < self.used { l } else { 0 }], &mut x);
-            for (d, s) in self.y.iter_mut().zip(&x) {
-                d[l] = *s;
+            for (e, v) in x.iter().enumerate() {
+                self.y[e * W + l] = *v;
             }
         }
     }
 
-    fn store_lane(&self, l: usize, src: &[L<W>], y: &mut [f64]) {
-        let x: Vec<f64> = src.iter().map(|v| v[l]).collect();
-        store(self.n, &x, y);
+    fn lane(&self, l: usize, src: &[f64]) -> Vec<f64> {
+        (0..9 * self.n).map(|e| src[e * W + l]).collect()
     }
 
-    /// One RK4 step of size h from `self.y` into `self.st[0]`; per lane, 0 unless the
-    /// result is not finite.
+    /// Every entry of lane l of the step result `src` finite (the solo check: `x * 0` is
+    /// not NaN).
+    fn lane_finite(&self, l: usize, src: &[f64]) -> bool {
+        self.lane(l, src).iter().all(|v| !(v * 0.0).is_nan())
+    }
+
+    fn store_lane(&self, l: usize, src: &[f64], y: &mut [f64]) {
+        store(self.n, &self.lane(l, src), y);
+    }
+
+    /// One RK4 step of size h from `self.y` into `self.st[0]`; false when every entry is
+    /// finite.
     #[inline(always)]
-    fn step<const GRAV: bool>(&mut self, h: f64, mu: f64) -> [u64; W] {
+    fn step<const GRAV: bool>(&mut self, h: f64, mu: f64) -> bool {
         let ha = RK4_A.map(|a| h * a);
         let hb = RK4_B.map(|b| h * b);
         let Self {
@@ -234,38 +246,38 @@ impl<const W: usize> LanesRk4<W> {
             inv_m,
         };
         kernel::<W, GRAV>(&k, mu, y, k1, pf);
-        next_stage(n, fixed, y, y, k1, s2, ha[0]);
+        next_stage::<W>(n, fixed, y, y, k1, s2, ha[0]);
         kernel::<W, GRAV>(&k, mu, s2, k2, pf);
-        next_stage(n, fixed, s2, y, k2, s3, ha[1]);
+        next_stage::<W>(n, fixed, s2, y, k2, s3, ha[1]);
         kernel::<W, GRAV>(&k, mu, s3, k3, pf);
-        next_stage(n, fixed, s3, y, k3, s4, ha[2]);
+        next_stage::<W>(n, fixed, s3, y, k3, s4, ha[2]);
         kernel::<W, GRAV>(&k, mu, s4, k4, pf);
-        combine(n, fixed, y, s2, s3, s4, [k1, k2, k3, k4], hb)
+        combine::<W>(n, fixed, y, s2, s3, s4, [k1, k2, k3, k4], hb) != 0
     }
 }
 
-/// Per-lane constants of the kernel.
-struct Konst<'a, const W: usize> {
+/// Per-entry constants of the kernel.
+struct Konst<'a> {
     n: usize,
     fixed: [bool; 2],
-    inv_ds: &'a L<W>,
-    ea: &'a L<W>,
-    inv_m: &'a [L<W>],
+    inv_ds: &'a [f64],
+    ea: &'a [f64],
+    inv_m: &'a [f64],
 }
 
 struct LaneStep<'a, const W: usize, const GRAV: bool>(&'a mut LanesRk4<W>, f64, f64);
 
 impl<const W: usize, const GRAV: bool> simd::Kernel for LaneStep<'_, W, GRAV> {
-    type Output = [u64; W];
+    type Output = bool;
     #[inline(always)]
-    fn run(self) -> [u64; W] {
+    fn run(self) -> bool {
         self.0.step::<GRAV>(self.1, self.2)
     }
 }
 
 impl<const W: usize, const GRAV: bool> LaneStep<'_, W, GRAV> {
     #[inline(always)]
-    fn on(self, isa: Isa) -> [u64; W] {
+    fn on(self, isa: Isa) -> bool {
         match simd::run_on(isa, self) {
             Ok(b) => b,
             Err(_) => unreachable!("the lanes' instruction set is the solo integrator's"),
@@ -273,116 +285,80 @@ impl<const W: usize, const GRAV: bool> LaneStep<'_, W, GRAV> {
     }
 }
 
-/// `out = y + ha k`, lane by lane.
-#[inline(always)]
-fn axpy<const W: usize>(k: &[L<W>], y: &[L<W>], out: &mut [L<W>], ha: f64) {
-    let len = k.len();
-    let (y, out) = (&y[..len], &mut out[..len]);
-    for i in 0..len {
-        for l in 0..W {
-            out[i][l] = y[i][l] + ha * k[i][l];
-        }
-    }
-}
-
-/// As the solo `next_stage`.
+/// As the solo `next_stage`, on n W entries per block.
 #[inline(always)]
 fn next_stage<const W: usize>(
     n: usize,
     fixed: [bool; 2],
-    x: &[L<W>],
-    y: &[L<W>],
-    kd: &[L<W>],
-    out: &mut [L<W>],
+    x: &[f64],
+    y: &[f64],
+    kd: &[f64],
+    out: &mut [f64],
     ha: f64,
 ) {
+    let nw = n * W;
     axpy(
-        &x[V * n..(V + 3) * n],
-        &y[R * n..(R + 3) * n],
-        &mut out[R * n..(R + 3) * n],
+        &x[V * nw..(V + 3) * nw],
+        &y[R * nw..(R + 3) * nw],
+        &mut out[R * nw..(R + 3) * nw],
         ha,
     );
-    axpy(&kd[..6 * n], &y[V * n..9 * n], &mut out[V * n..9 * n], ha);
+    axpy(
+        &kd[..6 * nw],
+        &y[V * nw..9 * nw],
+        &mut out[V * nw..9 * nw],
+        ha,
+    );
     for (e, i) in [(0usize, 0usize), (1, n - 1)] {
         if fixed[e] {
             for q in 0..3 {
-                let j = (R + q) * n + i;
                 for l in 0..W {
-                    out[j][l] = y[j][l] + ha * 0.0;
+                    let j = (R + q) * nw + i * W + l;
+                    out[j] = y[j] + ha * 0.0;
                 }
             }
         }
     }
 }
 
-/// As the solo `combine4`, lane by lane, with a finite flag per lane.
-#[inline(always)]
-fn combine4<const W: usize>(
-    k: [&[L<W>]; 4],
-    y: &[L<W>],
-    acc: &mut [L<W>],
-    hb: [f64; 4],
-    bad: &mut [u64; W],
-) {
-    let len = acc.len();
-    let (k1, k2, k3, k4) = (&k[0][..len], &k[1][..len], &k[2][..len], &k[3][..len]);
-    let y = &y[..len];
-    for i in 0..len {
-        for l in 0..W {
-            let v = (((y[i][l] + hb[0] * k1[i][l]) + hb[1] * k2[i][l]) + hb[2] * k3[i][l])
-                + hb[3] * k4[i][l];
-            acc[i][l] = v;
-            bad[l] |= (v * 0.0).to_bits() & MAG;
-        }
-    }
-}
-
-/// As the solo `combine`: the step's result into `s2`.
+/// As the solo `combine`: the step's result into `s2`; 0 unless an entry is not finite.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn combine<const W: usize>(
     n: usize,
     fixed: [bool; 2],
-    y: &[L<W>],
-    s2: &mut [L<W>],
-    s3: &[L<W>],
-    s4: &[L<W>],
-    kd: [&[L<W>]; 4],
+    y: &[f64],
+    s2: &mut [f64],
+    s3: &[f64],
+    s4: &[f64],
+    kd: [&[f64]; 4],
     hb: [f64; 4],
-) -> [u64; W] {
-    let mut bad = [0u64; W];
-    let vb = V * n..(V + 3) * n;
-    let (s2r, s2vc) = s2[..9 * n].split_at_mut(V * n);
-    combine4(
-        [&y[vb.clone()], &s2vc[..3 * n], &s3[vb.clone()], &s4[vb]],
-        &y[R * n..(R + 3) * n],
+) -> u64 {
+    let nw = n * W;
+    let vb = V * nw..(V + 3) * nw;
+    let (s2r, s2vc) = s2[..9 * nw].split_at_mut(V * nw);
+    let mut bad = combine4(
+        [&y[vb.clone()], &s2vc[..3 * nw], &s3[vb.clone()], &s4[vb]],
+        &y[R * nw..(R + 3) * nw],
         s2r,
         hb,
-        &mut bad,
     );
     for (e, i) in [(0usize, 0usize), (1, n - 1)] {
         if fixed[e] {
             for q in 0..3 {
-                let j = (R + q) * n + i;
                 for l in 0..W {
-                    let v = (((y[j][l] + hb[0] * 0.0) + hb[1] * 0.0) + hb[2] * 0.0) + hb[3] * 0.0;
-                    s2r[j][l] = v;
-                    bad[l] |= (v * 0.0).to_bits() & MAG;
+                    let j = (R + q) * nw + i * W + l;
+                    let v = (((y[j] + hb[0] * 0.0) + hb[1] * 0.0) + hb[2] * 0.0) + hb[3] * 0.0;
+                    s2r[j] = v;
+                    bad |= (v * 0.0).to_bits() & super::MAG;
                 }
             }
         }
     }
-    combine4(
-        kd.map(|s| &s[..6 * n]),
-        &y[V * n..9 * n],
-        s2vc,
-        hb,
-        &mut bad,
-    );
-    bad
+    bad | combine4(kd.map(|s| &s[..6 * nw]), &y[V * nw..9 * nw], s2vc, hb)
 }
 
-/// [`point_gravity`](super::point_gravity)'s operations on one lane.
+/// [`point_gravity`](super::point_gravity)'s operations on one entry.
 #[inline(always)]
 fn grav1(mu: f64, rx: f64, ry: f64, rz: f64) -> [f64; 3] {
     let r2 = rx * rx + ry * ry + rz * rz;
@@ -391,45 +367,44 @@ fn grav1(mu: f64, rx: f64, ry: f64, rz: f64) -> [f64; 3] {
     [k * rx, k * ry, k * rz]
 }
 
-/// The solo staggered `kernel`, lane by lane.
+/// The solo staggered `kernel` on n W entries per block (the neighbour node W entries on).
 #[inline(always)]
 fn kernel<const W: usize, const GRAV: bool>(
-    p: &Konst<'_, W>,
+    p: &Konst<'_>,
     mu: f64,
-    x: &[L<W>],
-    kd: &mut [L<W>],
-    pf: &mut [L<W>],
+    x: &[f64],
+    kd: &mut [f64],
+    pf: &mut [f64],
 ) {
     let n = p.n;
-    let m = n - 1;
-    let (inv_ds, ea) = (p.inv_ds, p.ea);
-    let blk = |q: usize| &x[q * n..(q + 1) * n];
-    let (dv, dc) = kd[..6 * n].split_at_mut(3 * n);
-    let (px, rest) = pf[..3 * m].split_at_mut(m);
-    let (py, pz) = rest.split_at_mut(m);
+    let nw = n * W;
+    let mw = (n - 1) * W;
+    let blk = |q: usize| &x[q * nw..(q + 1) * nw];
+    let (dv, dc) = kd[..6 * nw].split_at_mut(3 * nw);
+    let (px, rest) = pf[..3 * mw].split_at_mut(mw);
+    let (py, pz) = rest.split_at_mut(mw);
     {
         let (vx, vy, vz) = (blk(V), blk(V + 1), blk(V + 2));
-        let (vx0, vx1) = (&vx[..m], &vx[1..n]);
-        let (vy0, vy1) = (&vy[..m], &vy[1..n]);
-        let (vz0, vz1) = (&vz[..m], &vz[1..n]);
-        let (cx, cy, cz) = (&blk(C)[..m], &blk(C + 1)[..m], &blk(C + 2)[..m]);
-        let (dcx, rest) = dc.split_at_mut(n);
-        let (dcy, dcz) = rest.split_at_mut(n);
-        let (dcx, dcy, dcz) = (&mut dcx[..m], &mut dcy[..m], &mut dcz[..m]);
-        let (px, py, pz) = (&mut px[..m], &mut py[..m], &mut pz[..m]);
-        for j in 0..m {
-            for l in 0..W {
-                dcx[j][l] = (vx1[j][l] - vx0[j][l]) * inv_ds[l];
-                dcy[j][l] = (vy1[j][l] - vy0[j][l]) * inv_ds[l];
-                dcz[j][l] = (vz1[j][l] - vz0[j][l]) * inv_ds[l];
-                let (c0, c1, c2) = (cx[j][l], cy[j][l], cz[j][l]);
-                let eta = (c0 * c0 + c1 * c1 + c2 * c2).sqrt();
-                let nn = ea[l] * (eta - 1.0);
-                let k = nn / eta;
-                px[j][l] = k * c0;
-                py[j][l] = k * c1;
-                pz[j][l] = k * c2;
-            }
+        let (vx0, vx1) = (&vx[..mw], &vx[W..nw]);
+        let (vy0, vy1) = (&vy[..mw], &vy[W..nw]);
+        let (vz0, vz1) = (&vz[..mw], &vz[W..nw]);
+        let (cx, cy, cz) = (&blk(C)[..mw], &blk(C + 1)[..mw], &blk(C + 2)[..mw]);
+        let (dcx, rest) = dc.split_at_mut(nw);
+        let (dcy, dcz) = rest.split_at_mut(nw);
+        let (dcx, dcy, dcz) = (&mut dcx[..mw], &mut dcy[..mw], &mut dcz[..mw]);
+        let (px, py, pz) = (&mut px[..mw], &mut py[..mw], &mut pz[..mw]);
+        let (inv_ds, ea) = (&p.inv_ds[..mw], &p.ea[..mw]);
+        for j in 0..mw {
+            dcx[j] = (vx1[j] - vx0[j]) * inv_ds[j];
+            dcy[j] = (vy1[j] - vy0[j]) * inv_ds[j];
+            dcz[j] = (vz1[j] - vz0[j]) * inv_ds[j];
+            let (c0, c1, c2) = (cx[j], cy[j], cz[j]);
+            let eta = (c0 * c0 + c1 * c1 + c2 * c2).sqrt();
+            let nn = ea[j] * (eta - 1.0);
+            let k = nn / eta;
+            px[j] = k * c0;
+            py[j] = k * c1;
+            pz[j] = k * c2;
         }
     }
     let grav = |rx: f64, ry: f64, rz: f64| -> [f64; 3] {
@@ -440,42 +415,48 @@ fn kernel<const W: usize, const GRAV: bool>(
         }
     };
     let (rx, ry, rz) = (blk(R), blk(R + 1), blk(R + 2));
-    let (dvx, rest) = dv.split_at_mut(n);
-    let (dvy, dvz) = rest.split_at_mut(n);
+    let (dvx, rest) = dv.split_at_mut(nw);
+    let (dvy, dvz) = rest.split_at_mut(nw);
     {
-        let len = m - 1;
-        let (plx, phx) = (&px[..len], &px[1..m]);
-        let (ply, phy) = (&py[..len], &py[1..m]);
-        let (plz, phz) = (&pz[..len], &pz[1..m]);
-        let im = &p.inv_m[1..m];
-        let (rx, ry, rz) = (&rx[1..m], &ry[1..m], &rz[1..m]);
-        let (ox, oy, oz) = (&mut dvx[1..m], &mut dvy[1..m], &mut dvz[1..m]);
+        // interior nodes 1..n-1: entries W..(n - 1) W
+        let len = mw - W;
+        let (plx, phx) = (&px[..len], &px[W..mw]);
+        let (ply, phy) = (&py[..len], &py[W..mw]);
+        let (plz, phz) = (&pz[..len], &pz[W..mw]);
+        let im = &p.inv_m[W..mw];
+        let (rx, ry, rz) = (&rx[W..mw], &ry[W..mw], &rz[W..mw]);
+        let (ox, oy, oz) = (&mut dvx[W..mw], &mut dvy[W..mw], &mut dvz[W..mw]);
         for i in 0..len {
-            for l in 0..W {
-                let g = grav(rx[i][l], ry[i][l], rz[i][l]);
-                let w = im[i][l];
-                ox[i][l] = (phx[i][l] - plx[i][l]) * w + g[0];
-                oy[i][l] = (phy[i][l] - ply[i][l]) * w + g[1];
-                oz[i][l] = (phz[i][l] - plz[i][l]) * w + g[2];
-            }
+            let g = grav(rx[i], ry[i], rz[i]);
+            let w = im[i];
+            ox[i] = (phx[i] - plx[i]) * w + g[0];
+            oy[i] = (phy[i] - ply[i]) * w + g[1];
+            oz[i] = (phz[i] - plz[i]) * w + g[2];
         }
     }
-    for (e, i, j, s) in [(0usize, 0usize, 0usize, false), (1, m, m - 1, true)] {
-        for l in 0..W {
-            let f = if s {
-                [-px[j][l], -py[j][l], -pz[j][l]]
-            } else {
-                [px[j][l], py[j][l], pz[j][l]]
-            };
-            let w = p.inv_m[i][l];
-            let g = grav(rx[i][l], ry[i][l], rz[i][l]);
+    let m = n - 1;
+    for l in 0..W {
+        for (e, i, f) in [
+            (0usize, l, [px[l], py[l], pz[l]]),
+            (
+                1,
+                m * W + l,
+                [
+                    -px[(m - 1) * W + l],
+                    -py[(m - 1) * W + l],
+                    -pz[(m - 1) * W + l],
+                ],
+            ),
+        ] {
+            let w = p.inv_m[i];
+            let g = grav(rx[i], ry[i], rz[i]);
             let mut d = [f[0] * w + g[0], f[1] * w + g[1], f[2] * w + g[2]];
             if p.fixed[e] {
                 d = [0.0; 3];
             }
-            dvx[i][l] = d[0];
-            dvy[i][l] = d[1];
-            dvz[i][l] = d[2];
+            dvx[i] = d[0];
+            dvy[i] = d[1];
+            dvz[i] = d[2];
         }
     }
 }
