@@ -515,6 +515,54 @@ mod tests {
         assert_eq!(bits(&merged), bits(&three));
     }
 
+    /// `run_grouped` gives `run`'s campaign for outcomes that do not depend on the
+    /// grouping, whatever the group size, thread count or shard; a block's panic fails
+    /// every sample of its block, a cancelled sample is left out.
+    #[test]
+    fn grouped_runs_give_the_ungrouped_campaign() {
+        let seed = 42;
+        let sample = |i: usize| -> Result<f64, WorkError> {
+            match i {
+                3 => Err(WorkError::Bad),
+                7 => Err(WorkError::Cancelled),
+                _ => Ok((0..100)
+                    .map(|_| Rng::for_sample(seed, i as u64).normal())
+                    .sum::<f64>()),
+            }
+        };
+        let block = |b: Range<usize>| b.map(sample).collect::<Vec<_>>();
+        let whole = run(9, seed, 40, 0..40, &NoMonitor, &|_| {}, |i, _| sample(i));
+        assert_eq!(whole.samples.len(), 39);
+        for (threads, group) in [(1, 1), (1, 4), (2, 5), (2, 8), (3, 40)] {
+            let g = on_threads(threads, || {
+                run_grouped(9, seed, 40, 0..40, group, &NoMonitor, &|_| {}, block)
+            });
+            assert_eq!(g, whole, "{threads} threads, groups of {group}");
+        }
+        let parts = vec![
+            run_grouped(9, seed, 40, 0..13, 8, &NoMonitor, &|_| {}, block),
+            run_grouped(9, seed, 40, 13..40, 4, &NoMonitor, &|_| {}, block),
+        ];
+        assert_eq!(parts[0].samples.len() + parts[1].samples.len(), 39);
+        let p = run_grouped(
+            9,
+            seed,
+            10,
+            0..10,
+            4,
+            &NoMonitor,
+            &|_| {},
+            |b: Range<usize>| {
+                if b.contains(&5) {
+                    panic!("block with sample 5 panics on purpose");
+                }
+                b.map(|_| Ok::<f64, WorkError>(1.0)).collect()
+            },
+        );
+        let failed: Vec<usize> = p.failed().map(|(i, _)| i).collect();
+        assert_eq!(failed, vec![4, 5, 6, 7]);
+    }
+
     #[test]
     fn merge_refuses_foreign_missing_and_duplicate_parts() {
         let part = |hash, r: Range<usize>| run(hash, 1, 10, r, &NoMonitor, &|_| {}, work);
