@@ -539,7 +539,7 @@ mod tests {
             });
             assert_eq!(g, whole, "{threads} threads, groups of {group}");
         }
-        let parts = vec![
+        let parts = [
             run_grouped(9, seed, 40, 0..13, 8, &NoMonitor, &|_| {}, block),
             run_grouped(9, seed, 40, 13..40, 4, &NoMonitor, &|_| {}, block),
         ];
