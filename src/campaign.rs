@@ -543,7 +543,8 @@ mod tests {
             run_grouped(9, seed, 40, 0..13, 8, &NoMonitor, &|_| {}, block),
             run_grouped(9, seed, 40, 13..40, 4, &NoMonitor, &|_| {}, block),
         ];
-        assert_eq!(parts[0].samples.len() + parts[1].samples.len(), 39);
+        let joined: Vec<Sample<f64>> = parts.into_iter().flat_map(|p| p.samples).collect();
+        assert_eq!(joined, whole.samples);
         let p = run_grouped(
             9,
             seed,
