@@ -71,11 +71,43 @@ fn campaign(
     (wall / k as f64, cpu / k as f64, steps, bits)
 }
 
+/// Ensemble against solo flights at other node counts of the quick scenario
+/// (`MXER_BENCH_LANES_NODES=25,50`; dt scaled as 1/(n - 1) from its 0.5 s at n = 13, the
+/// explicit stability limit's scaling): where the lanes stop paying.
+fn lanes_by_nodes(list: &str) {
+    let w = mxer::capture::ensemble::lane_width();
+    for n in list
+        .split(',')
+        .filter_map(|x| x.trim().parse::<usize>().ok())
+    {
+        let mut s = load("capture_quick.ron");
+        s.campaign.variance_scalings_pct.truncate(1);
+        s.campaign.samples = 16;
+        s.convergence = None;
+        s.phase_portraits = false;
+        s.model.nodes = n;
+        s.model.integrator.dt_s = 0.5 * 12.0 / (n - 1) as f64;
+        let (_, solo, _, b0) = campaign(&s, 1, 1, 16);
+        let (_, ens, _, b1) = campaign(&s, 1, w, 16);
+        assert_eq!(b0, b1, "ensembles must give the solo bits");
+        println!(
+            "  quick scenario at n = {n}, dt = {:.4} s: CPU per sample solo {solo:.4} s, ensembles of {w} {ens:.4} s ({:.2}x; load {})",
+            s.model.integrator.dt_s,
+            solo / ens,
+            load_average()
+        );
+    }
+}
+
 fn main() {
     println!(
         "# capture-window benchmarks (load average {})",
         load_average()
     );
+    if let Ok(list) = std::env::var("MXER_BENCH_LANES_NODES") {
+        lanes_by_nodes(&list);
+        return;
+    }
     for (name, k) in [("capture_table2.ron", 16usize), ("capture_quick.ron", 32)] {
         let mut s = load(name);
         s.campaign.variance_scalings_pct.truncate(1);
@@ -85,7 +117,7 @@ fn main() {
         let t0 = Instant::now();
         nominal(&s, &NoMonitor).expect("nominal");
         let nominal_s = t0.elapsed().as_secs_f64();
-        let w = mxer::capture::ensemble::default_lanes();
+        let w = mxer::capture::ensemble::lane_width();
         let (one_s, cpu1_s, _, b1s) = campaign(&s, 1, 1, k);
         let (two_s, cpu2_s, _, b2s) = campaign(&s, 2, 1, k);
         let (one, cpu1, steps, b1) = campaign(&s, 1, w, k);

@@ -602,9 +602,8 @@ fn ensemble_lanes_give_the_solo_samples() {
     let k = r.kernel.expect("kernel");
     assert_eq!(
         (k.orbit, k.lanes),
-        (
-            KernelPath::Ensemble,
-            mxer::capture::ensemble::default_lanes()
-        )
+        (KernelPath::Ensemble, mxer::capture::ensemble::lane_width())
     );
+    // Above the measured crossover the campaign flies its samples alone (fused).
+    assert_eq!(mxer::capture::ensemble::default_lanes(100), 1);
 }

@@ -8,7 +8,8 @@
 //! The lanes share n, dt, the force and the switch time to the window (one plan); each has
 //! its own parameters (the dispersed [`SampleParams`]) and start state ([`start_state`]).
 //! A sample whose start state fails keeps its error and leaves the group; a plan outside
-//! the fused path flies its samples one by one with [`fly`].
+//! the fused path flies its samples one by one with [`fly`]. Campaigns use ensembles up to
+//! [`MAX_ENSEMBLE_NODES`] nodes, where they were measured to pay ([`default_lanes`]).
 
 use std::ops::ControlFlow;
 
@@ -24,12 +25,29 @@ use crate::tether::{
 };
 
 /// Samples per ensemble on this CPU: two registers' worth of doubles on the dispatched
-/// instruction set (SSE2 and NEON: 4, AVX2: 8, AVX-512: 16 is more working set than L2
-/// holds at n = 100, so 8).
-pub fn default_lanes() -> usize {
+/// instruction set (SSE2 and NEON: 4, AVX2: 8; AVX-512: 16 would be more working set than
+/// L2 holds at n = 100, so 8).
+pub fn lane_width() -> usize {
     match simd::detected() {
         Isa::Avx2 | Isa::Avx512 => 8,
         _ => 4,
+    }
+}
+
+/// The largest node count at which a campaign flies in ensembles by default. Measured
+/// (`MXER_BENCH_LANES_NODES=13,25,50,100 cargo bench --bench capture`, AVX2, 8 lanes, CPU
+/// per sample, one run at load 5): 2.18x at n = 13, 1.57x at 25, 0.92x at 50, 0.94x at 100.
+/// The solo kernel's node loops fill the vector registers once n is a few dozen, and the
+/// lanes' W-fold working set then costs more than they save.
+pub const MAX_ENSEMBLE_NODES: usize = 32;
+
+/// Samples per ensemble for a campaign of `nodes` nodes: [`lane_width`] up to
+/// [`MAX_ENSEMBLE_NODES`], else 1 (each sample alone on the fused path).
+pub fn default_lanes(nodes: usize) -> usize {
+    if nodes <= MAX_ENSEMBLE_NODES {
+        lane_width()
+    } else {
+        1
     }
 }
 

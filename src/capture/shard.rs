@@ -142,7 +142,7 @@ pub fn merge_files(parts: Vec<(String, ShardFile)>) -> Result<CaptureResults, Ca
         warnings: Vec::new(),
         kernel: super::window::base_plan(&sc).ok().map(|p| {
             super::flight::kernel_of(&p, &super::window::nominal_params(&sc))
-                .in_ensembles(super::ensemble::default_lanes())
+                .in_ensembles(super::ensemble::default_lanes(sc.model.nodes))
         }),
         error: None,
     };

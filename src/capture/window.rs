@@ -579,7 +579,8 @@ pub fn run_group(
 }
 
 /// Run samples `range` of the campaign (all scalings: `samples x scalings` indices), in
-/// ensembles of [`default_lanes`](crate::capture::ensemble::default_lanes).
+/// ensembles of [`default_lanes`](crate::capture::ensemble::default_lanes) (each sample
+/// alone above its node count).
 pub fn run_campaign(
     sc: &CaptureScenario,
     nom: &Nominal,
@@ -587,7 +588,7 @@ pub fn run_campaign(
     monitor: &dyn Monitor,
     on_done: &(dyn Fn(&Sample<SampleOutcome>) + Sync),
 ) -> Result<Campaign<SampleOutcome>, CaptureError> {
-    let lanes = crate::capture::ensemble::default_lanes();
+    let lanes = crate::capture::ensemble::default_lanes(sc.model.nodes);
     run_campaign_lanes(sc, nom, range, lanes, monitor, on_done)
 }
 
@@ -739,7 +740,7 @@ pub fn study(
     }
     r.kernel = base_plan(sc).ok().map(|p| {
         crate::capture::flight::kernel_of(&p, &nominal_params(sc))
-            .in_ensembles(crate::capture::ensemble::default_lanes())
+            .in_ensembles(crate::capture::ensemble::default_lanes(sc.model.nodes))
     });
     match table2(sc) {
         Ok(t) => r.table2 = Some(t),
