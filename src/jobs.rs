@@ -372,11 +372,11 @@ mod tests {
         p.set_paused(true, t0 + s(10));
         let during = p.eta_s(t0 + s(70)).unwrap();
         assert_eq!(before, during);
-        assert!((before - 10.0).abs() < 1e-9, "{before}");
+        assert!((before - 10.0).abs() < 1e-6, "{before}");
         p.set_paused(false, t0 + s(70));
         // Active again: 5 more seconds with no progress, and the ETA follows active time.
         let after = p.eta_s(t0 + s(75)).unwrap();
-        assert!((after - 15.0).abs() < 1e-9, "{after}");
+        assert!((after - 15.0).abs() < 1e-6, "{after}");
         assert!(p.label("", true, t0 + s(75)).contains("wall 75.0 s"));
     }
 

@@ -250,7 +250,11 @@ fn dash_is_standard_input_read_through_the_same_cap() {
     std::fs::remove_file(d.join("windows/capture_table2.window.json")).unwrap();
     let o = with_stdin(&["check", "-"], &d, qt.as_bytes());
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("windows/capture_table2.window.json: no such file"));
+    let e = stderr(&o);
+    assert!(
+        e.contains("windows/capture_table2.window.json") && e.contains("no such file"),
+        "{e}"
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 

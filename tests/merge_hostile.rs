@@ -157,6 +157,11 @@ fn duplicates_name_both_files_and_export_files_are_checked() {
     let bad = |edit: &dyn Fn(&mut mxer::capture::export::WindowExport), words: &str| {
         let mut g = ex.clone();
         edit(&mut g);
+        // A v2 export's samples hash would refuse any edit of a sample first: re-hash, so
+        // the value checks below are what refuses it.
+        if g.samples_hash.is_some() {
+            g.samples_hash = Some(g.hash_of_samples());
+        }
         let text = mxer::capture::export::to_json(&g).unwrap();
         let e = mxer::capture::export::from_json(&text, "w.json")
             .unwrap_err()

@@ -6,11 +6,12 @@ mod quadtrap_common;
 use mxer::quadtrap::shot::{ideal_release, launch};
 use mxer::quadtrap::{Study, Trigger};
 
-const FILES: [&str; 9] = [
+const FILES: [&str; 10] = [
     "quadtrap_case1.ron",
     "quadtrap_case2.ron",
     "quadtrap_design_checks.ron",
     "quadtrap_fullscale_capture.ron",
+    "quadtrap_fullscale_quasi_static.ron",
     "quadtrap_qt1.ron",
     "quadtrap_qt2.ron",
     "quadtrap_qt3.ron",

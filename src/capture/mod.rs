@@ -31,6 +31,7 @@ mod bench;
 pub mod budget;
 pub mod decomposition;
 pub mod ellipse;
+pub mod ensemble;
 pub mod error;
 pub mod export;
 pub mod export_check;

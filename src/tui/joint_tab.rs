@@ -680,11 +680,15 @@ fn draw_workspace(f: &mut Frame, area: Rect, tab: &JointTab, sel: usize, ctx: &C
         }
         lines.push(Line::from(spans));
     }
-    let lvl = &w.levels[w.nominal];
+    // A cancelled study may hold no plunge level: say so rather than index.
+    let at = w.levels.get(w.nominal).map_or(
+        "the nominal plunge (not reached: the study was cut short)".to_string(),
+        |l| format!("plunge {:.4}", l.plunge),
+    );
     f.render_widget(
         Paragraph::new(lines).block(Block::bordered().title(format!(
-            " smallest measure at plunge {:.4}: tilt ↓ × azimuth → every {}°; ! below margin, blank out of reach ",
-            lvl.plunge, w.map_azimuth_step_deg
+            " smallest measure at {at}: tilt ↓ × azimuth → every {}°; ! below margin, blank out of reach ",
+            w.map_azimuth_step_deg
         ))),
         bottom,
     );
