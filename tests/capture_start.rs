@@ -366,7 +366,7 @@ fn shipped_exports_are_reproduced_bit_for_bit_on_a_shard() {
 /// The windows of the report's system from each start at a quick resolution (n = 25, dt =
 /// 0.25 s, 40 samples at 100 %): the README's comparison. Run with `--ignored --nocapture`.
 #[test]
-#[ignore]
+#[ignore = "a study of minutes (the README's start comparison): cargo test --release --test capture_start -- --ignored --nocapture"]
 fn windows_from_each_start_quick() {
     let starts = [
         (StartState::UniformStrain, HeldFixed::SpinRate),

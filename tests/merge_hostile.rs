@@ -207,13 +207,17 @@ impl Monitor for CancelAfter {
 
 #[test]
 fn an_interrupted_run_resumed_merges_to_the_bits_of_one_uninterrupted_run() {
-    let s = tiny();
+    // 20 indices: more than one ensemble block (8 lanes at this node count), so a cancel
+    // after the first finished block leaves blocks unstarted (a block in flight finishes).
+    let mut s = tiny();
+    s.campaign.samples = 10;
+    let total = s.total_samples();
     let whole = run(&s, &NoMonitor);
-    // Interrupted after 2 of 6 samples: a partial shard listing what finished.
+    // Interrupted after 2 finished samples: a partial shard listing what finished.
     let part = run(&s, &CancelAfter(AtomicUsize::new(0), 2));
     let c = part.campaign.as_ref().unwrap();
     assert!(
-        !c.complete && (2..6).contains(&c.samples.len()),
+        !c.complete && (2..total).contains(&c.samples.len()),
         "{}",
         c.samples.len()
     );
@@ -235,7 +239,7 @@ fn an_interrupted_run_resumed_merges_to_the_bits_of_one_uninterrupted_run() {
     let rest = run(&rs, &NoMonitor);
     let r = shard_file(&rs, &rest).unwrap();
     let ri = r.indices.clone().unwrap();
-    assert_eq!(ri.len() + listed.len(), 6);
+    assert_eq!(ri.len() + listed.len(), total);
     assert!(ri.iter().all(|i| !listed.contains(i)));
     let r = from_text(&to_text(&r).unwrap(), "rest.ron").unwrap();
     let merged = merge_files(vec![

@@ -534,8 +534,17 @@ fn the_readme_section_on_adding_a_force_names_what_exists() {
     let section = &readme[start..];
     let section = &section[..section[3..].find("\n## ").map_or(section.len(), |k| k + 3)];
     let mut src = String::new();
-    for e in std::fs::read_dir(format!("{root}/src/tether")).expect("src/tether") {
-        src += &std::fs::read_to_string(e.expect("entry").path()).expect("source");
+    // src/tether and its folders (fast/)
+    let mut dirs = vec![std::path::PathBuf::from(format!("{root}/src/tether"))];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).expect("src/tether") {
+            let p = e.expect("entry").path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else {
+                src += &std::fs::read_to_string(&p).expect("source");
+            }
+        }
     }
     // every code name in the section (identifiers in backticks, before any `(`) exists
     let mut names = 0;
