@@ -296,14 +296,23 @@ fn error_model(sc: &CaptureScenario) -> String {
     }
 }
 
+/// Why a version 2 export's samples do not match its `samples_hash`.
+#[derive(Debug, thiserror::Error)]
+enum SamplesHashError {
+    #[error("samples_hash {stated} but the samples hash to {actual}: the samples were changed after export")]
+    Changed { stated: String, actual: String },
+    #[error("a version 2 export without samples_hash")]
+    Missing,
+}
+
 /// A version 2 export's samples must hash to its `samples_hash`.
-fn check_samples_hash(e: &WindowExport) -> Result<(), String> {
+fn check_samples_hash(e: &WindowExport) -> Result<(), SamplesHashError> {
     match (&e.samples_hash, e.version) {
-        (Some(h), _) if *h != e.hash_of_samples() => Err(format!(
-            "samples_hash {h} but the samples hash to {}: the samples were changed after export",
-            e.hash_of_samples()
-        )),
-        (None, 2) => Err("a version 2 export without samples_hash".into()),
+        (Some(h), _) if *h != e.hash_of_samples() => Err(SamplesHashError::Changed {
+            stated: h.clone(),
+            actual: e.hash_of_samples(),
+        }),
+        (None, 2) => Err(SamplesHashError::Missing),
         _ => Ok(()),
     }
 }
@@ -350,7 +359,8 @@ pub fn from_json(text: &str, file: &str) -> Result<WindowExport, CaptureError> {
             "re-export the window with this build",
         ));
     }
-    check_samples_hash(&e).map_err(|r| bad(None, r, "re-export the window with this build"))?;
+    check_samples_hash(&e)
+        .map_err(|r| bad(None, r.to_string(), "re-export the window with this build"))?;
     for w in &e.windows {
         if !["EOP", "CAP", "ORB"].contains(&w.definition.as_str()) {
             return Err(bad(
